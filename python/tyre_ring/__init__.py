@@ -1,0 +1,43 @@
+"""tyre-ring: the ring model of tyre vibration (Semsey 1992), with a Rust kernel.
+
+Example:
+    >>> import tyre_ring as tr
+    >>> tyre = tr.Tyre.preset("pirelli-175-70-r13")
+    >>> run = tr.simulate(tyre, tr.Hammer(element=0, impulse=1e-2), duration=0.03)
+    >>> 150 < run.front_speed * 3.6 < 250    # km/h, the paper's "about 200 km/h"
+    True
+"""
+
+from __future__ import annotations
+
+from ._core import __version__
+from .errors import DivergenceError, InvalidParameterError, TyreRingError, UnstableStepError
+from .model import Tyre, presets
+from .simulate import (
+    BatchRun,
+    Hammer,
+    InitialState,
+    ModeShape,
+    Run,
+    TyreBatch,
+    simulate,
+    simulate_batch,
+)
+
+__all__ = [
+    "BatchRun",
+    "DivergenceError",
+    "Hammer",
+    "InitialState",
+    "InvalidParameterError",
+    "ModeShape",
+    "Run",
+    "Tyre",
+    "TyreBatch",
+    "TyreRingError",
+    "UnstableStepError",
+    "__version__",
+    "presets",
+    "simulate",
+    "simulate_batch",
+]

@@ -1,0 +1,407 @@
+"""The ring tyre: parameters, presets, the continuum mapping, load and save.
+
+A :class:`Tyre` is N radial mass elements on a circle of diameter D, tied to the rigid rim by springs
+``s_f`` and dampers ``d_f``, and to their neighbours by springs ``s_n`` and dampers ``d_n`` (link i joins
+elements i and i+1); ``s_b`` adds bending (a coupling of second neighbours). See PHYSICS.md §1.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any, TypeAlias
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _core
+from .errors import InvalidParameterError
+
+__all__ = ["PRESETS", "Tyre", "presets"]
+
+FloatArray: TypeAlias = npt.NDArray[np.float64]
+Parameter: TypeAlias = float | FloatArray
+
+#: Fields that may be given per element (or per link) as length-N arrays.
+PER_ELEMENT = ("mass", "s_f", "d_f", "s_n", "d_n")
+
+
+def _parameter(name: str, value: object, n: int) -> Parameter:
+    """A scalar as float, an array as a read-only float64 copy of length n."""
+    if isinstance(value, bool):
+        raise InvalidParameterError(f"{name} must be a number or an array of {n} numbers, not bool")
+    if isinstance(value, int | float | np.floating | np.integer):
+        return float(value)
+    try:
+        array = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InvalidParameterError(
+            f"{name} must be a number or an array of {n} numbers (got {type(value).__name__})"
+        ) from exc
+    if array.ndim == 0:
+        return float(array)
+    if array.shape != (n,):
+        raise InvalidParameterError(
+            f"{name} must be a number or an array of {n} numbers (one per element), "
+            f"got shape {array.shape}"
+        )
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Tyre:
+    """A ring tyre model. Frozen: use :meth:`replace` for a modified copy.
+
+    Every parameter is in SI units. ``mass``, ``s_f`` and ``d_f`` are a number (the same for every
+    element) or a length-N array (per element); ``s_n`` and ``d_n`` a number or a length-N array per
+    link (link i joins elements i and i+1 mod N).
+
+    Example:
+        >>> import tyre_ring as tr
+        >>> tyre = tr.Tyre(n_elements=72, diameter=0.6, mass=0.05, s_f=1.17e4, s_n=2.07e5)
+        >>> tyre.is_uniform
+        True
+    """
+
+    #: Number of mass elements N (>= 3). Default 72, the paper's.
+    n_elements: int = 72
+    #: Outer diameter D of the tyre, m. Default 0.6 m (the paper's Pirelli 175/70 R13).
+    diameter: float = 0.6
+    #: Mass of each element, kg (> 0).
+    mass: Parameter
+    #: Element-to-rim stiffness S_f, N/m (>= 0): tyre side wall and inflation pressure.
+    s_f: Parameter
+    #: Element-to-rim damping D_f, N·s/m (>= 0). Default 0.
+    d_f: Parameter = 0.0
+    #: Link stiffness S_n between neighbours, N/m (>= 0): the belt's tension.
+    s_n: Parameter
+    #: Link damping D_n between neighbours, N·s/m (>= 0). Default 0.
+    d_n: Parameter = 0.0
+    #: Bending stiffness S_b coupling second neighbours, N/m (>= 0). Default 0 (the paper's model).
+    s_b: float = 0.0
+    #: A name for reports (the preset's name, or None).
+    name: str | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        n = self.n_elements
+        if isinstance(n, bool) or not isinstance(n, int | np.integer):
+            raise InvalidParameterError(f"n_elements must be an integer, got {n!r}")
+        if n < 3:
+            raise InvalidParameterError(f"a ring needs at least 3 elements, got n_elements = {n}")
+        object.__setattr__(self, "n_elements", int(n))
+        for name in PER_ELEMENT:
+            object.__setattr__(self, name, _parameter(name, getattr(self, name), n))
+        for name in ("diameter", "s_b"):
+            value = _parameter(name, getattr(self, name), 1)
+            if not isinstance(value, float):
+                raise InvalidParameterError(f"{name} must be a single number")
+            object.__setattr__(self, name, value)
+        arrays = self.element_arrays()
+        ring = _core.Ring(
+            self.diameter,
+            arrays["mass"],
+            arrays["s_f"],
+            arrays["d_f"],
+            arrays["s_n"],
+            arrays["d_n"],
+            self.s_b,
+        )
+        object.__setattr__(self, "_ring", ring)
+
+    # ---- identity -------------------------------------------------------------------------
+    def _key(self) -> tuple[Any, ...]:
+        return tuple(
+            (f.name, np.asarray(getattr(self, f.name)).tobytes())
+            for f in fields(self)
+            if f.compare
+        )
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Tyre):
+            return NotImplemented
+        return self._key() == other._key()
+
+    def __hash__(self) -> int:
+        return hash(self._key())
+
+    def __repr__(self) -> str:
+        def show(v: Parameter) -> str:
+            if isinstance(v, float):
+                return f"{v:.6g}"
+            return f"array[{v.min():.4g}..{v.max():.4g}]"
+
+        parts = [f"n_elements={self.n_elements}", f"diameter={self.diameter:.6g}"]
+        parts += [f"{k}={show(getattr(self, k))}" for k in PER_ELEMENT]
+        parts.append(f"s_b={self.s_b:.6g}")
+        if self.name:
+            parts.insert(0, f"name={self.name!r}")
+        return f"Tyre({', '.join(parts)})"
+
+    # ---- derived --------------------------------------------------------------------------
+    @property
+    def ring(self) -> _core.Ring:
+        """The checked kernel ring of this tyre."""
+        ring: _core.Ring = self.__dict__["_ring"]
+        return ring
+
+    @property
+    def is_uniform(self) -> bool:
+        """True when every element and link has the same parameters."""
+        return self.ring.is_uniform
+
+    @property
+    def radius(self) -> float:
+        """R = D/2, m."""
+        return 0.5 * self.diameter
+
+    @property
+    def spacing(self) -> float:
+        """Arc length between neighbouring elements, Δ = πD/N, m."""
+        return math.pi * self.diameter / self.n_elements
+
+    @property
+    def circumference(self) -> float:
+        """πD, m."""
+        return math.pi * self.diameter
+
+    def element_arrays(self) -> dict[str, FloatArray]:
+        """Every per-element parameter as a length-N float64 array."""
+        n = self.n_elements
+        out: dict[str, FloatArray] = {}
+        for name in PER_ELEMENT:
+            value = getattr(self, name)
+            out[name] = np.full(n, value) if isinstance(value, float) else np.asarray(value)
+        return out
+
+    def uniform_value(self, name: str) -> float:
+        """The scalar value of a per-element parameter; InvalidParameterError if it varies."""
+        value = getattr(self, name)
+        if isinstance(value, float):
+            return value
+        if np.all(value == value[0]):
+            return float(value[0])
+        raise InvalidParameterError(f"{name} varies round the ring; this needs a uniform tyre")
+
+    def stability_limit(self, integrator: str = "symplectic_euler") -> float:
+        """The largest stable time step of ``integrator`` on this tyre, s (inf for "exact")."""
+        return float(self.ring.stability_limit(integrator))
+
+    # ---- copies ---------------------------------------------------------------------------
+    def replace(self, **changes: Any) -> Tyre:
+        """A copy with some fields changed, e.g. ``tyre.replace(s_n=2 * tyre.s_n)``."""
+        return replace(self, **changes)
+
+    # ---- the continuum ------------------------------------------------------------------------
+    @classmethod
+    def from_continuum(
+        cls,
+        *,
+        diameter: float,
+        n_elements: int,
+        mass_per_length: float,
+        tension: float,
+        foundation_stiffness: float,
+        foundation_damping: float = 0.0,
+        tension_damping: float = 0.0,
+        bending_stiffness: float = 0.0,
+        name: str | None = None,
+    ) -> Tyre:
+        """The ring that discretises a string (plus beam) on an elastic foundation (PHYSICS.md §2).
+
+        Args:
+            diameter: D, m.
+            n_elements: N.
+            mass_per_length: μ, kg/m.
+            tension: belt tension T, N (from inflation, T ≈ p·b·R).
+            foundation_stiffness: k, N/m² (force per length per displacement).
+            foundation_damping: c_f, N·s/m².
+            tension_damping: damping of the stretching of the belt, N·s (so that D_n = it/Δ).
+            bending_stiffness: EI, N·m².
+
+        Example:
+            >>> t = Tyre.from_continuum(diameter=0.6, n_elements=72, mass_per_length=1.91,
+            ...                         tension=7.9e3, foundation_stiffness=4.48e5)
+            >>> round(t.continuum()["wave_speed"], 1)
+            64.3
+        """
+        for key, value in {
+            "diameter": diameter,
+            "mass_per_length": mass_per_length,
+        }.items():
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise InvalidParameterError(f"{key} = {value!r} must be a positive number")
+        if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 3:
+            raise InvalidParameterError(f"n_elements = {n_elements!r} must be an integer >= 3")
+        spacing = math.pi * diameter / n_elements
+        return cls(
+            n_elements=n_elements,
+            diameter=diameter,
+            mass=mass_per_length * spacing,
+            s_f=foundation_stiffness * spacing,
+            d_f=foundation_damping * spacing,
+            s_n=tension / spacing,
+            d_n=tension_damping / spacing,
+            s_b=bending_stiffness / spacing**3,
+            name=name,
+        )
+
+    def continuum(self) -> dict[str, float]:
+        """The continuum quantities this uniform ring stands for (PHYSICS.md §2), SI units.
+
+        Keys: ``mass_per_length`` (kg/m), ``tension`` (N), ``foundation_stiffness`` (N/m²),
+        ``foundation_damping`` (N·s/m²), ``tension_damping`` (N·s), ``bending_stiffness`` (N·m²),
+        ``wave_speed`` c = √(T/μ) (m/s).
+        """
+        d = self.spacing
+        m = self.uniform_value("mass")
+        out = {
+            "mass_per_length": m / d,
+            "tension": self.uniform_value("s_n") * d,
+            "foundation_stiffness": self.uniform_value("s_f") / d,
+            "foundation_damping": self.uniform_value("d_f") / d,
+            "tension_damping": self.uniform_value("d_n") * d,
+            "bending_stiffness": self.s_b * d**3,
+        }
+        out["wave_speed"] = math.sqrt(out["tension"] / out["mass_per_length"])
+        return out
+
+    def with_elements(self, n_elements: int) -> Tyre:
+        """The same continuum physics discretised with another number of elements.
+
+        Example:
+            >>> fine = Tyre.preset("pirelli-175-70-r13").with_elements(288)
+            >>> fine.n_elements
+            288
+        """
+        c = self.continuum()
+        c.pop("wave_speed")
+        return Tyre.from_continuum(
+            diameter=self.diameter, n_elements=n_elements, name=self.name, **c
+        )
+
+    # ---- presets and files --------------------------------------------------------------------
+    @classmethod
+    def preset(cls, name: str) -> Tyre:
+        """A named tyre; :func:`presets` lists the names.
+
+        Example:
+            >>> Tyre.preset("pirelli-175-70-r13").n_elements
+            72
+        """
+        try:
+            values = PRESETS[name]
+        except KeyError:
+            known = ", ".join(sorted(PRESETS))
+            raise InvalidParameterError(f"unknown preset {name!r}: known presets are {known}") from None
+        return cls(name=name, **values["parameters"])
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (numbers and lists) that :meth:`from_dict` reads back."""
+        out: dict[str, Any] = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if value is None:
+                continue
+            out[f.name] = value.tolist() if isinstance(value, np.ndarray) else value
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Tyre:
+        """A tyre from :meth:`to_dict` data; unknown keys are refused."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise InvalidParameterError(
+                f"unknown tyre field(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}"
+            )
+        missing = sorted({"mass", "s_f", "s_n"} - set(data))
+        if missing:
+            raise InvalidParameterError(f"missing tyre field(s): {', '.join(missing)}")
+        return cls(**dict(data))
+
+    def save(self, path: str | Path) -> Path:
+        """Write the tyre to a TOML (``.toml``) or JSON (``.json``) file; returns the path."""
+        import tomli_w
+
+        path = Path(path)
+        data = self.to_dict()
+        if path.suffix == ".toml":
+            path.write_text(tomli_w.dumps({"tyre": data}))
+        elif path.suffix == ".json":
+            path.write_text(json.dumps({"tyre": data}, indent=2) + "\n")
+        else:
+            raise InvalidParameterError(f"{path}: use a .toml or .json file name")
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> Tyre:
+        """Read a tyre written by :meth:`save` (a ``[tyre]`` table in TOML, or ``{"tyre": ...}``)."""
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as exc:
+            raise InvalidParameterError(f"{path}: cannot read the tyre file ({exc.strerror})") from exc
+        try:
+            if path.suffix == ".toml":
+                doc: Any = tomllib.loads(text)
+            elif path.suffix == ".json":
+                doc = json.loads(text)
+            else:
+                raise InvalidParameterError(f"{path}: a tyre file is .toml or .json")
+        except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
+            raise InvalidParameterError(f"{path}: not a valid {path.suffix[1:]} file: {exc}") from exc
+        if not isinstance(doc, dict) or not isinstance(doc.get("tyre"), dict):
+            raise InvalidParameterError(f"{path}: expected a 'tyre' table")
+        try:
+            return cls.from_dict(doc["tyre"])
+        except InvalidParameterError as exc:
+            raise InvalidParameterError(f"{path}: {exc}") from exc
+        except TypeError as exc:
+            raise InvalidParameterError(f"{path}: {exc}") from exc
+
+
+# The paper's tyre (Pirelli 175/70 R13 at 0.2 MPa, D = 0.6 m). Stiffness per mass from a least-squares
+# fit of the closed form f_n = √(S_f + 4 S_n sin²(πn/N))/(2π√m) to the paper's Table 1 (relative error
+# in frequency, orders 1-9; every row within 0.6 %). The element mass is a documented choice (3.6 kg of
+# belt and tread over 72 elements); the dynamics depend only on the ratios. The paper gives no damping:
+# Rayleigh damping D_f = αm + βS_f, D_n = βS_n with ζ = 2 % at orders 1 and 9, so that a half-second
+# hammer record decays visibly (to a few per cent) and high orders are damped more (ζ = 4 % at N/2).
+_PRESET_MASS = 0.05
+_PRESET_S_F_PER_MASS = 234_483.176
+_PRESET_S_N_PER_MASS = 4_136_620.87
+_PRESET_ALPHA = 15.671203  # 1/s
+_PRESET_BETA = 1.8639752e-5  # s
+
+PRESETS: dict[str, dict[str, Any]] = {
+    "pirelli-175-70-r13": {
+        "description": (
+            "The paper's Pirelli 175/70 R13 at 0.2 MPa: Table 1 fitted with D = 0.6 m, N = 72, "
+            "3.6 kg vibrating mass, 2 % Rayleigh damping at orders 1 and 9"
+        ),
+        "parameters": {
+            "n_elements": 72,
+            "diameter": 0.6,
+            "mass": _PRESET_MASS,
+            "s_f": _PRESET_S_F_PER_MASS * _PRESET_MASS,
+            "d_f": _PRESET_ALPHA * _PRESET_MASS + _PRESET_BETA * _PRESET_S_F_PER_MASS * _PRESET_MASS,
+            "s_n": _PRESET_S_N_PER_MASS * _PRESET_MASS,
+            "d_n": _PRESET_BETA * _PRESET_S_N_PER_MASS * _PRESET_MASS,
+            "s_b": 0.0,
+        },
+    },
+}
+
+
+def presets() -> dict[str, str]:
+    """The preset names with a line on each.
+
+    Example:
+        >>> "pirelli-175-70-r13" in presets()
+        True
+    """
+    return {name: str(p["description"]) for name, p in PRESETS.items()}

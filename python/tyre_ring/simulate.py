@@ -1,0 +1,520 @@
+"""Time-stepped runs: excitations, :func:`simulate`, :func:`simulate_batch` and their results.
+
+The stepping happens in the Rust kernel with the GIL released; this module only checks arguments,
+builds the kernel's inputs and wraps its arrays.
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, TypeAlias
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _core
+from .errors import InvalidParameterError
+from .model import PER_ELEMENT, Tyre
+
+__all__ = [
+    "BatchRun",
+    "Excitation",
+    "Hammer",
+    "InitialState",
+    "ModeShape",
+    "Run",
+    "TyreBatch",
+    "simulate",
+    "simulate_batch",
+]
+
+FloatArray: TypeAlias = npt.NDArray[np.float64]
+Progress: TypeAlias = Callable[[int, int], object]
+
+INTEGRATORS = tuple(_core.integrators())
+
+
+def _index(name: str, value: object) -> int:
+    if isinstance(value, bool):
+        raise InvalidParameterError(f"{name} must be an integer, not bool")
+    try:
+        i = operator.index(value)  # type: ignore[arg-type]
+    except TypeError:
+        raise InvalidParameterError(f"{name} must be an integer, got {value!r}") from None
+    if i < 0:
+        raise InvalidParameterError(f"{name} = {i} must not be negative")
+    return i
+
+
+def _number(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise InvalidParameterError(f"{name} must be a number, got {value!r}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class Hammer:
+    """A hammer hit on one element (PHYSICS.md §5).
+
+    Attributes:
+        element: the element hit (0..N-1). Default 0.
+        impulse: J, N·s (non-zero). Default 0.01 N·s. Positive pushes outward; the linear ring's
+            response to an inward blow is the same with the sign turned.
+        duration: τ, s. 0 (default) is an ideal impulse (v += J/m at t = 0); τ > 0 a half-sine force
+            (πJ/2τ)·sin(πt/τ) on 0 ≤ t ≤ τ with the same impulse, like a real hammer tip.
+    """
+
+    element: int = 0
+    impulse: float = 1e-2
+    duration: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "element", _index("hammer element", self.element))
+        object.__setattr__(self, "impulse", _number("hammer impulse", self.impulse))
+        object.__setattr__(self, "duration", _number("hammer duration", self.duration))
+
+    def _to_core(self, n_elements: int) -> _core.Excitation:
+        return _core.Excitation.hammer(self.element, self.impulse, self.duration)
+
+
+@dataclass(frozen=True)
+class ModeShape:
+    """Start at rest in the shape x_i = amplitude·cos(order·θ_i − phase), θ_i = 2πi/N.
+
+    On a uniform ring this is exactly the eigenmode of that order, so the run shows it vibrating at
+    its own frequency; on a non-uniform ring it is an initial shape.
+
+    Attributes:
+        order: n, waves round the circumference (0..N/2).
+        amplitude: m. Default 1 mm.
+        phase: rad; π/(2n) turns the cosine shape into the sine one. Default 0.
+    """
+
+    order: int
+    amplitude: float = 1e-3
+    phase: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "order", _index("mode order", self.order))
+        object.__setattr__(self, "amplitude", _number("mode amplitude", self.amplitude))
+        object.__setattr__(self, "phase", _number("mode phase", self.phase))
+
+    def _to_core(self, n_elements: int) -> _core.Excitation:
+        return _core.Excitation.mode_shape(self.order, self.amplitude, self.phase)
+
+
+@dataclass(frozen=True, eq=False)
+class InitialState:
+    """Start from a given displacement x (m) and velocity v (m/s) of every element.
+
+    ``v`` defaults to rest. Both are copied and made read-only.
+    """
+
+    x: FloatArray
+    v: FloatArray | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("x", "v"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            try:
+                array = np.array(value, dtype=np.float64)
+            except (TypeError, ValueError) as exc:
+                raise InvalidParameterError(f"initial {name} must be an array of numbers") from exc
+            if array.ndim != 1:
+                raise InvalidParameterError(
+                    f"initial {name} must be 1-D (one value per element), got shape {array.shape}"
+                )
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
+
+    def _to_core(self, n_elements: int) -> _core.Excitation:
+        v = self.v if self.v is not None else np.zeros_like(self.x)
+        return _core.Excitation.initial_state(self.x, v)
+
+
+Excitation: TypeAlias = Hammer | ModeShape | InitialState
+
+
+@dataclass(frozen=True, eq=False)
+class Run:
+    """The result of :func:`simulate`. Arrays are float64, SI units.
+
+    Attributes:
+        tyre, excitation, integrator: what was run.
+        dt: the time step used, s. n_steps: the steps made.
+        t: record times (n_times,), s.
+        displacement, velocity, acceleration: (n_times, n_sensors) at the sensor elements;
+            m, m/s, m/s².
+        sensors: the sensor elements (n_sensors,).
+        snapshot_t: (n_snapshots,) s; snapshots: (n_snapshots, N) displacement of every element, m.
+        arrival_time: (n_sensors,) first arrival of the hammer's wave front at each sensor, s (NaN
+            where none came, and for excitations other than a hammer).
+        front_speed: least-squares front speed over the sensors between the hit and the opposite
+            point, m/s (NaN if undefined).
+        half_delay: arrival time at the point opposite the hit, s.
+        stability_limit: the integrator's largest stable step for this tyre, s.
+    """
+
+    tyre: Tyre
+    excitation: Excitation
+    integrator: str
+    dt: float
+    n_steps: int
+    t: FloatArray
+    displacement: FloatArray
+    velocity: FloatArray
+    acceleration: FloatArray
+    sensors: npt.NDArray[np.int64]
+    snapshot_t: FloatArray
+    snapshots: FloatArray
+    arrival_time: FloatArray
+    front_speed: float
+    half_delay: float
+    stability_limit: float
+
+    @property
+    def half_delay_speed(self) -> float:
+        """The paper's wave speed V_w = πD/(2T) from the half delay T, m/s."""
+        return math.pi * self.tyre.diameter / (2.0 * self.half_delay)
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready figures of a hammer run (the keys of ``tyre-ring hammer --json``)."""
+        return {
+            "sensors": [int(s) for s in self.sensors],
+            "arrival_ms": [None if math.isnan(a) else 1e3 * float(a) for a in self.arrival_time],
+            "half_delay_ms": None if math.isnan(self.half_delay) else 1e3 * self.half_delay,
+            "front_speed_kmh": None if math.isnan(self.front_speed) else 3.6 * self.front_speed,
+            "half_delay_speed_kmh": (
+                None if math.isnan(self.half_delay) else 3.6 * self.half_delay_speed
+            ),
+            "integrator": self.integrator,
+            "dt_s": self.dt,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class BatchRun:
+    """The result of :func:`simulate_batch`: the arrays of :class:`Run` with a leading batch axis.
+
+    ``len(batch)`` is the number of tyres; ``batch[k]`` is the :class:`Run` of tyre k.
+    """
+
+    tyres: TyreBatch
+    excitation: Excitation
+    integrator: str
+    dt: float
+    n_steps: int
+    t: FloatArray
+    displacement: FloatArray
+    velocity: FloatArray
+    acceleration: FloatArray
+    sensors: npt.NDArray[np.int64]
+    snapshot_t: FloatArray
+    snapshots: FloatArray
+    arrival_time: FloatArray
+    front_speed: FloatArray
+    half_delay: FloatArray
+    stability_limit: FloatArray
+
+    def __len__(self) -> int:
+        return int(self.front_speed.shape[0])
+
+    def __getitem__(self, k: int) -> Run:
+        if not -len(self) <= k < len(self):
+            raise IndexError(f"tyre {k} is out of range for a batch of {len(self)}")
+        return Run(
+            tyre=self.tyres[k],
+            excitation=self.excitation,
+            integrator=self.integrator,
+            dt=self.dt,
+            n_steps=self.n_steps,
+            t=self.t,
+            displacement=self.displacement[k],
+            velocity=self.velocity[k],
+            acceleration=self.acceleration[k],
+            sensors=self.sensors,
+            snapshot_t=self.snapshot_t,
+            snapshots=self.snapshots[k],
+            arrival_time=self.arrival_time[k],
+            front_speed=float(self.front_speed[k]),
+            half_delay=float(self.half_delay[k]),
+            stability_limit=float(self.stability_limit[k]),
+        )
+
+    def __iter__(self) -> Iterator[Run]:
+        return (self[k] for k in range(len(self)))
+
+
+@dataclass(frozen=True, eq=False)
+class TyreBatch:
+    """Many tyres of one element count, without a Python object per tyre.
+
+    Build it from a list of tyres, or from one tyre and arrays of parameters with
+    :meth:`from_tyre`: each varied field is an array of shape (B,) (one value per tyre) or (B, N)
+    (per element, per tyre).
+
+    Example:
+        >>> import numpy as np, tyre_ring as tr
+        >>> base = tr.Tyre.preset("pirelli-175-70-r13")
+        >>> batch = tr.TyreBatch.from_tyre(base, s_n=base.s_n * np.linspace(0.8, 1.2, 5))
+        >>> len(batch)
+        5
+    """
+
+    base: Tyre
+    varied: Mapping[str, FloatArray] = field(default_factory=dict)
+    tyres: tuple[Tyre, ...] | None = None
+
+    @classmethod
+    def from_tyres(cls, tyres: Sequence[Tyre]) -> TyreBatch:
+        tyres = tuple(tyres)
+        if not tyres:
+            raise InvalidParameterError("the batch holds no tyre")
+        for k, t in enumerate(tyres):
+            if not isinstance(t, Tyre):
+                raise InvalidParameterError(f"batch item {k} is a {type(t).__name__}, not a Tyre")
+        return cls(base=tyres[0], tyres=tyres)
+
+    @classmethod
+    def from_tyre(cls, tyre: Tyre, **varied: npt.ArrayLike) -> TyreBatch:
+        allowed = (*PER_ELEMENT, "diameter", "s_b")
+        n = tyre.n_elements
+        arrays: dict[str, FloatArray] = {}
+        size: int | None = None
+        for name, value in varied.items():
+            if name not in allowed:
+                raise InvalidParameterError(
+                    f"cannot vary {name!r}: choose among {', '.join(allowed)}"
+                )
+            try:
+                a = np.array(value, dtype=np.float64)
+            except (TypeError, ValueError) as exc:
+                raise InvalidParameterError(f"{name} must be an array of numbers") from exc
+            per_element = name in PER_ELEMENT
+            if a.ndim == 1 or (per_element and a.ndim == 2 and a.shape[1] == n):
+                pass
+            else:
+                want = "(B,) or (B, N)" if per_element else "(B,)"
+                raise InvalidParameterError(f"{name} must have shape {want}, got {a.shape}")
+            if size is None:
+                size = a.shape[0]
+            elif a.shape[0] != size:
+                raise InvalidParameterError(
+                    f"varied fields disagree on the batch size: {name} has {a.shape[0]}, not {size}"
+                )
+            a.setflags(write=False)
+            arrays[name] = a
+        if not size:
+            raise InvalidParameterError("give at least one field to vary, with at least one value")
+        return cls(base=tyre, varied=arrays)
+
+    def __len__(self) -> int:
+        if self.tyres is not None:
+            return len(self.tyres)
+        return int(next(iter(self.varied.values())).shape[0])
+
+    def _row(self, name: str, k: int) -> Any:
+        a = self.varied[name]
+        return float(a[k]) if a.ndim == 1 else a[k]
+
+    def __getitem__(self, k: int) -> Tyre:
+        if self.tyres is not None:
+            return self.tyres[k]
+        if not -len(self) <= k < len(self):
+            raise IndexError(f"tyre {k} is out of range for a batch of {len(self)}")
+        return self.base.replace(**{name: self._row(name, k) for name in self.varied})
+
+    def rings(self) -> list[_core.Ring]:
+        """The checked kernel rings (an error names the tyre that is wrong)."""
+        if self.tyres is not None:
+            return [t.ring for t in self.tyres]
+        base = self.base.element_arrays()
+        rings = []
+        for k in range(len(self)):
+            p = {name: base[name] for name in PER_ELEMENT}
+            p["diameter"] = self.base.diameter  # type: ignore[assignment]
+            p["s_b"] = self.base.s_b  # type: ignore[assignment]
+            for name in self.varied:
+                value = self._row(name, k)
+                p[name] = np.full(self.base.n_elements, value) if (
+                    name in PER_ELEMENT and isinstance(value, float)
+                ) else value
+            try:
+                rings.append(
+                    _core.Ring(
+                        p["diameter"], p["mass"], p["s_f"], p["d_f"], p["s_n"], p["d_n"], p["s_b"]
+                    )
+                )
+            except InvalidParameterError as exc:
+                raise InvalidParameterError(f"tyre {k} of the batch: {exc}") from None
+        return rings
+
+
+def _excitation(excitation: object, n_elements: int) -> _core.Excitation:
+    if not isinstance(excitation, Hammer | ModeShape | InitialState):
+        raise InvalidParameterError(
+            "excitation must be a Hammer, ModeShape or InitialState, "
+            f"got {type(excitation).__name__}"
+        )
+    return excitation._to_core(n_elements)
+
+
+def _options(
+    integrator: object,
+    sensors: object,
+    record_every: object,
+    snapshot_every: object,
+    dt: object,
+    duration: object,
+    front_fraction: object,
+) -> dict[str, Any]:
+    if not isinstance(integrator, str) or integrator not in INTEGRATORS:
+        raise InvalidParameterError(
+            f"unknown integrator {integrator!r}: choose one of {', '.join(map(repr, INTEGRATORS))}"
+        )
+    if sensors is not None:
+        try:
+            items = list(sensors)  # type: ignore[call-overload]
+        except TypeError:
+            raise InvalidParameterError(f"sensors must be a list of element indices, got {sensors!r}") from None
+        sensors = [_index("sensor element", s) for s in items]
+    return {
+        "integrator": integrator,
+        "sensors": sensors,
+        "record_every": _index("record_every", record_every),
+        "snapshot_every": None if snapshot_every is None else _index("snapshot_every", snapshot_every),
+        "dt": None if dt is None else _number("dt", dt),
+        "duration": _number("duration", duration),
+        "front_fraction": _number("front_fraction", front_fraction),
+    }
+
+
+def simulate_batch(
+    tyres: Sequence[Tyre] | TyreBatch,
+    excitation: Excitation,
+    *,
+    duration: float = 0.05,
+    dt: float | None = None,
+    integrator: str = "symplectic_euler",
+    sensors: Sequence[int] | None = None,
+    record_every: int = 1,
+    snapshot_every: int | None = None,
+    front_fraction: float = 0.05,
+    allow_unstable: bool = False,
+    threads: int | None = None,
+    progress: Progress | None = None,
+) -> BatchRun:
+    """Run many tyres with one excitation, in parallel in the Rust kernel.
+
+    Takes the keywords of :func:`simulate` and ``threads`` (None: every core, or ``RAYON_NUM_THREADS``).
+    All tyres need the same number of elements; one ``dt`` serves them all (dt=None: the smallest safe
+    default among them). Results are bit-identical for any number of threads.
+
+    Example:
+        >>> import numpy as np, tyre_ring as tr
+        >>> base = tr.Tyre.preset("pirelli-175-70-r13")
+        >>> batch = tr.TyreBatch.from_tyre(base, s_n=base.s_n * np.array([0.8, 1.0, 1.25]))
+        >>> runs = tr.simulate_batch(batch, tr.Hammer(), duration=0.03)
+        >>> bool(np.all(np.diff(runs.half_delay) < 0))   # a stiffer belt carries the front faster
+        True
+    """
+    batch = tyres if isinstance(tyres, TyreBatch) else TyreBatch.from_tyres(tyres)
+    if threads is not None:
+        threads = _index("threads", threads)
+        if threads == 0:
+            raise InvalidParameterError("threads must be at least 1 (or None for every core)")
+    opts = _options(integrator, sensors, record_every, snapshot_every, dt, duration, front_fraction)
+    if progress is not None and not callable(progress):
+        raise InvalidParameterError("progress must be a callable progress(done_steps, total_steps)")
+    core_excitation = _excitation(excitation, batch.base.n_elements)
+    out = _core.simulate_batch(
+        batch.rings(),
+        core_excitation,
+        allow_unstable=bool(allow_unstable),
+        threads=threads,
+        progress=progress,
+        **opts,
+    )
+    return BatchRun(
+        tyres=batch,
+        excitation=excitation,
+        integrator=opts["integrator"],
+        dt=float(out["dt"]),
+        n_steps=int(out["n_steps"]),
+        t=out["t"],
+        displacement=out["displacement"],
+        velocity=out["velocity"],
+        acceleration=out["acceleration"],
+        sensors=np.asarray(out["sensors"], dtype=np.int64),
+        snapshot_t=out["snapshot_t"],
+        snapshots=out["snapshots"],
+        arrival_time=out["arrival_time"],
+        front_speed=out["front_speed"],
+        half_delay=out["half_delay"],
+        stability_limit=out["stability_limit"],
+    )
+
+
+def simulate(
+    tyre: Tyre,
+    excitation: Excitation,
+    *,
+    duration: float = 0.05,
+    dt: float | None = None,
+    integrator: str = "symplectic_euler",
+    sensors: Sequence[int] | None = None,
+    record_every: int = 1,
+    snapshot_every: int | None = None,
+    front_fraction: float = 0.05,
+    allow_unstable: bool = False,
+    progress: Progress | None = None,
+) -> Run:
+    """Step one tyre through time in the Rust kernel.
+
+    Args:
+        tyre: the ring.
+        excitation: a :class:`Hammer`, :class:`ModeShape` or :class:`InitialState`.
+        duration: simulated time, s; the run makes round(duration/dt) steps.
+        dt: time step, s. None picks a safe one: ω_max·dt ≤ 0.1, a quarter of the integrator's
+            stability limit at most, and a twentieth of a hammer pulse, rounded down to 1-2-5.
+        integrator: ``"euler"`` (explicit, the paper's), ``"symplectic_euler"`` (semi-implicit) or
+            ``"exact"`` (exact for the linear ring, unconditionally stable).
+        sensors: elements recorded; None is [0, N/4, N/2, 3N/4], the paper's four accelerometers.
+        record_every: record the sensors every this many steps.
+        snapshot_every: record the whole ring every this many steps (None: no snapshots).
+        front_fraction: wave-front threshold as a fraction of the hit element's peak so far.
+        allow_unstable: run even at a step the integrator cannot take stably (to watch it blow up).
+        progress: optional ``progress(done_steps, total_steps)``, called about every 50 ms.
+
+    Raises:
+        InvalidParameterError: bad input. UnstableStepError: dt at or above the stability limit.
+        DivergenceError: the run blew up (with allow_unstable=True).
+
+    Example:
+        >>> import tyre_ring as tr
+        >>> run = tr.simulate(tr.Tyre.preset("pirelli-175-70-r13"), tr.Hammer(), duration=0.03)
+        >>> round(run.half_delay * 1e3)    # ms from the hit to the opposite point
+        17
+    """
+    if not isinstance(tyre, Tyre):
+        raise InvalidParameterError(f"tyre must be a Tyre, got {type(tyre).__name__}")
+    batch = simulate_batch(
+        [tyre],
+        excitation,
+        duration=duration,
+        dt=dt,
+        integrator=integrator,
+        sensors=sensors,
+        record_every=record_every,
+        snapshot_every=snapshot_every,
+        front_fraction=front_fraction,
+        allow_unstable=allow_unstable,
+        threads=1,
+        progress=progress,
+    )
+    return batch[0]

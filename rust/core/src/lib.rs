@@ -1,0 +1,27 @@
+//! tyre-ring-core: the ring model of tyre vibration (Semsey 1992) in pure Rust.
+//!
+//! A ring of N radial mass elements tied to a rigid rim and to their neighbours by springs and
+//! dampers (PHYSICS.md §1). This crate holds the physics and the hot loops: ring parameters and their
+//! validation, the integrators `euler`, `symplectic_euler` and `exact`, excitations, recording, the
+//! wave-front detector and batched parallel runs. It knows nothing of Python.
+
+pub mod control;
+pub mod detector;
+pub mod error;
+pub mod exact;
+pub mod excitation;
+pub mod integrator;
+pub mod memory;
+pub mod modal;
+pub mod ring;
+pub mod simulate;
+pub mod stability;
+pub mod stepper;
+
+pub use control::Control;
+pub use error::{Error, Result};
+pub use excitation::Excitation;
+pub use integrator::Integrator;
+pub use ring::{Ring, Uniform};
+pub use simulate::{simulate, simulate_batch, BatchOutput, Plan, RunConfig};
+pub use stability::{default_dt, stability_limit};

@@ -1,0 +1,338 @@
+//! The ring tyre (PHYSICS.md §1): N radial mass elements tied to the rim and to their neighbours.
+
+use crate::error::{invalid, Result};
+use nalgebra::DMatrix;
+
+/// Parameters of a ring. SI units throughout; every array has one entry per element (mass, s_f, d_f)
+/// or per link (s_n, d_n: link i joins elements i and i+1 mod N).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ring {
+    /// Outer diameter D of the tyre, m.
+    pub diameter: f64,
+    /// Mass of each element m_i, kg (> 0).
+    pub mass: Vec<f64>,
+    /// Element-to-rim stiffness S_f,i, N/m (>= 0).
+    pub s_f: Vec<f64>,
+    /// Element-to-rim damping D_f,i, N·s/m (>= 0).
+    pub d_f: Vec<f64>,
+    /// Link stiffness S_n,i between elements i and i+1, N/m (>= 0).
+    pub s_n: Vec<f64>,
+    /// Link damping D_n,i between elements i and i+1, N·s/m (>= 0).
+    pub d_n: Vec<f64>,
+    /// Bending stiffness S_b coupling second neighbours (discrete fourth difference), N/m (>= 0).
+    pub s_b: f64,
+}
+
+/// The scalar parameters of a uniform ring: the fast path of the kernels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Uniform {
+    pub mass: f64,
+    pub s_f: f64,
+    pub d_f: f64,
+    pub s_n: f64,
+    pub d_n: f64,
+    pub s_b: f64,
+}
+
+fn check_array(name: &str, unit: &str, values: &[f64], n: usize, positive: bool) -> Result<()> {
+    if values.len() != n {
+        return invalid(format!(
+            "{name} has {} entries but the ring has {n} elements",
+            values.len()
+        ));
+    }
+    for (i, &v) in values.iter().enumerate() {
+        if !v.is_finite() {
+            return invalid(format!("{name}[{i}] = {v} is not finite"));
+        }
+        if positive && v <= 0.0 {
+            return invalid(format!("{name}[{i}] = {v} {unit} must be positive"));
+        }
+        if v < 0.0 {
+            return invalid(format!("{name}[{i}] = {v} {unit} must not be negative"));
+        }
+    }
+    Ok(())
+}
+
+impl Ring {
+    /// Checked constructor: every parameter finite, masses positive, stiffness and damping not negative,
+    /// N >= 3, and some stiffness somewhere (a ring of free masses has nothing to vibrate).
+    pub fn new(
+        diameter: f64,
+        mass: Vec<f64>,
+        s_f: Vec<f64>,
+        d_f: Vec<f64>,
+        s_n: Vec<f64>,
+        d_n: Vec<f64>,
+        s_b: f64,
+    ) -> Result<Ring> {
+        let n = mass.len();
+        if n < 3 {
+            return invalid(format!("a ring needs at least 3 elements, got {n}"));
+        }
+        if !(diameter.is_finite() && diameter > 0.0) {
+            return invalid(format!("diameter = {diameter} m must be positive and finite"));
+        }
+        check_array("mass", "kg", &mass, n, true)?;
+        check_array("s_f", "N/m", &s_f, n, false)?;
+        check_array("d_f", "N·s/m", &d_f, n, false)?;
+        check_array("s_n", "N/m", &s_n, n, false)?;
+        check_array("d_n", "N·s/m", &d_n, n, false)?;
+        if !(s_b.is_finite() && s_b >= 0.0) {
+            return invalid(format!("s_b = {s_b} N/m must be finite and not negative"));
+        }
+        if s_f.iter().all(|&v| v == 0.0) && s_n.iter().all(|&v| v == 0.0) && s_b == 0.0 {
+            return invalid(
+                "the ring has no stiffness at all (s_f, s_n and s_b all zero): nothing would vibrate",
+            );
+        }
+        Ok(Ring {
+            diameter,
+            mass,
+            s_f,
+            d_f,
+            s_n,
+            d_n,
+            s_b,
+        })
+    }
+
+    /// A uniform ring of `n` elements.
+    pub fn uniform(n: usize, diameter: f64, p: Uniform) -> Result<Ring> {
+        Ring::new(
+            diameter,
+            vec![p.mass; n],
+            vec![p.s_f; n],
+            vec![p.d_f; n],
+            vec![p.s_n; n],
+            vec![p.d_n; n],
+            p.s_b,
+        )
+    }
+
+    /// Number of elements N.
+    pub fn n(&self) -> usize {
+        self.mass.len()
+    }
+
+    /// Radius R = D/2, m.
+    pub fn radius(&self) -> f64 {
+        0.5 * self.diameter
+    }
+
+    /// Arc length between neighbouring elements, Δ = πD/N, m.
+    pub fn spacing(&self) -> f64 {
+        std::f64::consts::PI * self.diameter / self.n() as f64
+    }
+
+    /// Angle of element i, θ_i = 2πi/N, rad.
+    pub fn angle(&self, i: usize) -> f64 {
+        2.0 * std::f64::consts::PI * i as f64 / self.n() as f64
+    }
+
+    /// Arc distance along the ring between elements a and b (the shorter way round), m.
+    pub fn arc_distance(&self, a: usize, b: usize) -> f64 {
+        let n = self.n();
+        let d = a.abs_diff(b) % n;
+        d.min(n - d) as f64 * self.spacing()
+    }
+
+    /// The scalar parameters when every element and link is the same (bit-equal), else None.
+    pub fn as_uniform(&self) -> Option<Uniform> {
+        let same = |v: &[f64]| v.iter().all(|&x| x == v[0]);
+        (same(&self.mass) && same(&self.s_f) && same(&self.d_f) && same(&self.s_n) && same(&self.d_n))
+            .then_some(Uniform {
+                mass: self.mass[0],
+                s_f: self.s_f[0],
+                d_f: self.d_f[0],
+                s_n: self.s_n[0],
+                d_n: self.d_n[0],
+                s_b: self.s_b,
+            })
+    }
+
+    /// True when the ring has no damping at all.
+    pub fn is_undamped(&self) -> bool {
+        self.d_f.iter().chain(&self.d_n).all(|&c| c == 0.0)
+    }
+
+    /// The internal force on element i (springs and dampers only), N.
+    pub fn element_force(&self, i: usize, x: &[f64], v: &[f64]) -> f64 {
+        let n = self.n();
+        let ip = (i + 1) % n;
+        let im = (i + n - 1) % n;
+        let mut force = -self.s_f[i] * x[i] - self.d_f[i] * v[i]
+            - self.s_n[i] * (x[i] - x[ip])
+            - self.s_n[im] * (x[i] - x[im])
+            - self.d_n[i] * (v[i] - v[ip])
+            - self.d_n[im] * (v[i] - v[im]);
+        if self.s_b != 0.0 {
+            let ipp = (i + 2) % n;
+            let imm = (i + n - 2) % n;
+            force -= self.s_b * (x[imm] - 4.0 * x[im] + 6.0 * x[i] - 4.0 * x[ip] + x[ipp]);
+        }
+        force
+    }
+
+    /// Stiffness matrix K (N×N, symmetric): internal force = −K x − C v.
+    pub fn stiffness_matrix(&self) -> DMatrix<f64> {
+        let n = self.n();
+        let mut k = DMatrix::zeros(n, n);
+        for i in 0..n {
+            let ip = (i + 1) % n;
+            k[(i, i)] += self.s_f[i];
+            // link i between i and i+1
+            k[(i, i)] += self.s_n[i];
+            k[(ip, ip)] += self.s_n[i];
+            k[(i, ip)] -= self.s_n[i];
+            k[(ip, i)] -= self.s_n[i];
+            if self.s_b != 0.0 {
+                let stencil = [1.0, -4.0, 6.0, -4.0, 1.0];
+                for (o, w) in stencil.iter().enumerate() {
+                    let j = (i + n + o - 2) % n;
+                    k[(i, j)] += self.s_b * w;
+                }
+            }
+        }
+        k
+    }
+
+    /// Damping matrix C (N×N, symmetric).
+    pub fn damping_matrix(&self) -> DMatrix<f64> {
+        let n = self.n();
+        let mut c = DMatrix::zeros(n, n);
+        for i in 0..n {
+            let ip = (i + 1) % n;
+            c[(i, i)] += self.d_f[i] + self.d_n[i];
+            c[(ip, ip)] += self.d_n[i];
+            c[(i, ip)] -= self.d_n[i];
+            c[(ip, i)] -= self.d_n[i];
+        }
+        c
+    }
+}
+
+/// The force law chosen once per run: scalar coefficients for the uniform ring, per-element arrays else.
+#[derive(Debug, Clone, Copy)]
+pub enum ForceLaw<'a> {
+    Uniform(Uniform),
+    General(&'a Ring),
+}
+
+impl<'a> ForceLaw<'a> {
+    pub fn new(ring: &'a Ring) -> ForceLaw<'a> {
+        match ring.as_uniform() {
+            Some(u) => ForceLaw::Uniform(u),
+            None => ForceLaw::General(ring),
+        }
+    }
+
+    /// Acceleration of every element from the springs and dampers, plus f/m when a force is given.
+    pub fn acceleration(&self, ring: &Ring, x: &[f64], v: &[f64], f: Option<&[f64]>, a: &mut [f64]) {
+        match self {
+            ForceLaw::Uniform(u) => uniform_acceleration(u, x, v, a),
+            ForceLaw::General(r) => {
+                for (i, ai) in a.iter_mut().enumerate() {
+                    *ai = r.element_force(i, x, v) / r.mass[i];
+                }
+            }
+        }
+        if let Some(f) = f {
+            for ((ai, fi), mi) in a.iter_mut().zip(f).zip(&ring.mass) {
+                *ai += fi / mi;
+            }
+        }
+    }
+}
+
+/// The uniform ring's acceleration: scalar coefficients, neighbours by explicit wrap at the ends.
+/// Neighbours enter as sums (x_{i−1} + x_{i+1}), so mirror-symmetric states stay symmetric to the bit.
+pub fn uniform_acceleration(u: &Uniform, x: &[f64], v: &[f64], a: &mut [f64]) {
+    let n = x.len();
+    let inv_m = 1.0 / u.mass;
+    for i in 0..n {
+        let im = if i == 0 { n - 1 } else { i - 1 };
+        let ip = if i + 1 == n { 0 } else { i + 1 };
+        let f = -u.s_f * x[i] - u.d_f * v[i] - u.s_n * (2.0 * x[i] - (x[im] + x[ip]))
+            - u.d_n * (2.0 * v[i] - (v[im] + v[ip]));
+        a[i] = f * inv_m;
+    }
+    if u.s_b != 0.0 {
+        for i in 0..n {
+            let near = x[(i + n - 1) % n] + x[(i + 1) % n];
+            let far = x[(i + n - 2) % n] + x[(i + 2) % n];
+            a[i] -= u.s_b * (far - 4.0 * near + 6.0 * x[i]) * inv_m;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ring(n: usize) -> Ring {
+        let mass: Vec<f64> = (0..n).map(|i| 0.05 + 0.001 * i as f64).collect();
+        let s_f: Vec<f64> = (0..n).map(|i| 1.0e4 + 10.0 * i as f64).collect();
+        let d_f = vec![0.5; n];
+        let s_n: Vec<f64> = (0..n).map(|i| 2.0e5 - 100.0 * i as f64).collect();
+        let d_n = vec![1.0; n];
+        Ring::new(0.6, mass, s_f, d_f, s_n, d_n, 50.0).unwrap()
+    }
+
+    #[test]
+    fn element_force_equals_matrices() {
+        for n in [3, 4, 5, 9] {
+            let r = ring(n);
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
+            let v: Vec<f64> = (0..n).map(|i| (i as f64 * 1.3).cos()).collect();
+            let k = r.stiffness_matrix();
+            let c = r.damping_matrix();
+            let xv = nalgebra::DVector::from_vec(x.clone());
+            let vv = nalgebra::DVector::from_vec(v.clone());
+            let f = -(&k * xv) - (&c * vv);
+            for i in 0..n {
+                let e = r.element_force(i, &x, &v);
+                assert!((e - f[i]).abs() < 1e-9 * e.abs().max(1.0), "n={n} i={i}");
+            }
+            assert!((&k - k.transpose()).norm() == 0.0);
+        }
+    }
+
+    #[test]
+    fn uniform_fast_path_equals_general() {
+        let n = 12;
+        let p = Uniform {
+            mass: 0.05,
+            s_f: 1.2e4,
+            d_f: 0.3,
+            s_n: 2.0e5,
+            d_n: 0.7,
+            s_b: 30.0,
+        };
+        let r = Ring::uniform(n, 0.6, p).unwrap();
+        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
+        let v: Vec<f64> = (0..n).map(|i| (i as f64 * 1.3).cos()).collect();
+        let mut a = vec![0.0; n];
+        uniform_acceleration(&p, &x, &v, &mut a);
+        for i in 0..n {
+            let g = r.element_force(i, &x, &v) / p.mass;
+            assert!((a[i] - g).abs() <= 1e-9 * g.abs().max(1.0));
+        }
+    }
+
+    #[test]
+    fn refuses_bad_parameters() {
+        let ok = |m: f64, sf: f64| Ring::new(0.6, vec![m; 4], vec![sf; 4], vec![0.0; 4], vec![1.0; 4], vec![0.0; 4], 0.0);
+        assert!(ok(0.05, 1.0).is_ok());
+        assert!(ok(0.0, 1.0).is_err());
+        assert!(ok(-1.0, 1.0).is_err());
+        assert!(ok(f64::NAN, 1.0).is_err());
+        assert!(ok(0.05, -1.0).is_err());
+        assert!(ok(0.05, f64::INFINITY).is_err());
+        assert!(Ring::new(0.6, vec![1.0; 2], vec![1.0; 2], vec![0.0; 2], vec![1.0; 2], vec![0.0; 2], 0.0).is_err());
+        assert!(Ring::new(0.6, vec![1.0; 4], vec![1.0; 3], vec![0.0; 4], vec![1.0; 4], vec![0.0; 4], 0.0).is_err());
+        assert!(Ring::new(0.6, vec![1.0; 4], vec![0.0; 4], vec![0.0; 4], vec![0.0; 4], vec![0.0; 4], 0.0).is_err());
+        assert!(Ring::new(-0.6, vec![1.0; 4], vec![1.0; 4], vec![0.0; 4], vec![1.0; 4], vec![0.0; 4], 0.0).is_err());
+    }
+}

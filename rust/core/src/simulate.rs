@@ -1,0 +1,469 @@
+//! Time-stepped runs of one ring or a batch of rings: plan, check, allocate, step, record, detect.
+
+use crate::control::Control;
+use crate::detector::{FrontDetector, FrontSummary};
+use crate::error::{invalid, Error, Result};
+use crate::excitation::Excitation;
+use crate::integrator::Integrator;
+use crate::memory::check_fits;
+use crate::ring::Ring;
+use crate::stability::{check_step, default_dt, stability_limit};
+use crate::stepper::Stepper;
+use rayon::prelude::*;
+
+/// How to run: every field in SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunConfig {
+    /// Simulated time, s (>= 0). The run makes round(duration/dt) steps.
+    pub duration: f64,
+    /// Time step, s; None picks a safe default (see [`default_dt`]).
+    pub dt: Option<f64>,
+    pub integrator: Integrator,
+    /// Elements recorded every `record_every` steps; None is [0, N/4, N/2, 3N/4] (the paper's four
+    /// accelerometers).
+    pub sensors: Option<Vec<usize>>,
+    /// Record the sensors every this many steps (>= 1).
+    pub record_every: usize,
+    /// Record the whole ring's displacement every this many steps; None records no snapshots.
+    pub snapshot_every: Option<usize>,
+    /// The wave-front threshold as a fraction of the hit element's peak (0 < fraction < 1).
+    pub front_fraction: f64,
+    /// Run even above the stability limit (to watch an unstable integrator blow up).
+    pub allow_unstable: bool,
+}
+
+impl Default for RunConfig {
+    fn default() -> RunConfig {
+        RunConfig {
+            duration: 0.05,
+            dt: None,
+            integrator: Integrator::SymplecticEuler,
+            sensors: None,
+            record_every: 1,
+            snapshot_every: None,
+            front_fraction: 0.05,
+            allow_unstable: false,
+        }
+    }
+}
+
+/// Sizes and step of a checked run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub dt: f64,
+    pub n_steps: u64,
+    pub n_records: usize,
+    pub n_snapshots: usize,
+    pub sensors: Vec<usize>,
+    pub n_elements: usize,
+}
+
+/// What a batch of runs produced. Arrays are row-major with the batch index first:
+/// `displacement[b][record][sensor]`, `snapshots[b][snapshot][element]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BatchOutput {
+    pub plan: Plan,
+    pub batch: usize,
+    /// Record times, s (n_records).
+    pub t: Vec<f64>,
+    pub displacement: Vec<f64>,
+    pub velocity: Vec<f64>,
+    pub acceleration: Vec<f64>,
+    /// Snapshot times, s (n_snapshots).
+    pub snapshot_t: Vec<f64>,
+    pub snapshots: Vec<f64>,
+    /// Arrival times, s (batch × n_sensors; NaN where no front came or no hammer).
+    pub arrival_time: Vec<f64>,
+    /// Front speed, m/s (batch).
+    pub front_speed: Vec<f64>,
+    /// Arrival at the point opposite the hit, s (batch).
+    pub half_delay: Vec<f64>,
+    /// The integrator's stability limit for each ring, s.
+    pub stability_limit: Vec<f64>,
+}
+
+const MAX_STEPS: u64 = 1 << 40;
+const HEALTH_EVERY: u64 = 8;
+const CONTROL_EVERY: u64 = 1024;
+/// Slack over the physical bound of the displacement before a run is called diverged: numerical
+/// integrators inside their limit stay within a modest factor of it; a blow-up passes it fast.
+const BOUND_SLACK: f64 = 1e6;
+
+fn plan(rings: &[Ring], excitation: &Excitation, cfg: &RunConfig) -> Result<Plan> {
+    let first = rings
+        .first()
+        .ok_or_else(|| Error::InvalidParameter("the batch holds no tyre".into()))?;
+    let n = first.n();
+    if let Some((k, r)) = rings.iter().enumerate().find(|(_, r)| r.n() != n) {
+        return invalid(format!(
+            "every tyre of a batch needs the same number of elements: tyre 0 has {n}, tyre {k} has {}",
+            r.n()
+        ));
+    }
+    for (k, r) in rings.iter().enumerate() {
+        excitation.validate(r).map_err(|e| in_batch(e, k, rings.len()))?;
+    }
+    if !(cfg.duration.is_finite() && cfg.duration >= 0.0) {
+        return invalid(format!("duration = {} s must be finite and not negative", cfg.duration));
+    }
+    let dt = match cfg.dt {
+        Some(dt) => {
+            if !(dt.is_finite() && dt > 0.0) {
+                return invalid(format!("dt = {dt} s must be positive and finite"));
+            }
+            dt
+        }
+        None => rings
+            .iter()
+            .map(|r| default_dt(r, cfg.integrator, excitation.pulse_duration()))
+            .fold(f64::INFINITY, f64::min),
+    };
+    if cfg.record_every == 0 {
+        return invalid("record_every must be at least 1");
+    }
+    if cfg.snapshot_every == Some(0) {
+        return invalid("snapshot_every must be at least 1 (or None for no snapshots)");
+    }
+    if !(cfg.front_fraction > 0.0 && cfg.front_fraction < 1.0) {
+        return invalid(format!(
+            "front_fraction = {} must lie strictly between 0 and 1",
+            cfg.front_fraction
+        ));
+    }
+    let sensors = match &cfg.sensors {
+        Some(s) => s.clone(),
+        None => vec![0, n / 4, n / 2, 3 * n / 4],
+    };
+    if sensors.is_empty() {
+        return invalid("at least one sensor is needed");
+    }
+    if let Some(&s) = sensors.iter().find(|&&s| s >= n) {
+        return invalid(format!(
+            "sensor element {s} is out of range: the ring has elements 0..{}",
+            n - 1
+        ));
+    }
+    let steps = (cfg.duration / dt).round();
+    if steps > MAX_STEPS as f64 {
+        return invalid(format!(
+            "duration/dt = {steps:.3e} steps is more than this kernel runs in one call ({MAX_STEPS})"
+        ));
+    }
+    let n_steps = steps as u64;
+    let n_records = (n_steps / cfg.record_every as u64 + 1) as usize;
+    let n_snapshots = cfg
+        .snapshot_every
+        .map_or(0, |s| (n_steps / s as u64 + 1) as usize);
+    Ok(Plan {
+        dt,
+        n_steps,
+        n_records,
+        n_snapshots,
+        sensors,
+        n_elements: n,
+    })
+}
+
+fn in_batch(e: Error, k: usize, batch: usize) -> Error {
+    if batch == 1 {
+        return e;
+    }
+    match e {
+        Error::InvalidParameter(m) => Error::InvalidParameter(format!("tyre {k} of the batch: {m}")),
+        Error::UnstableStep {
+            integrator,
+            dt,
+            limit,
+            advice,
+        } => Error::UnstableStep {
+            integrator,
+            dt,
+            limit,
+            advice: format!("(tyre {k} of the batch) {advice}"),
+        },
+        Error::Divergence { step, time, detail } => Error::Divergence {
+            step,
+            time,
+            detail: format!("tyre {k} of the batch: {detail}"),
+        },
+        other => other,
+    }
+}
+
+/// Bytes a batch run will allocate, from its plan.
+pub fn estimate_bytes(plan: &Plan, batch: usize, integrator: Integrator, uniform: bool) -> u128 {
+    let f = 8u128;
+    let per_ring = 3 * plan.n_records as u128 * plan.sensors.len() as u128
+        + plan.n_snapshots as u128 * plan.n_elements as u128
+        + plan.sensors.len() as u128
+        + 3;
+    let n = plan.n_elements as u128;
+    let working = match (integrator, uniform) {
+        (Integrator::Exact, false) => 9 * n * n + 8 * n,
+        (Integrator::Exact, true) => n * n + 8 * n,
+        _ => 8 * n,
+    } * rayon::current_num_threads() as u128;
+    f * (batch as u128 * per_ring + plan.n_records as u128 + plan.n_snapshots as u128 + working)
+}
+
+fn try_zeros(len: usize) -> Result<Vec<f64>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| Error::TooLarge {
+        bytes: 8 * len as u128,
+        available: crate::memory::available_bytes().unwrap_or(0),
+    })?;
+    v.resize(len, 0.0);
+    Ok(v)
+}
+
+/// The slices of the batch output that belong to one ring.
+struct RingOut<'o> {
+    displacement: &'o mut [f64],
+    velocity: &'o mut [f64],
+    acceleration: &'o mut [f64],
+    snapshots: &'o mut [f64],
+}
+
+/// Run one ring, writing its records into `out`.
+fn run_ring(
+    ring: &Ring,
+    excitation: &Excitation,
+    cfg: &RunConfig,
+    plan: &Plan,
+    limit: f64,
+    out: RingOut<'_>,
+    control: &Control,
+) -> Result<FrontSummary> {
+    let n = ring.n();
+    let dt = plan.dt;
+    let n_sens = plan.sensors.len();
+    let mut x0 = vec![0.0; n];
+    let mut v0 = vec![0.0; n];
+    excitation.initial_state(ring, &mut x0, &mut v0);
+    let mut stepper = Stepper::new(ring, cfg.integrator, dt);
+    stepper.set_state(&x0, &v0);
+
+    // the largest displacement a passive ring can reach from this excitation, m
+    let energy = excitation.energy_bound(ring, &x0, &v0);
+    let m_min = ring.mass.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+    let v_max = (2.0 * energy / m_min).sqrt();
+    let x_start = x0.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    let bound = BOUND_SLACK * (x_start + v_max * plan.n_steps as f64 * dt);
+    let check_growth = !cfg.allow_unstable;
+
+    let mut detector = excitation
+        .hit_element()
+        .map(|hit| FrontDetector::new(ring, hit, &plan.sensors, cfg.front_fraction));
+    let mut force = vec![0.0; n];
+    let mut forced_element: Option<usize> = None;
+    let (mut rec, mut snap) = (0usize, 0usize);
+    let record_every = cfg.record_every as u64;
+    let snapshot_every = cfg.snapshot_every.map(|s| s as u64);
+    let mut since_control = 0u64;
+
+    for k in 0..=plan.n_steps {
+        let t = k as f64 * dt;
+        // the external force at t_k, kept as a full vector that is non-zero on one element at most
+        if let Some(i) = forced_element.take() {
+            force[i] = 0.0;
+        }
+        if let Some((i, value)) = excitation.force(t) {
+            force[i] = value;
+            forced_element = Some(i);
+        }
+        let f = forced_element.map(|_| force.as_slice());
+
+        if k % record_every == 0 {
+            let row = rec * n_sens;
+            for (s, &e) in plan.sensors.iter().enumerate() {
+                out.displacement[row + s] = stepper.displacement(e);
+                out.velocity[row + s] = stepper.velocity(e);
+                out.acceleration[row + s] = stepper.acceleration(e, f);
+            }
+            rec += 1;
+        }
+        if let Some(every) = snapshot_every {
+            if k % every == 0 {
+                stepper.displacements(&mut out.snapshots[snap * n..(snap + 1) * n]);
+                snap += 1;
+            }
+        }
+        if let Some(d) = detector.as_mut() {
+            d.update(t, dt, |i| stepper.displacement(i));
+        }
+        if k % HEALTH_EVERY == 0 || k == plan.n_steps {
+            let (big, finite) = stepper.health();
+            if !finite || (check_growth && big > bound) {
+                let what = if finite {
+                    format!(
+                        "|x| reached {big:.3e} m, beyond anything this excitation can cause \
+                         ({:.3e} m)",
+                        bound / BOUND_SLACK
+                    )
+                } else {
+                    "the state is no longer finite".to_string()
+                };
+                return Err(Error::Divergence {
+                    step: k,
+                    time: t,
+                    detail: format!(
+                        "{what}; {} with dt = {dt:.3e} s (stability limit for this tyre: {})",
+                        cfg.integrator.name(),
+                        describe_limit(limit)
+                    ),
+                });
+            }
+        }
+        if k == plan.n_steps {
+            break;
+        }
+        stepper.step(f);
+        since_control += 1;
+        if since_control == CONTROL_EVERY {
+            control.add_steps(since_control);
+            since_control = 0;
+            if control.is_cancelled() {
+                return Err(Error::Cancelled);
+            }
+        }
+    }
+    control.add_steps(since_control);
+    Ok(match detector {
+        Some(d) => d.finish(ring),
+        None => FrontSummary {
+            arrival_time: vec![f64::NAN; n_sens],
+            front_speed: f64::NAN,
+            half_delay: f64::NAN,
+        },
+    })
+}
+
+fn describe_limit(limit: f64) -> String {
+    if limit.is_infinite() {
+        "none".into()
+    } else if limit == 0.0 {
+        "no stable step".into()
+    } else {
+        format!("dt < {limit:.3e} s")
+    }
+}
+
+/// Check a run without running it: its plan and the stability limit of each ring.
+pub fn prepare(rings: &[Ring], excitation: &Excitation, cfg: &RunConfig) -> Result<(Plan, Vec<f64>)> {
+    let plan = plan(rings, excitation, cfg)?;
+    let mut limits = Vec::with_capacity(rings.len());
+    for (k, r) in rings.iter().enumerate() {
+        let limit = check_step(r, cfg.integrator, plan.dt, cfg.allow_unstable)
+            .map_err(|e| in_batch(e, k, rings.len()))?;
+        limits.push(limit);
+    }
+    Ok((plan, limits))
+}
+
+/// Run every ring of a batch with one excitation and one configuration, in parallel over rings.
+/// Results are bit-identical for any number of threads: each ring is stepped by one thread alone.
+pub fn simulate_batch(
+    rings: &[Ring],
+    excitation: &Excitation,
+    cfg: &RunConfig,
+    threads: Option<usize>,
+    control: &Control,
+) -> Result<BatchOutput> {
+    let (plan, limits) = prepare(rings, excitation, cfg)?;
+    let batch = rings.len();
+    let uniform = rings.iter().all(|r| r.as_uniform().is_some());
+    check_fits(estimate_bytes(&plan, batch, cfg.integrator, uniform))?;
+    let n_sens = plan.sensors.len();
+    let rec_len = plan.n_records * n_sens;
+    let snap_len = plan.n_snapshots * plan.n_elements;
+    let mut displacement = try_zeros(batch * rec_len)?;
+    let mut velocity = try_zeros(batch * rec_len)?;
+    let mut acceleration = try_zeros(batch * rec_len)?;
+    let mut snapshots = try_zeros(batch * snap_len)?;
+
+    let mut outs: Vec<RingOut<'_>> = Vec::with_capacity(batch);
+    {
+        let (mut d, mut v, mut a, mut s) = (
+            displacement.as_mut_slice(),
+            velocity.as_mut_slice(),
+            acceleration.as_mut_slice(),
+            snapshots.as_mut_slice(),
+        );
+        for _ in 0..batch {
+            let (d0, d1) = d.split_at_mut(rec_len);
+            let (v0, v1) = v.split_at_mut(rec_len);
+            let (a0, a1) = a.split_at_mut(rec_len);
+            let (s0, s1) = s.split_at_mut(snap_len);
+            outs.push(RingOut {
+                displacement: d0,
+                velocity: v0,
+                acceleration: a0,
+                snapshots: s0,
+            });
+            (d, v, a, s) = (d1, v1, a1, s1);
+        }
+    }
+
+    let work = |jobs: Vec<(usize, RingOut<'_>)>| -> Vec<Result<FrontSummary>> {
+        jobs.into_par_iter()
+            .map(|(k, out)| run_ring(&rings[k], excitation, cfg, &plan, limits[k], out, control))
+            .collect()
+    };
+    let jobs: Vec<_> = outs.into_iter().enumerate().collect();
+    let results = if batch == 1 {
+        jobs.into_iter()
+            .map(|(k, out)| run_ring(&rings[k], excitation, cfg, &plan, limits[k], out, control))
+            .collect()
+    } else {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.unwrap_or(0))
+            .build()
+            .map_err(|e| Error::InvalidParameter(format!("cannot start the worker threads: {e}")))?;
+        pool.install(|| work(jobs))
+    };
+
+    let mut arrival_time = Vec::with_capacity(batch * n_sens);
+    let mut front_speed = Vec::with_capacity(batch);
+    let mut half_delay = Vec::with_capacity(batch);
+    for (k, r) in results.into_iter().enumerate() {
+        let s = r.map_err(|e| in_batch(e, k, batch))?;
+        arrival_time.extend_from_slice(&s.arrival_time);
+        front_speed.push(s.front_speed);
+        half_delay.push(s.half_delay);
+    }
+    let t = (0..plan.n_records)
+        .map(|r| (r * cfg.record_every) as f64 * plan.dt)
+        .collect();
+    let snapshot_t = (0..plan.n_snapshots)
+        .map(|r| (r * cfg.snapshot_every.unwrap_or(1)) as f64 * plan.dt)
+        .collect();
+    Ok(BatchOutput {
+        plan,
+        batch,
+        t,
+        displacement,
+        velocity,
+        acceleration,
+        snapshot_t,
+        snapshots,
+        arrival_time,
+        front_speed,
+        half_delay,
+        stability_limit: limits,
+    })
+}
+
+/// Run one ring.
+pub fn simulate(
+    ring: &Ring,
+    excitation: &Excitation,
+    cfg: &RunConfig,
+    control: &Control,
+) -> Result<BatchOutput> {
+    simulate_batch(std::slice::from_ref(ring), excitation, cfg, Some(1), control)
+}
+
+/// The stability limit of an integrator for a ring, s (re-exported for callers that only ask).
+pub fn limit_of(ring: &Ring, integrator: Integrator) -> f64 {
+    stability_limit(ring, integrator)
+}

@@ -1,0 +1,223 @@
+//! Stability limits of the integrators (PHYSICS.md §4) and the default step.
+
+use crate::error::{Error, Result};
+use crate::integrator::Integrator;
+use crate::modal::{max_omega, state_matrix, uniform_orders, OrderOscillator};
+use crate::ring::Ring;
+use nalgebra::DMatrix;
+
+/// Largest stable step of explicit Euler for one damped oscillator: |1 + λ dt| < 1 for both roots.
+fn euler_limit(o: &OrderOscillator) -> f64 {
+    let (w, s) = (o.omega, o.sigma);
+    if w == 0.0 {
+        // a free mode: λ = 0 (drift, not growth) and λ = −2σ
+        return if s > 0.0 { 1.0 / s } else { f64::INFINITY };
+    }
+    if s < w {
+        2.0 * s / (w * w)
+    } else {
+        2.0 / (s + (s * s - w * w).sqrt())
+    }
+}
+
+/// Largest stable step of symplectic Euler for one damped oscillator (Jury criterion):
+/// dt < 2/(√(ω²+σ²)+σ), which is 2/ω undamped and (2/ω)(√(1+ζ²)−ζ) in general.
+fn symplectic_limit(o: &OrderOscillator) -> f64 {
+    let r = (o.omega * o.omega + o.sigma * o.sigma).sqrt() + o.sigma;
+    if r > 0.0 {
+        2.0 / r
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The largest stable step of `integrator` on `ring`, s: infinite for `exact`, 0 when no step is stable.
+pub fn stability_limit(ring: &Ring, integrator: Integrator) -> f64 {
+    match integrator {
+        Integrator::Exact => f64::INFINITY,
+        Integrator::Euler | Integrator::SymplecticEuler => {
+            let per_mode = match integrator {
+                Integrator::Euler => euler_limit,
+                _ => symplectic_limit,
+            };
+            match ring.as_uniform() {
+                Some(u) => uniform_orders(&u, ring.n())
+                    .iter()
+                    .map(per_mode)
+                    .fold(f64::INFINITY, f64::min),
+                None if integrator == Integrator::Euler => general_euler_limit(ring),
+                None => general_symplectic_limit(ring),
+            }
+        }
+    }
+}
+
+fn general_euler_limit(ring: &Ring) -> f64 {
+    let eig = crate::modal::damped_eigenvalues(ring);
+    let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    let mut limit = f64::INFINITY;
+    for l in eig {
+        let mag2 = l.norm_sqr();
+        if mag2 <= (1e-12 * scale).powi(2) {
+            continue; // a free mode drifts, it does not grow
+        }
+        if l.re >= -1e-12 * scale {
+            return 0.0;
+        }
+        limit = limit.min(-2.0 * l.re / mag2);
+    }
+    limit
+}
+
+/// Spectral radius of the symplectic-Euler amplification matrix at step h.
+fn symplectic_radius(j: &DMatrix<f64>, n: usize, h: f64) -> f64 {
+    // With a = −M⁻¹K x − M⁻¹C v: v' = v + h a(x, v), x' = x + h v'.
+    let a = j.view((n, 0), (n, n));
+    let b = j.view((n, n), (n, n));
+    let id = DMatrix::<f64>::identity(n, n);
+    let vv = &id + b * h; // ∂v'/∂v
+    let vx = a * h; // ∂v'/∂x
+    let xx = &id + &vx * h;
+    let xv = &vv * h;
+    let mut g = DMatrix::zeros(2 * n, 2 * n);
+    g.view_mut((0, 0), (n, n)).copy_from(&xx);
+    g.view_mut((0, n), (n, n)).copy_from(&xv);
+    g.view_mut((n, 0), (n, n)).copy_from(&vx);
+    g.view_mut((n, n), (n, n)).copy_from(&vv);
+    g.complex_eigenvalues()
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0, f64::max)
+}
+
+fn general_symplectic_limit(ring: &Ring) -> f64 {
+    let w = max_omega(ring);
+    if w == 0.0 {
+        return f64::INFINITY;
+    }
+    let j = state_matrix(ring);
+    let n = ring.n();
+    let stable = |h: f64| symplectic_radius(&j, n, h) <= 1.0 + 1e-9;
+    // Damping only lowers the limit below the undamped 2/ω_max.
+    let mut hi = 2.0 / w;
+    if stable(hi * (1.0 - 1e-9)) {
+        return hi;
+    }
+    let mut lo = 0.0;
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if stable(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-10 * hi {
+            break;
+        }
+    }
+    lo
+}
+
+/// Refuse a step at or above the stability limit (unless the caller asked to watch it blow up).
+pub fn check_step(ring: &Ring, integrator: Integrator, dt: f64, allow_unstable: bool) -> Result<f64> {
+    let limit = stability_limit(ring, integrator);
+    if allow_unstable || dt < limit {
+        return Ok(limit);
+    }
+    let advice = if limit == 0.0 {
+        "it has a mode without damping (explicit Euler amplifies every undamped oscillation by \
+         √(1+ω²dt²) per step): use integrator 'symplectic_euler' or 'exact', add damping, or pass \
+         allow_unstable=True to watch it blow up"
+            .to_string()
+    } else {
+        format!(
+            "use dt below {:.3e} s (dt=None picks a safe step), or integrator 'exact', which is \
+             unconditionally stable, or pass allow_unstable=True to watch it blow up",
+            limit
+        )
+    };
+    Err(Error::UnstableStep {
+        integrator: integrator.name(),
+        dt,
+        limit,
+        advice,
+    })
+}
+
+/// Round down to 1, 2 or 5 times a power of ten, so default steps and record times are round numbers.
+fn round_down_125(x: f64) -> f64 {
+    let e = x.log10().floor() as i32;
+    // dividing by a positive power of ten keeps round values exact (5/1e6 is the double nearest 5e-6)
+    let scale = |d: f64| if e < 0 { d / 10f64.powi(-e) } else { d * 10f64.powi(e) };
+    let m = x / scale(1.0);
+    let d = if m >= 5.0 {
+        5.0
+    } else if m >= 2.0 {
+        2.0
+    } else {
+        1.0
+    };
+    scale(d)
+}
+
+/// A safe default step, s: a twentieth of the undamped symplectic limit (ω_max dt ≤ 0.1, accurate as
+/// well as stable), at most a quarter of the integrator's own limit, and `pulse`/20 for a pulse that
+/// must be resolved; rounded down to 1-2-5.
+pub fn default_dt(ring: &Ring, integrator: Integrator, pulse: Option<f64>) -> f64 {
+    let w = max_omega(ring);
+    let mut dt = if w > 0.0 { 0.1 / w } else { 1e-4 };
+    let limit = stability_limit(ring, integrator);
+    if limit > 0.0 {
+        dt = dt.min(0.25 * limit);
+    }
+    if let Some(tau) = pulse.filter(|&t| t > 0.0) {
+        dt = dt.min(tau / 20.0);
+    }
+    round_down_125(dt)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ring::Uniform;
+
+    fn preset(d_f: f64, d_n: f64) -> Uniform {
+        Uniform {
+            mass: 0.05,
+            s_f: 11724.0,
+            d_f,
+            s_n: 206831.0,
+            d_n,
+            s_b: 0.0,
+        }
+    }
+
+    #[test]
+    fn undamped_symplectic_limit_is_two_over_omega_max() {
+        let r = Ring::uniform(72, 0.6, preset(0.0, 0.0)).unwrap();
+        let w = max_omega(&r);
+        let l = stability_limit(&r, Integrator::SymplecticEuler);
+        assert!((l - 2.0 / w).abs() < 1e-15 / w);
+        assert_eq!(stability_limit(&r, Integrator::Euler), 0.0);
+        assert!(stability_limit(&r, Integrator::Exact).is_infinite());
+    }
+
+    #[test]
+    fn general_limits_match_closed_form_on_a_uniform_ring() {
+        let u = preset(0.8, 0.9);
+        let uniform = Ring::uniform(12, 0.6, u).unwrap();
+        let euler = stability_limit(&uniform, Integrator::Euler);
+        let sympl = stability_limit(&uniform, Integrator::SymplecticEuler);
+        let ge = general_euler_limit(&uniform);
+        let gs = general_symplectic_limit(&uniform);
+        assert!((ge - euler).abs() < 1e-6 * euler, "{ge} {euler}");
+        assert!((gs - sympl).abs() < 1e-6 * sympl, "{gs} {sympl}");
+    }
+
+    #[test]
+    fn rounding() {
+        assert_eq!(round_down_125(2.44e-5), 2e-5);
+        assert_eq!(round_down_125(7.0e-6), 5e-6);
+        assert_eq!(round_down_125(1.9e-3), 1e-3);
+    }
+}

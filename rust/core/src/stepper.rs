@@ -1,0 +1,148 @@
+//! One interface over the integrators: advance the state by one step, read elements.
+
+use crate::exact::{DensePropagator, ModalPropagator};
+use crate::integrator::Integrator;
+use crate::ring::{ForceLaw, Ring};
+
+enum Engine<'a> {
+    /// Euler or symplectic Euler, state in element coordinates.
+    Explicit {
+        symplectic: bool,
+        law: ForceLaw<'a>,
+        x: Vec<f64>,
+        v: Vec<f64>,
+        a: Vec<f64>,
+    },
+    Modal(Box<ModalPropagator>),
+    Dense(Box<DensePropagator>),
+}
+
+/// A ring being stepped by one integrator with a fixed step.
+pub struct Stepper<'a> {
+    ring: &'a Ring,
+    dt: f64,
+    engine: Engine<'a>,
+}
+
+impl<'a> Stepper<'a> {
+    pub fn new(ring: &'a Ring, integrator: Integrator, dt: f64) -> Stepper<'a> {
+        let n = ring.n();
+        let engine = match integrator {
+            Integrator::Euler | Integrator::SymplecticEuler => Engine::Explicit {
+                symplectic: integrator == Integrator::SymplecticEuler,
+                law: ForceLaw::new(ring),
+                x: vec![0.0; n],
+                v: vec![0.0; n],
+                a: vec![0.0; n],
+            },
+            Integrator::Exact => match ring.as_uniform() {
+                Some(u) => Engine::Modal(Box::new(ModalPropagator::new(&u, n, dt))),
+                None => Engine::Dense(Box::new(DensePropagator::new(ring, dt))),
+            },
+        };
+        Stepper { ring, dt, engine }
+    }
+
+    pub fn set_state(&mut self, x0: &[f64], v0: &[f64]) {
+        let n = self.ring.n();
+        match &mut self.engine {
+            Engine::Explicit { x, v, .. } => {
+                x.copy_from_slice(x0);
+                v.copy_from_slice(v0);
+            }
+            Engine::Modal(m) => m.set_state(x0, v0),
+            Engine::Dense(d) => {
+                d.z.rows_mut(0, n).copy_from_slice(x0);
+                d.z.rows_mut(n, n).copy_from_slice(v0);
+            }
+        }
+    }
+
+    /// Advance from t_k to t_k + dt under the force f(t_k) (None: no external force).
+    pub fn step(&mut self, f: Option<&[f64]>) {
+        let dt = self.dt;
+        match &mut self.engine {
+            Engine::Explicit {
+                symplectic,
+                law,
+                x,
+                v,
+                a,
+            } => {
+                law.acceleration(self.ring, x, v, f, a);
+                if *symplectic {
+                    for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(a.iter()) {
+                        *vi += dt * ai;
+                        *xi += dt * *vi;
+                    }
+                } else {
+                    for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(a.iter()) {
+                        *xi += dt * *vi;
+                        *vi += dt * ai;
+                    }
+                }
+            }
+            Engine::Modal(m) => m.step(f),
+            Engine::Dense(d) => d.step(f),
+        }
+    }
+
+    /// Displacement of element i, m.
+    pub fn displacement(&self, i: usize) -> f64 {
+        match &self.engine {
+            Engine::Explicit { x, .. } => x[i],
+            Engine::Modal(m) => m.element(i, &m.q),
+            Engine::Dense(d) => d.z[i],
+        }
+    }
+
+    /// Velocity of element i, m/s.
+    pub fn velocity(&self, i: usize) -> f64 {
+        match &self.engine {
+            Engine::Explicit { v, .. } => v[i],
+            Engine::Modal(m) => m.element(i, &m.p),
+            Engine::Dense(d) => d.z[self.ring.n() + i],
+        }
+    }
+
+    /// Acceleration of element i in the current state under force f, m/s².
+    pub fn acceleration(&mut self, i: usize, f: Option<&[f64]>) -> f64 {
+        let ring = self.ring;
+        let fi = f.map_or(0.0, |f| f[i]);
+        match &mut self.engine {
+            Engine::Explicit { x, v, .. } => (ring.element_force(i, x, v) + fi) / ring.mass[i],
+            Engine::Modal(m) => m.acceleration(i, f),
+            Engine::Dense(d) => d.acceleration(i, f),
+        }
+    }
+
+    /// The displacement of every element into `x`.
+    pub fn displacements(&self, x: &mut [f64]) {
+        match &self.engine {
+            Engine::Explicit { x: s, .. } => x.copy_from_slice(s),
+            Engine::Modal(m) => {
+                for (i, xi) in x.iter_mut().enumerate() {
+                    *xi = m.element(i, &m.q);
+                }
+            }
+            Engine::Dense(d) => x.copy_from_slice(&d.z.as_slice()[..self.ring.n()]),
+        }
+    }
+
+    /// (largest |x_i| or an upper bound of it, whether every state value is finite).
+    pub fn health(&self) -> (f64, bool) {
+        match &self.engine {
+            Engine::Explicit { x, v, .. } => {
+                let big = x.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+                let finite = x.iter().chain(v.iter()).all(|e| e.is_finite());
+                (big, finite)
+            }
+            Engine::Modal(m) => (m.displacement_norm(), m.is_finite()),
+            Engine::Dense(d) => {
+                let n = self.ring.n();
+                let big = d.z.rows(0, n).iter().fold(0.0f64, |m, e| m.max(e.abs()));
+                (big, d.z.iter().all(|e| e.is_finite()))
+            }
+        }
+    }
+}

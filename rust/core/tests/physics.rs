@@ -1,0 +1,150 @@
+//! Physics oracles for the kernel: closed forms, the exact integrator, symmetry, batches.
+
+use tyre_ring_core::modal::uniform_order;
+use tyre_ring_core::{simulate, simulate_batch, Control, Error, Excitation, Integrator, Ring, RunConfig, Uniform};
+
+fn preset() -> Uniform {
+    Uniform {
+        mass: 0.05,
+        s_f: 0.05 * 234_483.18,
+        d_f: 0.05 * 15.7,
+        s_n: 0.05 * 4_136_620.9,
+        d_n: 0.05 * 4_136_620.9 * 1.86e-5,
+        s_b: 0.0,
+    }
+}
+
+fn undamped() -> Uniform {
+    Uniform { d_f: 0.0, d_n: 0.0, ..preset() }
+}
+
+fn cfg(integrator: Integrator, duration: f64, dt: f64) -> RunConfig {
+    RunConfig {
+        duration,
+        dt: Some(dt),
+        integrator,
+        snapshot_every: None,
+        ..RunConfig::default()
+    }
+}
+
+#[test]
+fn exact_follows_the_closed_form_mode_even_at_a_large_step() {
+    for (u, dt) in [(undamped(), 1e-5), (undamped(), 3.7e-3), (preset(), 2e-3)] {
+        let ring = Ring::uniform(72, 0.6, u).unwrap();
+        for order in [0usize, 1, 4, 17, 36] {
+            let amp = 1e-3;
+            let exc = Excitation::ModeShape { order, amplitude: amp, phase: 0.0 };
+            let mut c = cfg(Integrator::Exact, 200.0 * dt, dt);
+            c.sensors = Some((0..72).collect());
+            let out = simulate(&ring, &exc, &c, &Control::new()).unwrap();
+            let o = uniform_order(&u, 72, order);
+            let wd = (o.omega * o.omega - o.sigma * o.sigma).sqrt();
+            let mut worst: f64 = 0.0;
+            for (r, &t) in out.t.iter().enumerate() {
+                // x(t) = A cos(nθ) e^{-σt} (cos ω_d t + σ/ω_d sin ω_d t)
+                let time = (-o.sigma * t).exp() * ((wd * t).cos() + o.sigma / wd * (wd * t).sin());
+                for i in 0..72 {
+                    let theta = 2.0 * std::f64::consts::PI * ((i * order) % 72) as f64 / 72.0;
+                    let expect = amp * theta.cos() * time;
+                    worst = worst.max((out.displacement[r * 72 + i] - expect).abs());
+                }
+            }
+            assert!(worst < 1e-15 * 200.0, "order {order} dt {dt}: error {worst:e}");
+        }
+    }
+}
+
+fn hammer_error(integrator: Integrator, dt: f64) -> f64 {
+    let ring = Ring::uniform(72, 0.6, preset()).unwrap();
+    let exc = Excitation::Hammer { element: 0, impulse: 1e-2, duration: 0.0 };
+    let c = cfg(integrator, 0.01, dt);
+    let reference = simulate(&ring, &exc, &cfg(Integrator::Exact, 0.01, dt), &Control::new()).unwrap();
+    let out = simulate(&ring, &exc, &c, &Control::new()).unwrap();
+    let scale = reference.displacement.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    out.displacement
+        .iter()
+        .zip(&reference.displacement)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+        / scale
+}
+
+#[test]
+fn euler_and_symplectic_converge_at_first_order() {
+    for integrator in [Integrator::Euler, Integrator::SymplecticEuler] {
+        let e1 = hammer_error(integrator, 4e-6);
+        let e2 = hammer_error(integrator, 2e-6);
+        let ratio = e1 / e2;
+        assert!((1.8..2.2).contains(&ratio), "{integrator:?}: {e1:e} / {e2:e} = {ratio}");
+    }
+}
+
+#[test]
+fn hammer_fronts_meet_at_the_opposite_point_together() {
+    let ring = Ring::uniform(72, 0.6, preset()).unwrap();
+    let exc = Excitation::Hammer { element: 5, impulse: 1e-2, duration: 0.0 };
+    let mut c = cfg(Integrator::SymplecticEuler, 0.03, 2e-6);
+    c.sensors = Some(vec![5, 23, 41, 64, 59, 18]); // 23|59 and 18|64 mirror about the hit point
+    let out = simulate(&ring, &exc, &c, &Control::new()).unwrap();
+    let a = &out.arrival_time;
+    assert_eq!(a[1], a[4], "mirror sensors agree");
+    assert_eq!(a[3], a[5], "mirror sensors agree");
+    assert!(a[5] < a[1] && a[1] < a[2], "fronts move outward: {a:?}");
+    for r in 0..out.plan.n_records {
+        assert_eq!(out.displacement[r * 6 + 1], out.displacement[r * 6 + 4]);
+    }
+    let half = out.half_delay[0];
+    assert_eq!(half, a[2]);
+    let speed_kmh = std::f64::consts::PI * 0.6 / (2.0 * half) * 3.6;
+    assert!((0.013..0.020).contains(&half), "half delay {half}");
+    assert!((170.0..220.0).contains(&speed_kmh), "{speed_kmh}");
+    assert!((170.0..230.0).contains(&(out.front_speed[0] * 3.6)), "{}", out.front_speed[0] * 3.6);
+}
+
+#[test]
+fn batch_equals_single_runs_and_threads_do_not_change_bits() {
+    let rings: Vec<Ring> = (0..7)
+        .map(|k| Ring::uniform(24, 0.6, Uniform { s_n: preset().s_n * (1.0 + 0.1 * k as f64), ..preset() }).unwrap())
+        .collect();
+    let exc = Excitation::Hammer { element: 3, impulse: 1e-2, duration: 2e-4 };
+    let mut c = cfg(Integrator::SymplecticEuler, 0.01, 5e-6);
+    c.snapshot_every = Some(100);
+    let one = simulate_batch(&rings, &exc, &c, Some(1), &Control::new()).unwrap();
+    let two = simulate_batch(&rings, &exc, &c, Some(2), &Control::new()).unwrap();
+    assert_eq!(one, two);
+    let per = one.plan.n_records * 4;
+    for (k, r) in rings.iter().enumerate() {
+        let s = simulate(r, &exc, &c, &Control::new()).unwrap();
+        assert_eq!(s.displacement[..], one.displacement[k * per..(k + 1) * per]);
+        assert_eq!(s.front_speed[0].to_bits(), one.front_speed[k].to_bits());
+    }
+}
+
+#[test]
+fn unstable_steps_are_refused_and_blow_ups_reported() {
+    let ring = Ring::uniform(72, 0.6, undamped()).unwrap();
+    let exc = Excitation::Hammer { element: 0, impulse: 1e-2, duration: 0.0 };
+    let e = simulate(&ring, &exc, &cfg(Integrator::Euler, 0.01, 1e-7), &Control::new()).unwrap_err();
+    assert!(matches!(e, Error::UnstableStep { limit, .. } if limit == 0.0), "{e}");
+    let e = simulate(&ring, &exc, &cfg(Integrator::SymplecticEuler, 0.01, 1e-3), &Control::new()).unwrap_err();
+    assert!(matches!(e, Error::UnstableStep { limit, .. } if limit > 4e-4 && limit < 5e-4), "{e}");
+    let mut c = cfg(Integrator::SymplecticEuler, 1.0, 1e-3);
+    c.allow_unstable = true;
+    let e = simulate(&ring, &exc, &c, &Control::new()).unwrap_err();
+    assert!(matches!(e, Error::Divergence { .. }), "{e}");
+    assert!(e.to_string().contains("step"), "{e}");
+    // the paper's explicit Euler, allowed: grows, but a short run finishes and shows it
+    let mut c = cfg(Integrator::Euler, 0.01, 2e-6);
+    c.allow_unstable = true;
+    assert!(simulate(&ring, &exc, &c, &Control::new()).is_ok());
+}
+
+#[test]
+fn cancelled_runs_stop() {
+    let ring = Ring::uniform(72, 0.6, preset()).unwrap();
+    let exc = Excitation::Hammer { element: 0, impulse: 1e-2, duration: 0.0 };
+    let control = Control::new();
+    control.cancel();
+    let e = simulate(&ring, &exc, &cfg(Integrator::SymplecticEuler, 0.1, 2e-6), &control).unwrap_err();
+    assert_eq!(e, Error::Cancelled);
+}

@@ -1,0 +1,324 @@
+//! Python bindings of tyre-ring: convert and check arguments while attached, run the core with the
+//! GIL released, map the core's errors to the exceptions of `tyre_ring.errors`. No physics here.
+
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::panic::AssertUnwindSafe;
+use std::sync::mpsc;
+use std::time::Duration;
+use tyre_ring_core as core;
+
+pyo3::import_exception!(tyre_ring.errors, TyreRingError);
+pyo3::import_exception!(tyre_ring.errors, InvalidParameterError);
+pyo3::import_exception!(tyre_ring.errors, UnstableStepError);
+pyo3::import_exception!(tyre_ring.errors, DivergenceError);
+
+fn to_py(e: core::Error) -> PyErr {
+    let message = e.to_string();
+    match e {
+        core::Error::InvalidParameter(_) | core::Error::TooLarge { .. } => {
+            InvalidParameterError::new_err(message)
+        }
+        core::Error::UnstableStep { .. } => UnstableStepError::new_err(message),
+        core::Error::Divergence { .. } => DivergenceError::new_err(message),
+        core::Error::Cancelled => pyo3::exceptions::PyKeyboardInterrupt::new_err(message),
+    }
+}
+
+/// A 1-D float64 array from any array-like, or InvalidParameterError naming the argument.
+fn vector(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    let array: PyReadonlyArray1<'_, f64> = obj.extract().map_err(|_| {
+        InvalidParameterError::new_err(format!(
+            "{name} must be a 1-D float64 numpy array (got {})",
+            describe(obj)
+        ))
+    })?;
+    Ok(array.as_array().to_vec())
+}
+
+fn describe(obj: &Bound<'_, PyAny>) -> String {
+    if let Ok(a) = obj.cast::<numpy::PyUntypedArray>() {
+        format!("an array of dtype {} and shape {:?}", a.dtype(), a.shape())
+    } else {
+        obj.get_type()
+            .name()
+            .map_or_else(|_| "an object".into(), |n| n.to_string())
+    }
+}
+
+fn integrator_by_name(name: &str) -> PyResult<core::Integrator> {
+    core::Integrator::from_name(name).map_err(to_py)
+}
+
+/// A checked ring: construction validates every parameter (SI units; see tyre_ring.Tyre).
+#[pyclass(module = "tyre_ring._core", frozen)]
+struct Ring {
+    inner: core::Ring,
+}
+
+#[pymethods]
+impl Ring {
+    #[new]
+    #[pyo3(signature = (diameter, mass, s_f, d_f, s_n, d_n, s_b))]
+    fn new(
+        diameter: f64,
+        mass: &Bound<'_, PyAny>,
+        s_f: &Bound<'_, PyAny>,
+        d_f: &Bound<'_, PyAny>,
+        s_n: &Bound<'_, PyAny>,
+        d_n: &Bound<'_, PyAny>,
+        s_b: f64,
+    ) -> PyResult<Ring> {
+        let inner = core::Ring::new(
+            diameter,
+            vector(mass, "mass")?,
+            vector(s_f, "s_f")?,
+            vector(d_f, "d_f")?,
+            vector(s_n, "s_n")?,
+            vector(d_n, "d_n")?,
+            s_b,
+        )
+        .map_err(to_py)?;
+        Ok(Ring { inner })
+    }
+
+    /// Number of elements N.
+    #[getter]
+    fn n_elements(&self) -> usize {
+        self.inner.n()
+    }
+
+    /// True when every element and link has the same parameters.
+    #[getter]
+    fn is_uniform(&self) -> bool {
+        self.inner.as_uniform().is_some()
+    }
+
+    /// The largest stable step of an integrator on this ring, s (inf for "exact", 0 if none).
+    #[pyo3(signature = (integrator))]
+    fn stability_limit(&self, py: Python<'_>, integrator: &str) -> PyResult<f64> {
+        let i = integrator_by_name(integrator)?;
+        let ring = &self.inner;
+        Ok(py.detach(|| core::stability_limit(ring, i)))
+    }
+
+    /// The step dt=None picks, s.
+    #[pyo3(signature = (integrator, pulse_duration=None))]
+    fn default_dt(
+        &self,
+        py: Python<'_>,
+        integrator: &str,
+        pulse_duration: Option<f64>,
+    ) -> PyResult<f64> {
+        let i = integrator_by_name(integrator)?;
+        let ring = &self.inner;
+        Ok(py.detach(|| core::default_dt(ring, i, pulse_duration)))
+    }
+
+    /// The highest undamped circular frequency, rad/s.
+    fn max_omega(&self, py: Python<'_>) -> f64 {
+        let ring = &self.inner;
+        py.detach(|| core::modal::max_omega(ring))
+    }
+}
+
+/// What drives a run; built by the excitation classes of tyre_ring.simulate.
+#[pyclass(module = "tyre_ring._core", frozen)]
+struct Excitation {
+    inner: core::Excitation,
+}
+
+#[pymethods]
+impl Excitation {
+    /// A hammer on `element`: impulse N·s; duration 0 s is an ideal impulse, > 0 a half-sine pulse.
+    #[staticmethod]
+    #[pyo3(signature = (element, impulse, duration))]
+    fn hammer(element: usize, impulse: f64, duration: f64) -> Excitation {
+        Excitation {
+            inner: core::Excitation::Hammer {
+                element,
+                impulse,
+                duration,
+            },
+        }
+    }
+
+    /// Start at rest in x_i = amplitude·cos(order·θ_i − phase).
+    #[staticmethod]
+    #[pyo3(signature = (order, amplitude, phase))]
+    fn mode_shape(order: usize, amplitude: f64, phase: f64) -> Excitation {
+        Excitation {
+            inner: core::Excitation::ModeShape {
+                order,
+                amplitude,
+                phase,
+            },
+        }
+    }
+
+    /// Start from displacement x (m) and velocity v (m/s) of every element.
+    #[staticmethod]
+    #[pyo3(signature = (x, v))]
+    fn initial_state(x: &Bound<'_, PyAny>, v: &Bound<'_, PyAny>) -> PyResult<Excitation> {
+        Ok(Excitation {
+            inner: core::Excitation::InitialState {
+                x: vector(x, "x")?,
+                v: vector(v, "v")?,
+            },
+        })
+    }
+}
+
+/// Run `work` on a worker thread with the GIL released; meanwhile wake every 50 ms to let Python
+/// handle Ctrl-C (which cancels the run) and to report progress. A panic becomes TyreRingError.
+fn run_watched<T: Send>(
+    py: Python<'_>,
+    control: &core::Control,
+    total_steps: u64,
+    progress: Option<&Bound<'_, PyAny>>,
+    work: impl FnOnce() -> core::Result<T> + Send,
+) -> PyResult<T> {
+    let progress: Option<Py<PyAny>> = progress.map(|p| p.clone().unbind());
+    let mut interrupt: Option<PyErr> = None;
+    let outcome = py.detach(|| {
+        std::thread::scope(|scope| {
+            let (done_tx, done_rx) = mpsc::channel::<()>();
+            let handle = scope.spawn(move || {
+                let r = std::panic::catch_unwind(AssertUnwindSafe(work));
+                let _ = done_tx.send(());
+                r
+            });
+            loop {
+                match done_rx.recv_timeout(Duration::from_millis(50)) {
+                    Ok(()) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
+                    Err(mpsc::RecvTimeoutError::Timeout) => {}
+                }
+                Python::attach(|py| {
+                    if interrupt.is_none() {
+                        if let Err(e) = py.check_signals() {
+                            control.cancel();
+                            interrupt = Some(e);
+                        }
+                    }
+                    if let Some(p) = &progress {
+                        if let Err(e) = p.call1(py, (control.steps_done(), total_steps)) {
+                            control.cancel();
+                            interrupt.get_or_insert(e);
+                        }
+                    }
+                });
+            }
+            handle.join()
+        })
+    });
+    if let Some(e) = interrupt {
+        return Err(e);
+    }
+    match outcome {
+        Ok(Ok(r)) => r.map_err(to_py),
+        Ok(Err(_)) | Err(_) => Err(TyreRingError::new_err(
+            "internal error in the tyre-ring kernel (a bug: please report it with the inputs)",
+        )),
+    }
+}
+
+fn array<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    let a = PyArray1::from_vec(py, data);
+    Ok(a.reshape(shape.to_vec())?.into_any())
+}
+
+/// Run a batch of rings with one excitation. Returns a dict of arrays with a leading batch axis.
+#[pyfunction]
+#[pyo3(signature = (rings, excitation, *, duration, dt, integrator, sensors, record_every,
+                    snapshot_every, front_fraction, allow_unstable, threads, progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_batch<'py>(
+    py: Python<'py>,
+    rings: Vec<PyRef<'py, Ring>>,
+    excitation: PyRef<'py, Excitation>,
+    duration: f64,
+    dt: Option<f64>,
+    integrator: &str,
+    sensors: Option<Vec<i64>>,
+    record_every: i64,
+    snapshot_every: Option<i64>,
+    front_fraction: f64,
+    allow_unstable: bool,
+    threads: Option<usize>,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let index = |v: i64, what: &str| -> PyResult<usize> {
+        usize::try_from(v).map_err(|_| {
+            InvalidParameterError::new_err(format!("{what} = {v} must not be negative"))
+        })
+    };
+    let sensors = match sensors {
+        Some(s) => Some(
+            s.into_iter()
+                .map(|e| index(e, "sensor element"))
+                .collect::<PyResult<Vec<_>>>()?,
+        ),
+        None => None,
+    };
+    let cfg = core::RunConfig {
+        duration,
+        dt,
+        integrator: integrator_by_name(integrator)?,
+        sensors,
+        record_every: index(record_every, "record_every")?,
+        snapshot_every: snapshot_every.map(|s| index(s, "snapshot_every")).transpose()?,
+        front_fraction,
+        allow_unstable,
+    };
+    if threads == Some(0) {
+        return Err(InvalidParameterError::new_err("threads must be at least 1 (or None)"));
+    }
+    let rings: Vec<core::Ring> = rings.iter().map(|r| r.inner.clone()).collect();
+    let excitation = excitation.inner.clone();
+    let control = core::Control::new();
+    // check first (cheap, attached) so that the total for progress is known
+    let (plan, _) = py.detach(|| core::simulate::prepare(&rings, &excitation, &cfg)).map_err(to_py)?;
+    let total = plan.n_steps * rings.len() as u64;
+    let out = run_watched(py, &control, total, progress, || {
+        core::simulate_batch(&rings, &excitation, &cfg, threads, &control)
+    })?;
+    let b = out.batch;
+    let (nr, ns, nn, nsnap) = (
+        out.plan.n_records,
+        out.plan.sensors.len(),
+        out.plan.n_elements,
+        out.plan.n_snapshots,
+    );
+    let d = PyDict::new(py);
+    d.set_item("t", array(py, out.t, &[nr])?)?;
+    d.set_item("displacement", array(py, out.displacement, &[b, nr, ns])?)?;
+    d.set_item("velocity", array(py, out.velocity, &[b, nr, ns])?)?;
+    d.set_item("acceleration", array(py, out.acceleration, &[b, nr, ns])?)?;
+    d.set_item("snapshot_t", array(py, out.snapshot_t, &[nsnap])?)?;
+    d.set_item("snapshots", array(py, out.snapshots, &[b, nsnap, nn])?)?;
+    d.set_item("arrival_time", array(py, out.arrival_time, &[b, ns])?)?;
+    d.set_item("front_speed", array(py, out.front_speed, &[b])?)?;
+    d.set_item("half_delay", array(py, out.half_delay, &[b])?)?;
+    d.set_item("stability_limit", array(py, out.stability_limit, &[b])?)?;
+    d.set_item("sensors", out.plan.sensors)?;
+    d.set_item("dt", out.plan.dt)?;
+    d.set_item("n_steps", out.plan.n_steps)?;
+    Ok(d)
+}
+
+/// The names of the integrators the kernel knows.
+#[pyfunction]
+fn integrators() -> Vec<&'static str> {
+    core::Integrator::ALL.iter().map(|i| i.name()).collect()
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Ring>()?;
+    m.add_class::<Excitation>()?;
+    m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(integrators, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
