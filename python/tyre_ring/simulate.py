@@ -333,25 +333,24 @@ class TyreBatch:
         """The checked kernel rings (an error names the tyre that is wrong)."""
         if self.tyres is not None:
             return [t.ring for t in self.tyres]
-        base = self.base.element_arrays()
+        n = self.base.n_elements
+        arrays = self.base.element_arrays()
         rings = []
         for k in range(len(self)):
-            p = {name: base[name] for name in PER_ELEMENT}
-            p["diameter"] = self.base.diameter  # type: ignore[assignment]
-            p["s_b"] = self.base.s_b  # type: ignore[assignment]
-            for name in self.varied:
-                value = self._row(name, k)
-                p[name] = np.full(self.base.n_elements, value) if (
-                    name in PER_ELEMENT and isinstance(value, float)
-                ) else value
+            row = {name: self._row(name, k) for name in self.varied}
+            p = {
+                name: np.broadcast_to(np.asarray(row.get(name, arrays[name]), dtype=np.float64), (n,))
+                for name in PER_ELEMENT
+            }
+            diameter = float(row.get("diameter", self.base.diameter))
+            s_b = float(row.get("s_b", self.base.s_b))
             try:
-                rings.append(
-                    _core.Ring(
-                        p["diameter"], p["mass"], p["s_f"], p["d_f"], p["s_n"], p["d_n"], p["s_b"]
-                    )
+                ring = _core.Ring(
+                    diameter, p["mass"], p["s_f"], p["d_f"], p["s_n"], p["d_n"], s_b
                 )
             except InvalidParameterError as exc:
                 raise InvalidParameterError(f"tyre {k} of the batch: {exc}") from None
+            rings.append(ring)
         return rings
 
 

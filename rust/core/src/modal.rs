@@ -220,3 +220,109 @@ mod tests {
         }
     }
 }
+
+/// The modes of a ring: frequencies, damping and shapes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeSet {
+    /// Dominant circumferential order of each mode.
+    pub order: Vec<usize>,
+    /// Undamped circular frequency ω, rad/s.
+    pub omega: Vec<f64>,
+    /// Damped circular frequency √(ω²−σ²) (0 for an overdamped mode), rad/s.
+    pub damped_omega: Vec<f64>,
+    /// Damping ratio ζ.
+    pub damping_ratio: Vec<f64>,
+    /// 2 for the cosine/sine pairs of a uniform ring (listed once), else 1.
+    pub multiplicity: Vec<usize>,
+    /// Shapes, one column per mode, scaled to a largest |entry| of 1.
+    pub shapes: DMatrix<f64>,
+}
+
+/// Modes of a ring. A uniform ring lists every order 0..=N/2 once, from the closed forms, with the
+/// cosine shape; any other ring lists its N modes from the generalised symmetric problem, with
+/// damping from the eigenvalues of the damped state equation matched by frequency.
+pub fn modes(ring: &Ring) -> ModeSet {
+    let n = ring.n();
+    if let Some(u) = ring.as_uniform() {
+        let orders = uniform_orders(&u, n);
+        let mut shapes = DMatrix::zeros(n, orders.len());
+        for (c, o) in orders.iter().enumerate() {
+            for i in 0..n {
+                shapes[(i, c)] = (2.0 * PI * ((i * o.order) % n) as f64 / n as f64).cos();
+            }
+        }
+        return ModeSet {
+            order: orders.iter().map(|o| o.order).collect(),
+            omega: orders.iter().map(|o| o.omega).collect(),
+            damped_omega: orders
+                .iter()
+                .map(|o| (o.omega * o.omega - o.sigma * o.sigma).max(0.0).sqrt())
+                .collect(),
+            damping_ratio: orders.iter().map(|o| o.damping_ratio()).collect(),
+            multiplicity: orders
+                .iter()
+                .map(|o| if o.order == 0 || 2 * o.order == n { 1 } else { 2 })
+                .collect(),
+            shapes,
+        };
+    }
+    let undamped = undamped_modes(ring);
+    let mut shapes = undamped.shapes.clone();
+    for mut col in shapes.column_iter_mut() {
+        let big = col.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let sign = col.iter().find(|v| v.abs() > 1e-9 * big).map_or(1.0, |v| v.signum());
+        if big > 0.0 {
+            col /= sign * big;
+        }
+    }
+    let (zeta, damped) = damping_of(ring, &undamped);
+    ModeSet {
+        order: undamped.order.clone(),
+        omega: undamped.omega.clone(),
+        damped_omega: damped,
+        damping_ratio: zeta,
+        multiplicity: vec![1; n],
+        shapes,
+    }
+}
+
+/// Damping ratio and damped frequency of each undamped mode (in its order) from the eigenvalues of
+/// the damped system. Underdamped eigenvalue pairs are matched to the modes by undamped frequency
+/// |λ|; modes left over (overdamped ones) get the modal estimate ζ = φᵀCφ/(2ω).
+fn damping_of(ring: &Ring, undamped: &UndampedModes) -> (Vec<f64>, Vec<f64>) {
+    let n = ring.n();
+    if ring.is_undamped() {
+        return (vec![0.0; n], undamped.omega.clone());
+    }
+    let eig = damped_eigenvalues(ring);
+    let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    let mut pairs: Vec<(f64, f64, f64)> = eig
+        .iter()
+        .filter(|l| l.im > 1e-9 * scale)
+        .map(|l| (l.norm(), -l.re / l.norm(), l.im))
+        .collect();
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if pairs.len() == n {
+        return (
+            pairs.iter().map(|p| p.1).collect(),
+            pairs.iter().map(|p| p.2).collect(),
+        );
+    }
+    let c = ring.damping_matrix();
+    let zeta: Vec<f64> = (0..n)
+        .map(|k| {
+            let phi = undamped.shapes.column(k);
+            let w = undamped.omega[k];
+            let modal_c = (phi.transpose() * &c * phi)[(0, 0)];
+            if w > 0.0 {
+                modal_c / (2.0 * w)
+            } else {
+                f64::INFINITY
+            }
+        })
+        .collect();
+    let damped = (0..n)
+        .map(|k| undamped.omega[k] * (1.0 - zeta[k] * zeta[k]).max(0.0).sqrt())
+        .collect();
+    (zeta, damped)
+}

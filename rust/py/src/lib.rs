@@ -116,6 +116,23 @@ impl Ring {
         Ok(py.detach(|| core::default_dt(ring, i, pulse_duration)))
     }
 
+    /// Modes: dict of order, omega (rad/s), damped_omega, damping_ratio, multiplicity, shapes (N, n_modes).
+    fn modes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let ring = &self.inner;
+        let m = py.detach(|| core::modal::modes(ring));
+        let (rows, cols) = m.shapes.shape();
+        // nalgebra stores column-major; the transpose's storage is the row-major (N, n_modes) array
+        let shapes = m.shapes.transpose().as_slice().to_vec();
+        let d = PyDict::new(py);
+        d.set_item("order", m.order)?;
+        d.set_item("omega", array(py, m.omega, &[cols])?)?;
+        d.set_item("damped_omega", array(py, m.damped_omega, &[cols])?)?;
+        d.set_item("damping_ratio", array(py, m.damping_ratio, &[cols])?)?;
+        d.set_item("multiplicity", m.multiplicity)?;
+        d.set_item("shapes", array(py, shapes, &[rows, cols])?)?;
+        Ok(d)
+    }
+
     /// The highest undamped circular frequency, rad/s.
     fn max_omega(&self, py: Python<'_>) -> f64 {
         let ring = &self.inner;

@@ -1,0 +1,60 @@
+"""Stub of the Rust extension tyre_ring._core (checked against the binary by mypy.stubtest)."""
+
+from collections.abc import Callable, Sequence
+from typing import Any, final
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = ["Excitation", "Ring", "__version__", "integrators", "simulate_batch"]
+
+__version__: str
+
+@final
+class Ring:
+    def __new__(
+        cls,
+        diameter: float,
+        mass: npt.NDArray[np.float64],
+        s_f: npt.NDArray[np.float64],
+        d_f: npt.NDArray[np.float64],
+        s_n: npt.NDArray[np.float64],
+        d_n: npt.NDArray[np.float64],
+        s_b: float,
+    ) -> Ring: ...
+    @property
+    def n_elements(self) -> int: ...
+    @property
+    def is_uniform(self) -> bool: ...
+    def stability_limit(self, integrator: str) -> float: ...
+    def default_dt(self, integrator: str, pulse_duration: float | None = None) -> float: ...
+    def modes(self) -> dict[str, Any]: ...
+    def max_omega(self) -> float: ...
+
+@final
+class Excitation:
+    @staticmethod
+    def hammer(element: int, impulse: float, duration: float) -> Excitation: ...
+    @staticmethod
+    def mode_shape(order: int, amplitude: float, phase: float) -> Excitation: ...
+    @staticmethod
+    def initial_state(
+        x: npt.NDArray[np.float64], v: npt.NDArray[np.float64]
+    ) -> Excitation: ...
+
+def simulate_batch(
+    rings: Sequence[Ring],
+    excitation: Excitation,
+    *,
+    duration: float,
+    dt: float | None,
+    integrator: str,
+    sensors: Sequence[int] | None,
+    record_every: int,
+    snapshot_every: int | None,
+    front_fraction: float,
+    allow_unstable: bool,
+    threads: int | None,
+    progress: Callable[[int, int], object] | None = None,
+) -> dict[str, Any]: ...
+def integrators() -> list[str]: ...

@@ -1,0 +1,150 @@
+"""Modal analysis: eigenfrequencies, damping, shapes, the wave speed of every order (the paper's
+Table 1) and the critical (standing-wave) speed.
+
+For a uniform ring every order n = 0..N/2 is one damped oscillator (PHYSICS.md §2) and the closed
+forms are used; any other ring is solved in the Rust kernel (generalised symmetric eigenproblem for
+frequencies and shapes, the damped state equation for damping), each mode tagged with the order of its
+dominant circumferential harmonic.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+
+from .errors import InvalidParameterError
+from .model import Tyre
+
+__all__ = [
+    "MIN_ELEMENTS_PER_WAVELENGTH",
+    "Modes",
+    "WaveSpeedRow",
+    "critical_speed",
+    "modes",
+    "resolved_orders",
+    "wave_speed_table",
+]
+
+#: Orders with fewer elements than this per wavelength are lattice-dominated (PHYSICS.md §6): their
+#: discrete dispersion falls below the continuum's, so they are left out of critical speeds.
+MIN_ELEMENTS_PER_WAVELENGTH = 8
+
+
+@dataclass(frozen=True, eq=False)
+class Modes:
+    """The modes of a tyre, lowest first within the kernel's ordering.
+
+    Attributes:
+        order: dominant circumferential order n of each mode (waves round the tyre).
+        frequency_hz: undamped eigenfrequency, Hz.
+        damped_frequency_hz: damped eigenfrequency, Hz (0 for an overdamped mode).
+        damping_ratio: ζ.
+        wave_speed: phase speed of the order's travelling wave, πD f/n, m/s (NaN for n = 0).
+        multiplicity: 2 for a uniform ring's cosine/sine pair (listed once), else 1.
+        shapes: (N, n_modes), each column scaled to a largest |entry| of 1 (the cosine shape for a
+            uniform ring).
+    """
+
+    order: npt.NDArray[np.int64]
+    frequency_hz: npt.NDArray[np.float64]
+    damped_frequency_hz: npt.NDArray[np.float64]
+    damping_ratio: npt.NDArray[np.float64]
+    wave_speed: npt.NDArray[np.float64]
+    multiplicity: npt.NDArray[np.int64]
+    shapes: npt.NDArray[np.float64]
+
+    def __len__(self) -> int:
+        return len(self.order)
+
+    def index_of(self, order: int) -> int:
+        """Index of the lowest mode whose dominant order is ``order``."""
+        hits = np.flatnonzero(self.order == order)
+        if hits.size == 0:
+            raise InvalidParameterError(f"no mode of order {order} (orders run 0..{self.order.max()})")
+        return int(hits[np.argmin(self.frequency_hz[hits])])
+
+
+def modes(tyre: Tyre) -> Modes:
+    """Eigenfrequencies, damping and shapes of a tyre.
+
+    Example:
+        >>> import tyre_ring as tr
+        >>> m = tr.modes(tr.Tyre.preset("pirelli-175-70-r13"))
+        >>> round(float(m.frequency_hz[m.index_of(1)]), 1)
+        82.1
+    """
+    raw = tyre.ring.modes()
+    order = np.asarray(raw["order"], dtype=np.int64)
+    f = raw["omega"] / (2 * math.pi)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        speed = np.where(order > 0, math.pi * tyre.diameter * f / np.maximum(order, 1), np.nan)
+    return Modes(
+        order=order,
+        frequency_hz=f,
+        damped_frequency_hz=raw["damped_omega"] / (2 * math.pi),
+        damping_ratio=raw["damping_ratio"],
+        wave_speed=speed,
+        multiplicity=np.asarray(raw["multiplicity"], dtype=np.int64),
+        shapes=raw["shapes"],
+    )
+
+
+class WaveSpeedRow(NamedTuple):
+    """One row of the paper's Table 1."""
+
+    order: int
+    frequency_hz: float
+    wave_speed_kmh: float
+
+
+def wave_speed_table(tyre: Tyre, orders: Iterable[int] = range(1, 10)) -> list[WaveSpeedRow]:
+    """The paper's Table 1: eigenfrequency and wave speed V_n = πD f_n/n of each order.
+
+    Example:
+        >>> import tyre_ring as tr
+        >>> row = tr.wave_speed_table(tr.Tyre.preset("pirelli-175-70-r13"), [4])[0]
+        >>> row.order, round(row.frequency_hz), round(row.wave_speed_kmh)
+        (4, 136, 231)
+    """
+    m = modes(tyre)
+    rows = []
+    for n in orders:
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+            raise InvalidParameterError(f"orders must be integers >= 1, got {n!r}")
+        k = m.index_of(int(n))
+        rows.append(WaveSpeedRow(int(n), float(m.frequency_hz[k]), float(m.wave_speed[k]) * 3.6))
+    return rows
+
+
+def resolved_orders(tyre: Tyre, min_elements_per_wavelength: int = MIN_ELEMENTS_PER_WAVELENGTH) -> range:
+    """Orders 1..⌊N/min_elements_per_wavelength⌋: those the lattice resolves (PHYSICS.md §6)."""
+    if min_elements_per_wavelength < 2:
+        raise InvalidParameterError("min_elements_per_wavelength must be at least 2")
+    top = tyre.n_elements // min_elements_per_wavelength
+    if top < 1:
+        raise InvalidParameterError(
+            f"a ring of {tyre.n_elements} elements resolves no order with "
+            f"{min_elements_per_wavelength} elements per wavelength"
+        )
+    return range(1, top + 1)
+
+
+def critical_speed(tyre: Tyre, min_elements_per_wavelength: int = MIN_ELEMENTS_PER_WAVELENGTH) -> float:
+    """The critical (standing-wave) speed, m/s: the lowest wave speed V_n = πD f_n/n over the orders
+    the lattice resolves (at least ``min_elements_per_wavelength`` elements a wavelength, so N/8
+    orders for the default). Higher orders of the lattice fall below the continuum's speeds: a
+    72-mass artefact, not physics, so they are left out.
+
+    Example:
+        >>> import tyre_ring as tr
+        >>> round(tr.critical_speed(tr.Tyre.preset("pirelli-175-70-r13")) * 3.6)
+        196
+    """
+    m = modes(tyre)
+    speeds = [m.wave_speed[m.index_of(n)] for n in resolved_orders(tyre, min_elements_per_wavelength)]
+    return float(min(speeds))
