@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from ._core import __version__
 from .errors import DivergenceError, InvalidParameterError, TyreRingError, UnstableStepError
+from .modal import Modes, critical_speed, modes, wave_speed_table
 from .model import Tyre, presets
 from .simulate import (
     BatchRun,
@@ -31,13 +32,17 @@ __all__ = [
     "InitialState",
     "InvalidParameterError",
     "ModeShape",
+    "Modes",
     "Run",
     "Tyre",
     "TyreBatch",
     "TyreRingError",
     "UnstableStepError",
     "__version__",
+    "critical_speed",
+    "modes",
     "presets",
     "simulate",
     "simulate_batch",
+    "wave_speed_table",
 ]

@@ -372,10 +372,10 @@ class Tyre:
 # Rayleigh damping D_f = αm + βS_f, D_n = βS_n with ζ = 2 % at orders 1 and 9, so that a half-second
 # hammer record decays visibly (to a few per cent) and high orders are damped more (ζ = 4 % at N/2).
 _PRESET_MASS = 0.05
-_PRESET_S_F_PER_MASS = 234_483.176
-_PRESET_S_N_PER_MASS = 4_136_620.87
-_PRESET_ALPHA = 15.671203  # 1/s
-_PRESET_BETA = 1.8639752e-5  # s
+_PRESET_S_F_PER_MASS = 234_504.4943
+_PRESET_S_N_PER_MASS = 4_137_740.664
+_PRESET_ALPHA = 15.672351  # 1/s
+_PRESET_BETA = 1.8637697e-5  # s
 
 PRESETS: dict[str, dict[str, Any]] = {
     "pirelli-175-70-r13": {

@@ -52,11 +52,17 @@ impl fmt::Display for Error {
                          {integrator} for this tyre; {advice}"
                     )
                 } else {
-                    write!(f, "{integrator} is unstable for every dt on this tyre; {advice}")
+                    write!(
+                        f,
+                        "{integrator} is unstable for every dt on this tyre; {advice}"
+                    )
                 }
             }
             Error::Divergence { step, time, detail } => {
-                write!(f, "the run diverged at step {step} (t = {time:.6e} s): {detail}")
+                write!(
+                    f,
+                    "the run diverged at step {step} (t = {time:.6e} s): {detail}"
+                )
             }
             Error::TooLarge { bytes, available } => write!(
                 f,

@@ -81,7 +81,9 @@ pub fn oscillator_step(omega: f64, sigma: f64, h: f64) -> OscillatorStep {
         let half = 0.5 * h;
         let mut acc = 0.0;
         for (x, w) in GL_X.iter().zip(GL_W) {
-            acc += w * (decayed_cs(omega, sigma, half * (1.0 - x)).1 + decayed_cs(omega, sigma, half * (1.0 + x)).1);
+            acc += w
+                * (decayed_cs(omega, sigma, half * (1.0 - x)).1
+                    + decayed_cs(omega, sigma, half * (1.0 + x)).1);
         }
         acc * half
     };
@@ -111,7 +113,10 @@ impl ModalPropagator {
         let osc: Vec<_> = orders.iter().map(|&k| uniform_order(u, n, k)).collect();
         ModalPropagator {
             basis,
-            steps: osc.iter().map(|o| oscillator_step(o.omega, o.sigma, h)).collect(),
+            steps: osc
+                .iter()
+                .map(|o| oscillator_step(o.omega, o.sigma, h))
+                .collect(),
             rates: osc
                 .iter()
                 .map(|o| (-o.omega * o.omega, -2.0 * o.sigma))
@@ -173,7 +178,9 @@ impl ModalPropagator {
         }
         let row = self.basis.row(i);
         (0..self.q.len())
-            .map(|c| row[c] * (self.rates[c].0 * self.q[c] + self.rates[c].1 * self.p[c] + self.g[c]))
+            .map(|c| {
+                row[c] * (self.rates[c].0 * self.q[c] + self.rates[c].1 * self.p[c] + self.g[c])
+            })
             .sum()
     }
 
@@ -246,7 +253,17 @@ mod tests {
 
     /// The propagator against a direct matrix exponential of the 3×3 augmented system.
     fn reference(omega: f64, sigma: f64, h: f64) -> OscillatorStep {
-        let m = nalgebra::Matrix3::new(0.0, h, 0.0, -omega * omega * h, -2.0 * sigma * h, h, 0.0, 0.0, 0.0);
+        let m = nalgebra::Matrix3::new(
+            0.0,
+            h,
+            0.0,
+            -omega * omega * h,
+            -2.0 * sigma * h,
+            h,
+            0.0,
+            0.0,
+            0.0,
+        );
         let e = m.exp();
         OscillatorStep {
             phi: [[e[(0, 0)], e[(0, 1)]], [e[(1, 0)], e[(1, 1)]]],
@@ -259,13 +276,13 @@ mod tests {
         let cases = [
             (100.0, 0.0, 1e-3),
             (100.0, 1.0, 1e-3),
-            (100.0, 100.0, 1e-3),     // critical
-            (100.0, 100.0001, 1e-2),  // just overdamped
-            (100.0, 400.0, 1e-3),     // overdamped
-            (1.0, 500.0, 1e-2),       // σh > 1, ω tiny
-            (0.0, 3.0, 1e-2),         // free, damped
-            (0.0, 0.0, 0.5),          // free, undamped
-            (1e-6, 0.0, 1.0),         // almost free
+            (100.0, 100.0, 1e-3),    // critical
+            (100.0, 100.0001, 1e-2), // just overdamped
+            (100.0, 400.0, 1e-3),    // overdamped
+            (1.0, 500.0, 1e-2),      // σh > 1, ω tiny
+            (0.0, 3.0, 1e-2),        // free, damped
+            (0.0, 0.0, 0.5),         // free, undamped
+            (1e-6, 0.0, 1.0),        // almost free
             (4000.0, 30.0, 2e-6),
         ];
         for (w, s, h) in cases {
@@ -273,13 +290,24 @@ mod tests {
             let b = reference(w, s, h);
             for r in 0..2 {
                 for c in 0..2 {
-                    let scale = b.phi[r][c].abs().max(if r == 1 && c == 0 { w * w * h } else { 1e-300 });
-                    assert!((a.phi[r][c] - b.phi[r][c]).abs() <= 1e-12 * scale.max(1.0) * 10.0,
-                        "phi[{r}][{c}] w={w} s={s} h={h}: {} vs {}", a.phi[r][c], b.phi[r][c]);
+                    let scale =
+                        b.phi[r][c]
+                            .abs()
+                            .max(if r == 1 && c == 0 { w * w * h } else { 1e-300 });
+                    assert!(
+                        (a.phi[r][c] - b.phi[r][c]).abs() <= 1e-12 * scale.max(1.0) * 10.0,
+                        "phi[{r}][{c}] w={w} s={s} h={h}: {} vs {}",
+                        a.phi[r][c],
+                        b.phi[r][c]
+                    );
                 }
                 let scale = b.gamma[r].abs();
-                assert!((a.gamma[r] - b.gamma[r]).abs() <= 1e-11 * scale,
-                    "gamma[{r}] w={w} s={s} h={h}: {} vs {}", a.gamma[r], b.gamma[r]);
+                assert!(
+                    (a.gamma[r] - b.gamma[r]).abs() <= 1e-11 * scale,
+                    "gamma[{r}] w={w} s={s} h={h}: {} vs {}",
+                    a.gamma[r],
+                    b.gamma[r]
+                );
             }
         }
     }

@@ -167,7 +167,11 @@ impl Excitation {
                 }
             }
             _ => {
-                let kinetic: f64 = v0.iter().zip(&ring.mass).map(|(v, m)| 0.5 * m * v * v).sum();
+                let kinetic: f64 = v0
+                    .iter()
+                    .zip(&ring.mass)
+                    .map(|(v, m)| 0.5 * m * v * v)
+                    .sum();
                 let zero = vec![0.0; ring.n()];
                 let potential: f64 = (0..ring.n())
                     .map(|i| -0.5 * x0[i] * ring.element_force(i, x0, &zero))

@@ -163,7 +163,11 @@ pub fn state_matrix(ring: &Ring) -> DMatrix<f64> {
 
 /// Eigenvalues λ of the damped system (the 2N roots of det(λ²M + λC + K) = 0).
 pub fn damped_eigenvalues(ring: &Ring) -> Vec<Complex<f64>> {
-    state_matrix(ring).complex_eigenvalues().iter().copied().collect()
+    state_matrix(ring)
+        .complex_eigenvalues()
+        .iter()
+        .copied()
+        .collect()
 }
 
 /// The highest undamped circular frequency of the ring, rad/s.
@@ -261,7 +265,13 @@ pub fn modes(ring: &Ring) -> ModeSet {
             damping_ratio: orders.iter().map(|o| o.damping_ratio()).collect(),
             multiplicity: orders
                 .iter()
-                .map(|o| if o.order == 0 || 2 * o.order == n { 1 } else { 2 })
+                .map(|o| {
+                    if o.order == 0 || 2 * o.order == n {
+                        1
+                    } else {
+                        2
+                    }
+                })
                 .collect(),
             shapes,
         };
@@ -270,7 +280,10 @@ pub fn modes(ring: &Ring) -> ModeSet {
     let mut shapes = undamped.shapes.clone();
     for mut col in shapes.column_iter_mut() {
         let big = col.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let sign = col.iter().find(|v| v.abs() > 1e-9 * big).map_or(1.0, |v| v.signum());
+        let sign = col
+            .iter()
+            .find(|v| v.abs() > 1e-9 * big)
+            .map_or(1.0, |v| v.signum());
         if big > 0.0 {
             col /= sign * big;
         }

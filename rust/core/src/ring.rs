@@ -72,7 +72,9 @@ impl Ring {
             return invalid(format!("a ring needs at least 3 elements, got {n}"));
         }
         if !(diameter.is_finite() && diameter > 0.0) {
-            return invalid(format!("diameter = {diameter} m must be positive and finite"));
+            return invalid(format!(
+                "diameter = {diameter} m must be positive and finite"
+            ));
         }
         check_array("mass", "kg", &mass, n, true)?;
         check_array("s_f", "N/m", &s_f, n, false)?;
@@ -141,15 +143,19 @@ impl Ring {
     /// The scalar parameters when every element and link is the same (bit-equal), else None.
     pub fn as_uniform(&self) -> Option<Uniform> {
         let same = |v: &[f64]| v.iter().all(|&x| x == v[0]);
-        (same(&self.mass) && same(&self.s_f) && same(&self.d_f) && same(&self.s_n) && same(&self.d_n))
-            .then_some(Uniform {
-                mass: self.mass[0],
-                s_f: self.s_f[0],
-                d_f: self.d_f[0],
-                s_n: self.s_n[0],
-                d_n: self.d_n[0],
-                s_b: self.s_b,
-            })
+        (same(&self.mass)
+            && same(&self.s_f)
+            && same(&self.d_f)
+            && same(&self.s_n)
+            && same(&self.d_n))
+        .then_some(Uniform {
+            mass: self.mass[0],
+            s_f: self.s_f[0],
+            d_f: self.d_f[0],
+            s_n: self.s_n[0],
+            d_n: self.d_n[0],
+            s_b: self.s_b,
+        })
     }
 
     /// True when the ring has no damping at all.
@@ -162,7 +168,8 @@ impl Ring {
         let n = self.n();
         let ip = (i + 1) % n;
         let im = (i + n - 1) % n;
-        let mut force = -self.s_f[i] * x[i] - self.d_f[i] * v[i]
+        let mut force = -self.s_f[i] * x[i]
+            - self.d_f[i] * v[i]
             - self.s_n[i] * (x[i] - x[ip])
             - self.s_n[im] * (x[i] - x[im])
             - self.d_n[i] * (v[i] - v[ip])
@@ -229,7 +236,14 @@ impl<'a> ForceLaw<'a> {
     }
 
     /// Acceleration of every element from the springs and dampers, plus f/m when a force is given.
-    pub fn acceleration(&self, ring: &Ring, x: &[f64], v: &[f64], f: Option<&[f64]>, a: &mut [f64]) {
+    pub fn acceleration(
+        &self,
+        ring: &Ring,
+        x: &[f64],
+        v: &[f64],
+        f: Option<&[f64]>,
+        a: &mut [f64],
+    ) {
         match self {
             ForceLaw::Uniform(u) => uniform_acceleration(u, x, v, a),
             ForceLaw::General(r) => {
@@ -254,7 +268,9 @@ pub fn uniform_acceleration(u: &Uniform, x: &[f64], v: &[f64], a: &mut [f64]) {
     for i in 0..n {
         let im = if i == 0 { n - 1 } else { i - 1 };
         let ip = if i + 1 == n { 0 } else { i + 1 };
-        let f = -u.s_f * x[i] - u.d_f * v[i] - u.s_n * (2.0 * x[i] - (x[im] + x[ip]))
+        let f = -u.s_f * x[i]
+            - u.d_f * v[i]
+            - u.s_n * (2.0 * x[i] - (x[im] + x[ip]))
             - u.d_n * (2.0 * v[i] - (v[im] + v[ip]));
         a[i] = f * inv_m;
     }
@@ -315,24 +331,70 @@ mod tests {
         let v: Vec<f64> = (0..n).map(|i| (i as f64 * 1.3).cos()).collect();
         let mut a = vec![0.0; n];
         uniform_acceleration(&p, &x, &v, &mut a);
-        for i in 0..n {
+        for (i, ai) in a.iter().enumerate() {
             let g = r.element_force(i, &x, &v) / p.mass;
-            assert!((a[i] - g).abs() <= 1e-9 * g.abs().max(1.0));
+            assert!((ai - g).abs() <= 1e-9 * g.abs().max(1.0));
         }
     }
 
     #[test]
     fn refuses_bad_parameters() {
-        let ok = |m: f64, sf: f64| Ring::new(0.6, vec![m; 4], vec![sf; 4], vec![0.0; 4], vec![1.0; 4], vec![0.0; 4], 0.0);
+        let ok = |m: f64, sf: f64| {
+            Ring::new(
+                0.6,
+                vec![m; 4],
+                vec![sf; 4],
+                vec![0.0; 4],
+                vec![1.0; 4],
+                vec![0.0; 4],
+                0.0,
+            )
+        };
         assert!(ok(0.05, 1.0).is_ok());
         assert!(ok(0.0, 1.0).is_err());
         assert!(ok(-1.0, 1.0).is_err());
         assert!(ok(f64::NAN, 1.0).is_err());
         assert!(ok(0.05, -1.0).is_err());
         assert!(ok(0.05, f64::INFINITY).is_err());
-        assert!(Ring::new(0.6, vec![1.0; 2], vec![1.0; 2], vec![0.0; 2], vec![1.0; 2], vec![0.0; 2], 0.0).is_err());
-        assert!(Ring::new(0.6, vec![1.0; 4], vec![1.0; 3], vec![0.0; 4], vec![1.0; 4], vec![0.0; 4], 0.0).is_err());
-        assert!(Ring::new(0.6, vec![1.0; 4], vec![0.0; 4], vec![0.0; 4], vec![0.0; 4], vec![0.0; 4], 0.0).is_err());
-        assert!(Ring::new(-0.6, vec![1.0; 4], vec![1.0; 4], vec![0.0; 4], vec![1.0; 4], vec![0.0; 4], 0.0).is_err());
+        assert!(Ring::new(
+            0.6,
+            vec![1.0; 2],
+            vec![1.0; 2],
+            vec![0.0; 2],
+            vec![1.0; 2],
+            vec![0.0; 2],
+            0.0
+        )
+        .is_err());
+        assert!(Ring::new(
+            0.6,
+            vec![1.0; 4],
+            vec![1.0; 3],
+            vec![0.0; 4],
+            vec![1.0; 4],
+            vec![0.0; 4],
+            0.0
+        )
+        .is_err());
+        assert!(Ring::new(
+            0.6,
+            vec![1.0; 4],
+            vec![0.0; 4],
+            vec![0.0; 4],
+            vec![0.0; 4],
+            vec![0.0; 4],
+            0.0
+        )
+        .is_err());
+        assert!(Ring::new(
+            -0.6,
+            vec![1.0; 4],
+            vec![1.0; 4],
+            vec![0.0; 4],
+            vec![1.0; 4],
+            vec![0.0; 4],
+            0.0
+        )
+        .is_err());
     }
 }

@@ -101,10 +101,15 @@ fn plan(rings: &[Ring], excitation: &Excitation, cfg: &RunConfig) -> Result<Plan
         ));
     }
     for (k, r) in rings.iter().enumerate() {
-        excitation.validate(r).map_err(|e| in_batch(e, k, rings.len()))?;
+        excitation
+            .validate(r)
+            .map_err(|e| in_batch(e, k, rings.len()))?;
     }
     if !(cfg.duration.is_finite() && cfg.duration >= 0.0) {
-        return invalid(format!("duration = {} s must be finite and not negative", cfg.duration));
+        return invalid(format!(
+            "duration = {} s must be finite and not negative",
+            cfg.duration
+        ));
     }
     let dt = match cfg.dt {
         Some(dt) => {
@@ -169,7 +174,9 @@ fn in_batch(e: Error, k: usize, batch: usize) -> Error {
         return e;
     }
     match e {
-        Error::InvalidParameter(m) => Error::InvalidParameter(format!("tyre {k} of the batch: {m}")),
+        Error::InvalidParameter(m) => {
+            Error::InvalidParameter(format!("tyre {k} of the batch: {m}"))
+        }
         Error::UnstableStep {
             integrator,
             dt,
@@ -349,7 +356,11 @@ fn describe_limit(limit: f64) -> String {
 }
 
 /// Check a run without running it: its plan and the stability limit of each ring.
-pub fn prepare(rings: &[Ring], excitation: &Excitation, cfg: &RunConfig) -> Result<(Plan, Vec<f64>)> {
+pub fn prepare(
+    rings: &[Ring],
+    excitation: &Excitation,
+    cfg: &RunConfig,
+) -> Result<(Plan, Vec<f64>)> {
     let plan = plan(rings, excitation, cfg)?;
     let mut limits = Vec::with_capacity(rings.len());
     for (k, r) in rings.iter().enumerate() {
@@ -418,7 +429,9 @@ pub fn simulate_batch(
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.unwrap_or(0))
             .build()
-            .map_err(|e| Error::InvalidParameter(format!("cannot start the worker threads: {e}")))?;
+            .map_err(|e| {
+                Error::InvalidParameter(format!("cannot start the worker threads: {e}"))
+            })?;
         pool.install(|| work(jobs))
     };
 
@@ -460,7 +473,13 @@ pub fn simulate(
     cfg: &RunConfig,
     control: &Control,
 ) -> Result<BatchOutput> {
-    simulate_batch(std::slice::from_ref(ring), excitation, cfg, Some(1), control)
+    simulate_batch(
+        std::slice::from_ref(ring),
+        excitation,
+        cfg,
+        Some(1),
+        control,
+    )
 }
 
 /// The stability limit of an integrator for a ring, s (re-exported for callers that only ask).

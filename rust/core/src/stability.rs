@@ -119,7 +119,12 @@ fn general_symplectic_limit(ring: &Ring) -> f64 {
 }
 
 /// Refuse a step at or above the stability limit (unless the caller asked to watch it blow up).
-pub fn check_step(ring: &Ring, integrator: Integrator, dt: f64, allow_unstable: bool) -> Result<f64> {
+pub fn check_step(
+    ring: &Ring,
+    integrator: Integrator,
+    dt: f64,
+    allow_unstable: bool,
+) -> Result<f64> {
     let limit = stability_limit(ring, integrator);
     if allow_unstable || dt < limit {
         return Ok(limit);
@@ -148,7 +153,13 @@ pub fn check_step(ring: &Ring, integrator: Integrator, dt: f64, allow_unstable: 
 fn round_down_125(x: f64) -> f64 {
     let e = x.log10().floor() as i32;
     // dividing by a positive power of ten keeps round values exact (5/1e6 is the double nearest 5e-6)
-    let scale = |d: f64| if e < 0 { d / 10f64.powi(-e) } else { d * 10f64.powi(e) };
+    let scale = |d: f64| {
+        if e < 0 {
+            d / 10f64.powi(-e)
+        } else {
+            d * 10f64.powi(e)
+        }
+    };
     let m = x / scale(1.0);
     let d = if m >= 5.0 {
         5.0

@@ -1,7 +1,9 @@
 //! Physics oracles for the kernel: closed forms, the exact integrator, symmetry, batches.
 
 use tyre_ring_core::modal::uniform_order;
-use tyre_ring_core::{simulate, simulate_batch, Control, Error, Excitation, Integrator, Ring, RunConfig, Uniform};
+use tyre_ring_core::{
+    simulate, simulate_batch, Control, Error, Excitation, Integrator, Ring, RunConfig, Uniform,
+};
 
 fn preset() -> Uniform {
     Uniform {
@@ -15,7 +17,11 @@ fn preset() -> Uniform {
 }
 
 fn undamped() -> Uniform {
-    Uniform { d_f: 0.0, d_n: 0.0, ..preset() }
+    Uniform {
+        d_f: 0.0,
+        d_n: 0.0,
+        ..preset()
+    }
 }
 
 fn cfg(integrator: Integrator, duration: f64, dt: f64) -> RunConfig {
@@ -34,7 +40,11 @@ fn exact_follows_the_closed_form_mode_even_at_a_large_step() {
         let ring = Ring::uniform(72, 0.6, u).unwrap();
         for order in [0usize, 1, 4, 17, 36] {
             let amp = 1e-3;
-            let exc = Excitation::ModeShape { order, amplitude: amp, phase: 0.0 };
+            let exc = Excitation::ModeShape {
+                order,
+                amplitude: amp,
+                phase: 0.0,
+            };
             let mut c = cfg(Integrator::Exact, 200.0 * dt, dt);
             c.sensors = Some((0..72).collect());
             let out = simulate(&ring, &exc, &c, &Control::new()).unwrap();
@@ -50,18 +60,34 @@ fn exact_follows_the_closed_form_mode_even_at_a_large_step() {
                     worst = worst.max((out.displacement[r * 72 + i] - expect).abs());
                 }
             }
-            assert!(worst < 1e-15 * 200.0, "order {order} dt {dt}: error {worst:e}");
+            assert!(
+                worst < 1e-15 * 200.0,
+                "order {order} dt {dt}: error {worst:e}"
+            );
         }
     }
 }
 
 fn hammer_error(integrator: Integrator, dt: f64) -> f64 {
     let ring = Ring::uniform(72, 0.6, preset()).unwrap();
-    let exc = Excitation::Hammer { element: 0, impulse: 1e-2, duration: 0.0 };
+    let exc = Excitation::Hammer {
+        element: 0,
+        impulse: 1e-2,
+        duration: 0.0,
+    };
     let c = cfg(integrator, 0.01, dt);
-    let reference = simulate(&ring, &exc, &cfg(Integrator::Exact, 0.01, dt), &Control::new()).unwrap();
+    let reference = simulate(
+        &ring,
+        &exc,
+        &cfg(Integrator::Exact, 0.01, dt),
+        &Control::new(),
+    )
+    .unwrap();
     let out = simulate(&ring, &exc, &c, &Control::new()).unwrap();
-    let scale = reference.displacement.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let scale = reference
+        .displacement
+        .iter()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
     out.displacement
         .iter()
         .zip(&reference.displacement)
@@ -75,14 +101,21 @@ fn euler_and_symplectic_converge_at_first_order() {
         let e1 = hammer_error(integrator, 4e-6);
         let e2 = hammer_error(integrator, 2e-6);
         let ratio = e1 / e2;
-        assert!((1.8..2.2).contains(&ratio), "{integrator:?}: {e1:e} / {e2:e} = {ratio}");
+        assert!(
+            (1.8..2.2).contains(&ratio),
+            "{integrator:?}: {e1:e} / {e2:e} = {ratio}"
+        );
     }
 }
 
 #[test]
 fn hammer_fronts_meet_at_the_opposite_point_together() {
     let ring = Ring::uniform(72, 0.6, preset()).unwrap();
-    let exc = Excitation::Hammer { element: 5, impulse: 1e-2, duration: 0.0 };
+    let exc = Excitation::Hammer {
+        element: 5,
+        impulse: 1e-2,
+        duration: 0.0,
+    };
     let mut c = cfg(Integrator::SymplecticEuler, 0.03, 2e-6);
     c.sensors = Some(vec![5, 23, 41, 64, 59, 18]); // 23|59 and 18|64 mirror about the hit point
     let out = simulate(&ring, &exc, &c, &Control::new()).unwrap();
@@ -98,15 +131,33 @@ fn hammer_fronts_meet_at_the_opposite_point_together() {
     let speed_kmh = std::f64::consts::PI * 0.6 / (2.0 * half) * 3.6;
     assert!((0.013..0.020).contains(&half), "half delay {half}");
     assert!((170.0..220.0).contains(&speed_kmh), "{speed_kmh}");
-    assert!((170.0..230.0).contains(&(out.front_speed[0] * 3.6)), "{}", out.front_speed[0] * 3.6);
+    assert!(
+        (170.0..230.0).contains(&(out.front_speed[0] * 3.6)),
+        "{}",
+        out.front_speed[0] * 3.6
+    );
 }
 
 #[test]
 fn batch_equals_single_runs_and_threads_do_not_change_bits() {
     let rings: Vec<Ring> = (0..7)
-        .map(|k| Ring::uniform(24, 0.6, Uniform { s_n: preset().s_n * (1.0 + 0.1 * k as f64), ..preset() }).unwrap())
+        .map(|k| {
+            Ring::uniform(
+                24,
+                0.6,
+                Uniform {
+                    s_n: preset().s_n * (1.0 + 0.1 * k as f64),
+                    ..preset()
+                },
+            )
+            .unwrap()
+        })
         .collect();
-    let exc = Excitation::Hammer { element: 3, impulse: 1e-2, duration: 2e-4 };
+    let exc = Excitation::Hammer {
+        element: 3,
+        impulse: 1e-2,
+        duration: 2e-4,
+    };
     let mut c = cfg(Integrator::SymplecticEuler, 0.01, 5e-6);
     c.snapshot_every = Some(100);
     let one = simulate_batch(&rings, &exc, &c, Some(1), &Control::new()).unwrap();
@@ -123,11 +174,33 @@ fn batch_equals_single_runs_and_threads_do_not_change_bits() {
 #[test]
 fn unstable_steps_are_refused_and_blow_ups_reported() {
     let ring = Ring::uniform(72, 0.6, undamped()).unwrap();
-    let exc = Excitation::Hammer { element: 0, impulse: 1e-2, duration: 0.0 };
-    let e = simulate(&ring, &exc, &cfg(Integrator::Euler, 0.01, 1e-7), &Control::new()).unwrap_err();
-    assert!(matches!(e, Error::UnstableStep { limit, .. } if limit == 0.0), "{e}");
-    let e = simulate(&ring, &exc, &cfg(Integrator::SymplecticEuler, 0.01, 1e-3), &Control::new()).unwrap_err();
-    assert!(matches!(e, Error::UnstableStep { limit, .. } if limit > 4e-4 && limit < 5e-4), "{e}");
+    let exc = Excitation::Hammer {
+        element: 0,
+        impulse: 1e-2,
+        duration: 0.0,
+    };
+    let e = simulate(
+        &ring,
+        &exc,
+        &cfg(Integrator::Euler, 0.01, 1e-7),
+        &Control::new(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, Error::UnstableStep { limit, .. } if limit == 0.0),
+        "{e}"
+    );
+    let e = simulate(
+        &ring,
+        &exc,
+        &cfg(Integrator::SymplecticEuler, 0.01, 1e-3),
+        &Control::new(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, Error::UnstableStep { limit, .. } if limit > 4e-4 && limit < 5e-4),
+        "{e}"
+    );
     let mut c = cfg(Integrator::SymplecticEuler, 1.0, 1e-3);
     c.allow_unstable = true;
     let e = simulate(&ring, &exc, &c, &Control::new()).unwrap_err();
@@ -142,9 +215,19 @@ fn unstable_steps_are_refused_and_blow_ups_reported() {
 #[test]
 fn cancelled_runs_stop() {
     let ring = Ring::uniform(72, 0.6, preset()).unwrap();
-    let exc = Excitation::Hammer { element: 0, impulse: 1e-2, duration: 0.0 };
+    let exc = Excitation::Hammer {
+        element: 0,
+        impulse: 1e-2,
+        duration: 0.0,
+    };
     let control = Control::new();
     control.cancel();
-    let e = simulate(&ring, &exc, &cfg(Integrator::SymplecticEuler, 0.1, 2e-6), &control).unwrap_err();
+    let e = simulate(
+        &ring,
+        &exc,
+        &cfg(Integrator::SymplecticEuler, 0.1, 2e-6),
+        &control,
+    )
+    .unwrap_err();
     assert_eq!(e, Error::Cancelled);
 }

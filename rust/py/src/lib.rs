@@ -284,18 +284,24 @@ fn simulate_batch<'py>(
         integrator: integrator_by_name(integrator)?,
         sensors,
         record_every: index(record_every, "record_every")?,
-        snapshot_every: snapshot_every.map(|s| index(s, "snapshot_every")).transpose()?,
+        snapshot_every: snapshot_every
+            .map(|s| index(s, "snapshot_every"))
+            .transpose()?,
         front_fraction,
         allow_unstable,
     };
     if threads == Some(0) {
-        return Err(InvalidParameterError::new_err("threads must be at least 1 (or None)"));
+        return Err(InvalidParameterError::new_err(
+            "threads must be at least 1 (or None)",
+        ));
     }
     let rings: Vec<core::Ring> = rings.iter().map(|r| r.inner.clone()).collect();
     let excitation = excitation.inner.clone();
     let control = core::Control::new();
     // check first (cheap, attached) so that the total for progress is known
-    let (plan, _) = py.detach(|| core::simulate::prepare(&rings, &excitation, &cfg)).map_err(to_py)?;
+    let (plan, _) = py
+        .detach(|| core::simulate::prepare(&rings, &excitation, &cfg))
+        .map_err(to_py)?;
     let total = plan.n_steps * rings.len() as u64;
     let out = run_watched(py, &control, total, progress, || {
         core::simulate_batch(&rings, &excitation, &cfg, threads, &control)

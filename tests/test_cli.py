@@ -1,0 +1,93 @@
+"""The tyre-ring command: sub-commands, JSON keys, and errors as one clear line."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from tyre_ring.cli import main
+
+
+def run_cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_modes_json_keys(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run_cli(capsys, "modes", "--orders", "1-9", "--json")
+    assert code == 0
+    data = json.loads(out)
+    for key in ("orders", "frequency_hz", "damping_ratio", "wave_speed_kmh", "critical_speed_kmh"):
+        assert key in data
+    assert data["orders"] == list(range(1, 10))
+    assert data["frequency_hz"][3] == pytest.approx(135.8, rel=0.015)  # Table 1, order 4
+
+
+def test_hammer_json_keys(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run_cli(capsys, "hammer", "--json", "--duration-s", "0.03", "--sensors", "0,18,36,54")
+    assert code == 0
+    data = json.loads(out)
+    for key in ("sensors", "arrival_ms", "half_delay_ms", "front_speed_kmh"):
+        assert key in data
+    assert data["sensors"] == [0, 18, 36, 54]
+    assert 14.0 < data["half_delay_ms"] < 20.0
+    assert data["arrival_ms"][1] == data["arrival_ms"][3]
+
+
+def test_tables_without_json(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run_cli(capsys, "modes")
+    assert code == 0 and "critical speed" in out and "wave speed km/h" in out
+    code, out, _ = run_cli(capsys, "hammer", "--duration-s", "0.03")
+    assert code == 0 and "half delay" in out
+
+
+def test_tyre_from_a_file(capsys: pytest.CaptureFixture[str], tmp_path, preset) -> None:
+    path = preset.replace(s_n=2 * preset.s_n).save(tmp_path / "stiff.toml")
+    _, out, _ = run_cli(capsys, "hammer", "--json", "--duration-s", "0.03", "--tyre", str(path))
+    _, ref, _ = run_cli(capsys, "hammer", "--json", "--duration-s", "0.03")
+    assert json.loads(out)["half_delay_ms"] < json.loads(ref)["half_delay_ms"]
+
+
+@pytest.mark.parametrize(
+    ("argv", "match"),
+    [
+        (["modes", "--tyre", "no-such-tyre"], "unknown preset"),
+        (["modes", "--orders", "a-b"], "--orders"),
+        (["hammer", "--dt-s", "1e-3"], "stability limit"),
+        (["hammer", "--sensors", "0,99"], "out of range"),
+        (["hammer", "--duration-s", "-1"], "duration"),
+        (["modes", "--tyre", "missing.toml"], "cannot read"),
+    ],
+)
+def test_errors_are_one_line(capsys: pytest.CaptureFixture[str], argv: list[str], match: str) -> None:
+    code, out, err = run_cli(capsys, *argv)
+    assert code == 2
+    assert out == ""
+    assert err.count("\n") == 1 and err.startswith("tyre-ring: error:") and match in err
+    assert "Traceback" not in err
+
+
+def test_demo_runs_and_prints_the_story(capsys: pytest.CaptureFixture[str], tmp_path) -> None:
+    code, out, _ = run_cli(capsys, "demo", "--out", str(tmp_path / "demo"))
+    assert code == 0
+    assert "Table 1" in out and "half delay" in out
+
+
+def test_the_installed_command_and_python_m() -> None:
+    for cmd in (["tyre-ring", "--help"], [sys.executable, "-m", "tyre_ring", "--help"]):
+        if cmd[0] == "tyre-ring":
+            cmd[0] = str(__import__("pathlib").Path(sys.executable).with_name("tyre-ring"))
+        done = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        assert done.returncode == 0, done.stderr
+        assert "demo" in done.stdout and "hammer" in done.stdout
+    done = subprocess.run(
+        [sys.executable, "-m", "tyre_ring", "hammer", "--integrator", "rk4"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert done.returncode == 2 and "Traceback" not in done.stderr
