@@ -91,3 +91,27 @@ def test_the_installed_command_and_python_m() -> None:
         check=False,
     )
     assert done.returncode == 2 and "Traceback" not in done.stderr
+
+
+def test_identify_json_and_save(capsys: pytest.CaptureFixture[str], tmp_path) -> None:
+    path = tmp_path / "fit.toml"
+    code, out, _ = run_cli(
+        capsys, "identify", "--freqs-hz", "82,114,136,160,186,216", "--delay-ms", "15.5", "--json",
+        "--save", str(path),
+    )
+    assert code == 0
+    data = json.loads(out)
+    for key in ("orders", "s_f_per_mass", "s_n_per_mass", "residual_hz", "critical_speed_kmh", "alternatives"):
+        assert key in data
+    assert data["orders"] == [1, 3, 4, 5, 6, 7]
+    import tyre_ring as tr
+
+    saved = tr.Tyre.load(path)
+    assert saved.uniform_value("s_n") / saved.uniform_value("mass") == pytest.approx(data["s_n_per_mass"])
+
+
+def test_identify_table_warns_of_ambiguity(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run_cli(capsys, "identify", "--freqs-hz", "82,114,136,160,186,216")
+    assert code == 0 and "AMBIGUOUS" in out and "alternative" in out
+    code, _, err = run_cli(capsys, "identify", "--freqs-hz", "82,x")
+    assert code == 2 and "--freqs-hz" in err

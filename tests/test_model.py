@@ -32,21 +32,20 @@ def test_preset_reproduces_table_1_within_1_5_percent(preset: tr.Tyre) -> None:
         assert row.wave_speed_kmh == pytest.approx(v, rel=0.015)
 
 
-def test_preset_is_the_least_squares_fit_of_table_1(preset: tr.Tyre) -> None:
-    """Re-derive the preset's stiffness ratios from Table 1 (relative frequency error) with scipy."""
-    from scipy.optimize import least_squares
+def test_preset_is_the_least_squares_fit_of_table_1_in_hz(preset: tr.Tyre) -> None:
+    """Re-derive the preset's stiffness ratios from Table 1 with scipy's curve_fit (absolute Hz)."""
+    from scipy.optimize import curve_fit
 
-    n = np.array([r[0] for r in PAPER_TABLE_1])
+    n = np.array([r[0] for r in PAPER_TABLE_1], dtype=float)
     f = np.array([r[1] for r in PAPER_TABLE_1])
-    s2 = np.sin(np.pi * n / 72) ** 2
 
-    def residual(p: np.ndarray) -> np.ndarray:
-        return np.sqrt(p[0] + 4 * p[1] * s2) / (2 * np.pi) / f - 1
+    def model(order: np.ndarray, a: float, b: float) -> np.ndarray:
+        return np.sqrt(a * 1e5 + 4 * b * 1e6 * np.sin(np.pi * order / 72) ** 2) / (2 * np.pi)
 
-    fit = least_squares(residual, [2e5, 4e6], x_scale=[1e5, 1e6], xtol=1e-15, ftol=1e-15, gtol=1e-15).x
+    (a, b), _ = curve_fit(model, n, f, p0=[2.0, 4.0], xtol=1e-15, ftol=1e-15, gtol=1e-15)
     m = preset.uniform_value("mass")
-    assert preset.uniform_value("s_f") / m == pytest.approx(fit[0], rel=1e-6)
-    assert preset.uniform_value("s_n") / m == pytest.approx(fit[1], rel=1e-6)
+    assert preset.uniform_value("s_f") / m == pytest.approx(a * 1e5, rel=1e-6)
+    assert preset.uniform_value("s_n") / m == pytest.approx(b * 1e6, rel=1e-6)
     assert preset.diameter == 0.6 and preset.n_elements == 72
 
 

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from ._core import __version__
 from .errors import DivergenceError, InvalidParameterError, TyreRingError, UnstableStepError
+from . import modal
+from .identify import Identification, identify
 from .modal import Modes, critical_speed, modes, wave_speed_table
 from .model import Tyre, presets
 from .simulate import (
@@ -30,6 +32,7 @@ __all__ = [
     "DivergenceError",
     "Hammer",
     "InitialState",
+    "Identification",
     "InvalidParameterError",
     "ModeShape",
     "Modes",
@@ -40,6 +43,8 @@ __all__ = [
     "UnstableStepError",
     "__version__",
     "critical_speed",
+    "identify",
+    "modal",
     "modes",
     "presets",
     "simulate",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -11,6 +12,7 @@ from typing import Any
 
 from . import __version__
 from .errors import InvalidParameterError, TyreRingError
+from .identify import identify
 from .modal import critical_speed, modes, wave_speed_table
 from .model import Tyre, presets
 from .simulate import Hammer, simulate
@@ -130,6 +132,51 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _float_list(text: str, what: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise InvalidParameterError(f"{what} must be numbers like '82,114,136', got {text!r}") from None
+    if not values:
+        raise InvalidParameterError(f"{what} is empty")
+    return values
+
+
+def cmd_identify(args: argparse.Namespace) -> int:
+    fit = identify(
+        _float_list(args.freqs_hz, "--freqs-hz"),
+        diameter=args.diameter_m,
+        n_elements=args.n_elements,
+        delay=None if args.delay_ms is None else 1e-3 * args.delay_ms,
+        orders=_int_list(args.orders, "--orders") if args.orders else None,
+        mass=args.mass_kg,
+    )
+    if args.save:
+        fit.tyre.replace(name="identified").save(args.save)
+    if args.json:
+        _print_json(fit.to_json())
+        return 0
+    print(f"{'order':>5}  {'measured Hz':>11}  {'model Hz':>9}  {'residual Hz':>11}")
+    measured = sorted(_float_list(args.freqs_hz, "--freqs-hz")) if not args.orders else _float_list(
+        args.freqs_hz, "--freqs-hz"
+    )
+    for n, f, r in zip(fit.orders, measured, fit.residual_hz, strict=True):
+        print(f"{n:>5}  {f:>11.1f}  {f + r:>9.1f}  {r:>11.2f}")
+    print(f"S_f/m = {fit.s_f_per_mass:.6g} 1/s², S_n/m = {fit.s_n_per_mass:.6g} 1/s²")
+    print(f"critical speed: {fit.critical_speed_kmh:.1f} km/h")
+    if not math.isnan(fit.half_delay):
+        print(f"simulated half delay: {1e3 * fit.half_delay:.2f} ms")
+    for c in fit.alternatives:
+        print(
+            f"  alternative orders {list(c.orders)}: rms {c.rms_residual_hz:.2f} Hz, "
+            f"critical speed {c.critical_speed_kmh:.0f} km/h"
+        )
+    print(fit.message)
+    if args.save:
+        print(f"wrote {args.save}")
+    return 0
+
+
 def _add_tyre(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--tyre",
@@ -175,6 +222,20 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=cmd_hammer)
+
+    p = sub.add_parser(
+        "identify",
+        help="fit the ring to measured eigenfrequencies (and the hammer delay); rank order assignments",
+    )
+    p.add_argument("--freqs-hz", required=True, help="measured eigenfrequencies, e.g. 82,114,136,160")
+    p.add_argument("--delay-ms", type=float, default=None, help="measured hit-to-opposite delay, ms")
+    p.add_argument("--orders", default=None, help="the order of each frequency, if known (e.g. 1,3,4,5)")
+    p.add_argument("--diameter-m", type=float, default=0.6, help="tyre diameter, m (default: %(default)s)")
+    p.add_argument("--n-elements", type=int, default=72, help="elements of the model (default: %(default)s)")
+    p.add_argument("--mass-kg", type=float, default=None, help="element mass, kg (default: 3.6 kg / N)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--save", type=Path, default=None, help="write the identified tyre to a .toml/.json file")
+    p.set_defaults(func=cmd_identify)
     return top
 
 

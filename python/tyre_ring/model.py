@@ -365,32 +365,35 @@ class Tyre:
             raise InvalidParameterError(f"{path}: {exc}") from exc
 
 
-# The paper's tyre (Pirelli 175/70 R13 at 0.2 MPa, D = 0.6 m). Stiffness per mass from a least-squares
-# fit of the closed form f_n = √(S_f + 4 S_n sin²(πn/N))/(2π√m) to the paper's Table 1 (relative error
-# in frequency, orders 1-9; every row within 0.6 %). The element mass is a documented choice (3.6 kg of
-# belt and tread over 72 elements); the dynamics depend only on the ratios. The paper gives no damping:
-# Rayleigh damping D_f = αm + βS_f, D_n = βS_n with ζ = 2 % at orders 1 and 9, so that a half-second
-# hammer record decays visibly (to a few per cent) and high orders are damped more (ζ = 4 % at N/2).
+# The paper's tyre (Pirelli 175/70 R13 at 0.2 MPa, D = 0.6 m, N = 72), as tr.identify derives it from the
+# paper's Table 1 (docs/model.md; tests/test_identify.py re-derives it):
+#     identify(table_1_hz, diameter=0.6, orders=range(1, 10), mass=0.05,
+#              damping_ratios=[0.02, nan, nan, nan, nan, nan, nan, nan, 0.02])
+# Stiffness per mass is the least-squares fit in Hz of f_n = √(S_f/m + 4 S_n/m sin²(πn/N))/2π to the nine
+# rows (every row within 0.9 % in frequency and in wave speed). The element mass is a documented choice
+# (3.6 kg of belt and tread over 72 elements); the dynamics depend only on the ratios. The paper gives no
+# damping: D_f and D_n give ζ = 2 % at orders 1 and 9 (the same as Rayleigh damping αm + βS), so that a
+# half-second hammer record decays visibly and high orders are damped more (ζ = 4 % at N/2).
 _PRESET_MASS = 0.05
-_PRESET_S_F_PER_MASS = 234_504.4943
-_PRESET_S_N_PER_MASS = 4_137_740.664
-_PRESET_ALPHA = 15.672351  # 1/s
-_PRESET_BETA = 1.8637697e-5  # s
+_PRESET_S_F_PER_MASS = 233_081.160_216
+_PRESET_S_N_PER_MASS = 4_150_909.702_97
+_PRESET_D_F = 0.999_495_546_593  # N·s/m
+_PRESET_D_N = 3.867_009_933_21  # N·s/m
 
 PRESETS: dict[str, dict[str, Any]] = {
     "pirelli-175-70-r13": {
         "description": (
-            "The paper's Pirelli 175/70 R13 at 0.2 MPa: Table 1 fitted with D = 0.6 m, N = 72, "
-            "3.6 kg vibrating mass, 2 % Rayleigh damping at orders 1 and 9"
+            "The paper's Pirelli 175/70 R13 at 0.2 MPa: identified from Table 1 with D = 0.6 m, "
+            "N = 72, 3.6 kg vibrating mass, 2 % damping at orders 1 and 9"
         ),
         "parameters": {
             "n_elements": 72,
             "diameter": 0.6,
             "mass": _PRESET_MASS,
             "s_f": _PRESET_S_F_PER_MASS * _PRESET_MASS,
-            "d_f": _PRESET_ALPHA * _PRESET_MASS + _PRESET_BETA * _PRESET_S_F_PER_MASS * _PRESET_MASS,
+            "d_f": _PRESET_D_F,
             "s_n": _PRESET_S_N_PER_MASS * _PRESET_MASS,
-            "d_n": _PRESET_BETA * _PRESET_S_N_PER_MASS * _PRESET_MASS,
+            "d_n": _PRESET_D_N,
             "s_b": 0.0,
         },
     },

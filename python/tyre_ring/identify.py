@@ -1,0 +1,394 @@
+"""Identify a ring tyre from measured eigenfrequencies and, optionally, the hammer-hit delay.
+
+The paper's method: "vary the parameters of the simulated model until the calculated time delay and
+frequencies converge on the really measured values". For the uniform ring without bending each order is
+one oscillator, f_n² = (a + 4b·sin²(πn/N))/(4π²) with a = S_f/m and b = S_n/m, so frequencies of known
+orders fix (a, b) by least squares. Which measured peak is which order is usually not known (a sensor near
+a node hides a mode; order 0, the breathing mode, is a mode too), so every increasing assignment of orders
+to the peaks is tried and ranked. Different assignments can fit the frequencies comparably while implying
+very different wave speeds, hence critical speeds: the measured delay from the hit point to the opposite
+point decides between them, through each candidate's own simulated hammer run (one batched kernel call).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+from scipy.optimize import least_squares
+
+from .errors import InvalidParameterError
+from .modal import critical_speed
+from .model import Tyre
+from .simulate import Hammer, TyreBatch, simulate_batch
+
+__all__ = ["Candidate", "Identification", "identify"]
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Default vibrating mass: 3.6 kg of belt and tread spread over the elements (the dynamics depend only
+#: on S_f/m and S_n/m, so the mass only scales the stiffness and damping reported).
+DEFAULT_TOTAL_MASS = 3.6
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One order assignment and the tyre it implies.
+
+    Attributes:
+        orders: the order assigned to each measured frequency.
+        s_f_per_mass, s_n_per_mass: a = S_f/m and b = S_n/m, 1/s².
+        residual_hz: model minus measured frequency of each peak, Hz.
+        rms_residual_hz: their root mean square, Hz.
+        critical_speed: m/s (over the orders the lattice resolves).
+        half_delay: the simulated hammer delay from the hit to the opposite point, s (NaN if not run).
+        score: the ranking figure: √((rms/tolerance_hz)² + (delay error/delay_tolerance)²).
+    """
+
+    orders: tuple[int, ...]
+    s_f_per_mass: float
+    s_n_per_mass: float
+    residual_hz: FloatArray
+    rms_residual_hz: float
+    critical_speed: float
+    half_delay: float
+    score: float
+
+    @property
+    def critical_speed_kmh(self) -> float:
+        return 3.6 * self.critical_speed
+
+
+@dataclass(frozen=True)
+class Identification:
+    """The result of :func:`identify`.
+
+    Attributes:
+        tyre: the identified tyre (uniform, mass as given or the default).
+        orders: the order of each measured frequency.
+        residual_hz: model minus measured frequency, Hz.
+        s_f_per_mass, s_n_per_mass: 1/s²; uncertainty: their standard errors (NaN when there are no
+            more frequencies than parameters).
+        critical_speed: m/s. half_delay: the identified tyre's simulated hammer delay, s (NaN if no
+            delay was given).
+        alternatives: other assignments that fit within the tolerances, best first.
+        ambiguous: True when an alternative's critical speed differs from the best one's by more than
+            ``ambiguity`` (relative): the data cannot decide, measure the delay (or more peaks).
+        message: a sentence for a person on what was found and how sure it is.
+    """
+
+    tyre: Tyre
+    orders: tuple[int, ...]
+    residual_hz: FloatArray
+    s_f_per_mass: float
+    s_n_per_mass: float
+    uncertainty: tuple[float, float]
+    critical_speed: float
+    half_delay: float
+    alternatives: list[Candidate] = field(default_factory=list)
+    ambiguous: bool = False
+    message: str = ""
+
+    @property
+    def critical_speed_kmh(self) -> float:
+        return 3.6 * self.critical_speed
+
+    def to_json(self) -> dict[str, object]:
+        """JSON-ready keys of ``tyre-ring identify --json``."""
+
+        def nan_none(x: float) -> float | None:
+            return None if math.isnan(x) else x
+
+        return {
+            "orders": list(self.orders),
+            "s_f_per_mass": self.s_f_per_mass,
+            "s_n_per_mass": self.s_n_per_mass,
+            "uncertainty": [nan_none(u) for u in self.uncertainty],
+            "residual_hz": [float(r) for r in self.residual_hz],
+            "critical_speed_kmh": self.critical_speed_kmh,
+            "half_delay_ms": nan_none(1e3 * self.half_delay),
+            "ambiguous": self.ambiguous,
+            "message": self.message,
+            "alternatives": [
+                {
+                    "orders": list(c.orders),
+                    "s_f_per_mass": c.s_f_per_mass,
+                    "s_n_per_mass": c.s_n_per_mass,
+                    "rms_residual_hz": c.rms_residual_hz,
+                    "critical_speed_kmh": c.critical_speed_kmh,
+                    "half_delay_ms": nan_none(1e3 * c.half_delay),
+                }
+                for c in self.alternatives
+            ],
+        }
+
+
+def _sin2(orders: npt.ArrayLike, n_elements: int) -> FloatArray:
+    return np.sin(np.pi * np.asarray(orders, dtype=np.float64) / n_elements) ** 2
+
+
+def _model_hz(a: float, b: float, s2: FloatArray) -> FloatArray:
+    return np.sqrt(np.maximum(a + 4.0 * b * s2, 0.0)) / (2 * np.pi)
+
+
+def _fit(freqs: FloatArray, s2: FloatArray) -> tuple[float, float, FloatArray, tuple[float, float]]:
+    """Least squares in Hz for (a, b) ≥ 0 given sin² of the orders; returns (a, b, residual, std errors)."""
+    w2 = (2 * np.pi * freqs) ** 2
+    design = np.column_stack([np.ones_like(s2), 4.0 * s2])
+    start, *_ = np.linalg.lstsq(design, w2, rcond=None)
+    start = np.maximum(start, [1.0, 1.0])
+    scale = np.maximum(np.abs(start), 1.0)
+    fit = least_squares(
+        lambda p: _model_hz(p[0], p[1], s2) - freqs,
+        start,
+        bounds=([0.0, 0.0], [np.inf, np.inf]),
+        x_scale=scale,
+        xtol=1e-14,
+        ftol=1e-14,
+        gtol=1e-14,
+    )
+    a, b = (float(v) for v in fit.x)
+    residual = _model_hz(a, b, s2) - freqs
+    dof = len(freqs) - 2
+    if dof > 0:
+        jac = fit.jac
+        try:
+            cov = np.linalg.inv(jac.T @ jac) * float(residual @ residual) / dof
+            err = (float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1])))
+        except np.linalg.LinAlgError:
+            err = (math.nan, math.nan)
+    else:
+        err = (math.nan, math.nan)
+    return a, b, residual, err
+
+
+def _screen(freqs: FloatArray, n_elements: int, max_order: int, keep: int) -> list[tuple[int, ...]]:
+    """All increasing order assignments, ranked by a vectorised linear fit of f² (the screen); the best
+    ``keep`` go on to the full fit."""
+    combos = np.array(list(itertools.combinations(range(max_order + 1), len(freqs))), dtype=np.int64)
+    s2 = _sin2(combos, n_elements)  # (n_combos, k)
+    w2 = (2 * np.pi * freqs) ** 2
+    # closed-form 2-parameter linear least squares on ω² = a + 4b·s², per assignment
+    x = 4.0 * s2
+    xm = x.mean(axis=1, keepdims=True)
+    ym = w2.mean()
+    sxx = ((x - xm) ** 2).sum(axis=1)
+    sxy = ((x - xm) * (w2 - ym)).sum(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        b = np.where(sxx > 0, sxy / sxx, np.nan)
+    a = ym - b * xm[:, 0]
+    ok = (a >= 0) & (b >= 0) & np.isfinite(b)
+    model = np.sqrt(np.maximum(a[:, None] + b[:, None] * x, 0.0)) / (2 * np.pi)
+    rms = np.sqrt(((model - freqs) ** 2).mean(axis=1))
+    rms[~ok] = np.inf
+    best = np.argsort(rms, kind="stable")[:keep]
+    return [tuple(int(o) for o in combos[i]) for i in best if np.isfinite(rms[i])]
+
+
+def _check_frequencies(frequencies_hz: object) -> FloatArray:
+    try:
+        f = np.array(frequencies_hz, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        raise InvalidParameterError("frequencies_hz must be a list of numbers") from None
+    if f.size == 0:
+        raise InvalidParameterError("frequencies_hz is empty: give the measured eigenfrequencies")
+    if not np.all(np.isfinite(f)) or np.any(f <= 0):
+        raise InvalidParameterError(f"frequencies_hz must be positive and finite, got {f.tolist()}")
+    if f.size < 2:
+        raise InvalidParameterError("identification needs at least two frequencies (two parameters)")
+    return f
+
+
+def identify(
+    frequencies_hz: Sequence[float] | npt.ArrayLike,
+    diameter: float,
+    n_elements: int = 72,
+    delay: float | None = None,
+    orders: Sequence[int] | None = None,
+    *,
+    damping_ratios: Sequence[float] | None = None,
+    mass: float | None = None,
+    max_order: int | None = None,
+    tolerance_hz: float = 3.0,
+    delay_tolerance: float = 1.5e-3,
+    ambiguity: float = 0.1,
+    threads: int | None = None,
+) -> Identification:
+    """Fit S_f/m and S_n/m of a uniform ring to measured eigenfrequencies (and the hammer delay).
+
+    Args:
+        frequencies_hz: measured eigenfrequencies, Hz (any order of listing if ``orders`` is None).
+        diameter: tyre diameter D, m.
+        n_elements: N of the model.
+        delay: measured delay of the hammer's wave front from the hit point to the opposite point, s
+            (the paper's T; 14-17 ms for its tyre). Enters through each candidate's simulated delay.
+        orders: the order of each frequency, if known (then a least-squares fit with uncertainties).
+        damping_ratios: measured ζ of each frequency (NaN where unknown); with two or more, D_f and D_n
+            are fitted too (c_n = D_f + 4D_n sin²(πn/N) = 2mω_nζ_n, least squares, not negative).
+        mass: element mass m, kg; None is 3.6 kg/N (the dynamics depend only on the ratios).
+        max_order: highest order tried when orders are unknown; None is max(2k + 6, N/4) for k peaks.
+        tolerance_hz: an assignment "fits" when its rms frequency residual is at most this, Hz.
+        delay_tolerance: ... and its simulated delay is within this of ``delay``, s.
+        ambiguity: relative difference of critical speeds above which alternatives make the answer
+            ambiguous.
+        threads: kernel threads for the batched hammer runs.
+
+    Example:
+        >>> import tyre_ring as tr
+        >>> fit = tr.identify([82.2, 95.4, 114.6, 135.8, 160.2], diameter=0.6, orders=[1, 2, 3, 4, 5])
+        >>> round(fit.critical_speed_kmh)
+        198
+    """
+    f = _check_frequencies(frequencies_hz)
+    if not (isinstance(diameter, int | float) and math.isfinite(diameter) and diameter > 0):
+        raise InvalidParameterError(f"diameter = {diameter!r} m must be a positive number")
+    if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 3:
+        raise InvalidParameterError(f"n_elements = {n_elements!r} must be an integer >= 3")
+    if delay is not None and not (isinstance(delay, int | float) and math.isfinite(delay) and delay > 0):
+        raise InvalidParameterError(f"delay = {delay!r} s must be a positive number of seconds")
+    m = DEFAULT_TOTAL_MASS / n_elements if mass is None else float(mass)
+    if not (math.isfinite(m) and m > 0):
+        raise InvalidParameterError(f"mass = {mass!r} kg must be positive")
+    zeta = None
+    if damping_ratios is not None:
+        zeta = np.array(damping_ratios, dtype=np.float64).ravel()
+        if zeta.shape != f.shape:
+            raise InvalidParameterError(
+                f"damping_ratios has {zeta.size} entries for {f.size} frequencies (use NaN where unknown)"
+            )
+        if np.any(zeta[np.isfinite(zeta)] < 0) or np.sum(np.isfinite(zeta)) < 2:
+            raise InvalidParameterError("damping_ratios needs at least two known values, none negative")
+
+    if orders is not None:
+        o = np.array(orders)
+        if o.shape != f.shape or not np.issubdtype(o.dtype, np.integer):
+            raise InvalidParameterError(f"orders must be {f.size} integers, one per frequency")
+        if np.any(o < 0) or np.any(o > n_elements // 2):
+            raise InvalidParameterError(f"orders must lie in 0..{n_elements // 2}")
+        if np.any(np.diff(o) <= 0):
+            raise InvalidParameterError("orders must increase strictly (one frequency per order)")
+        if np.any(np.diff(f) <= 0):
+            raise InvalidParameterError(
+                "with orders given the frequencies must increase with the order "
+                f"(the ring's dispersion rises with n), got {f.tolist()}"
+            )
+        assignments = [tuple(int(v) for v in o)]
+    else:
+        f = np.sort(f)
+        if np.any(np.diff(f) == 0):
+            raise InvalidParameterError(f"frequencies_hz repeats a value: {f.tolist()}")
+        top = max(2 * f.size + 6, n_elements // 4) if max_order is None else int(max_order)
+        top = min(top, n_elements // 2)
+        if top + 1 < f.size:
+            raise InvalidParameterError(f"max_order = {top} leaves fewer orders than frequencies")
+        assignments = _screen(f, n_elements, top, keep=64)
+        if not assignments:
+            raise InvalidParameterError("no order assignment gives a physical ring (S_f, S_n >= 0)")
+
+    fits = []
+    for assignment in assignments:
+        a, b, residual, err = _fit(f, _sin2(assignment, n_elements))
+        fits.append((assignment, a, b, residual, err))
+
+    def tyre_of(a: float, b: float) -> Tyre:
+        return Tyre(n_elements=n_elements, diameter=float(diameter), mass=m, s_f=a * m, s_n=b * m)
+
+    tyres = [tyre_of(a, b) for _, a, b, _, _ in fits]
+    if delay is not None:
+        half = _half_delays(tyres, 3.0 * delay, threads)
+    else:
+        half = np.full(len(tyres), np.nan)
+
+    candidates = []
+    for (assignment, a, b, residual, _), tyre, t_half in zip(fits, tyres, half, strict=True):
+        rms = float(np.sqrt(np.mean(residual**2)))
+        score2 = (rms / tolerance_hz) ** 2
+        if delay is not None:
+            score2 += ((t_half - delay) / delay_tolerance) ** 2 if np.isfinite(t_half) else np.inf
+        candidates.append(
+            Candidate(
+                orders=assignment,
+                s_f_per_mass=a,
+                s_n_per_mass=b,
+                residual_hz=residual,
+                rms_residual_hz=rms,
+                critical_speed=critical_speed(tyre),
+                half_delay=float(t_half),
+                score=float(math.sqrt(score2)),
+            )
+        )
+    order_of = sorted(range(len(candidates)), key=lambda i: (candidates[i].score, i))
+    best_i = order_of[0]
+    best = candidates[best_i]
+
+    def fits_within(c: Candidate) -> bool:
+        ok = c.rms_residual_hz <= tolerance_hz
+        if delay is not None:
+            ok = ok and bool(np.isfinite(c.half_delay)) and abs(c.half_delay - delay) <= delay_tolerance
+        return ok
+
+    alternatives = [candidates[i] for i in order_of[1:] if fits_within(candidates[i])][:10]
+    spread = [abs(c.critical_speed / best.critical_speed - 1) for c in alternatives]
+    ambiguous = any(s > ambiguity for s in spread)
+
+    tyre = tyres[best_i]
+    if zeta is not None:
+        tyre = _with_damping(tyre, np.array(best.orders), zeta)
+    err = fits[best_i][4]
+
+    parts = [
+        f"orders {list(best.orders)}: rms residual {best.rms_residual_hz:.2f} Hz, "
+        f"critical speed {best.critical_speed_kmh:.0f} km/h"
+    ]
+    if delay is not None:
+        parts.append(f"simulated delay {1e3 * best.half_delay:.1f} ms against {1e3 * delay:.1f} ms measured")
+    if not fits_within(best):
+        parts.append("no assignment fits within the tolerances: check the peaks (or the model)")
+    if ambiguous:
+        speeds = ", ".join(f"{c.critical_speed_kmh:.0f}" for c in alternatives)
+        parts.append(
+            f"AMBIGUOUS: {len(alternatives)} other assignment(s) fit comparably with critical speeds "
+            f"{speeds} km/h"
+            + ("; give the hammer delay to decide" if delay is None else "; measure more peaks")
+        )
+    return Identification(
+        tyre=tyre,
+        orders=best.orders,
+        residual_hz=best.residual_hz,
+        s_f_per_mass=best.s_f_per_mass,
+        s_n_per_mass=best.s_n_per_mass,
+        uncertainty=err,
+        critical_speed=best.critical_speed,
+        half_delay=best.half_delay,
+        alternatives=alternatives,
+        ambiguous=ambiguous,
+        message="; ".join(parts),
+    )
+
+
+def _half_delays(tyres: list[Tyre], duration: float, threads: int | None) -> FloatArray:
+    """The simulated hit-to-opposite delay of each tyre: one batched kernel run of ideal hammer hits."""
+    batch = TyreBatch.from_tyres(tyres)
+    sensors = [tyres[0].n_elements // 2]
+    run = simulate_batch(
+        batch, Hammer(), duration=duration, sensors=sensors, record_every=10**9, threads=threads
+    )
+    return np.asarray(run.half_delay, dtype=np.float64)
+
+
+def _with_damping(tyre: Tyre, orders: npt.NDArray[np.int64], zeta: FloatArray) -> Tyre:
+    known = np.isfinite(zeta)
+    s2 = _sin2(orders[known], tyre.n_elements)
+    m = tyre.uniform_value("mass")
+    # ζ_n = c_n/(2mω_n) at the model's own ω_n, so the identified tyre shows the measured ratios
+    omega = np.sqrt((tyre.uniform_value("s_f") + 4 * tyre.uniform_value("s_n") * s2) / m)
+    target = 2 * m * omega * zeta[known]
+    design = np.column_stack([np.ones_like(s2), 4 * s2])
+    from scipy.optimize import nnls
+
+    (d_f, d_n), _ = nnls(design, target)
+    return tyre.replace(d_f=float(d_f), d_n=float(d_n))

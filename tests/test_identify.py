@@ -1,0 +1,119 @@
+"""Identification of a tyre from its frequencies and hammer delay: synthetic truths and the paper."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import tyre_ring as tr
+
+TABLE_1_HZ = [82.2, 95.4, 114.6, 135.8, 160.2, 183.8, 208.3, 235.8, 260.4]
+PAPER_PEAKS_HZ = [82, 114, 136, 160, 186, 216]
+
+
+def closed_form_hz(a: float, b: float, orders: np.ndarray, n: int = 72) -> np.ndarray:
+    return np.sqrt(a + 4 * b * np.sin(np.pi * orders / n) ** 2) / (2 * np.pi)
+
+
+def test_the_preset_is_re_derived_from_table_1(preset: tr.Tyre) -> None:
+    fit = tr.identify(
+        TABLE_1_HZ,
+        diameter=0.6,
+        orders=list(range(1, 10)),
+        mass=0.05,
+        damping_ratios=[0.02] + [math.nan] * 7 + [0.02],
+    )
+    for name in ("mass", "s_f", "d_f", "s_n", "d_n"):
+        assert fit.tyre.uniform_value(name) == pytest.approx(preset.uniform_value(name), rel=1e-6), name
+    assert fit.orders == tuple(range(1, 10))
+    assert np.all(np.abs(fit.residual_hz) < 2.0)
+    assert all(math.isfinite(u) and u > 0 for u in fit.uncertainty)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_known_orders_are_recovered_within_their_uncertainty(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    a, b = rng.uniform(1e5, 4e5), rng.uniform(2e6, 6e6)
+    orders = np.array([1, 2, 3, 5, 6, 8, 9])
+    f = closed_form_hz(a, b, orders) + rng.normal(0, 0.3, orders.size)
+    fit = tr.identify(f, diameter=0.6, orders=list(orders))
+    assert abs(fit.s_f_per_mass - a) < 4 * fit.uncertainty[0]
+    assert abs(fit.s_n_per_mass - b) < 4 * fit.uncertainty[1]
+    assert fit.s_n_per_mass == pytest.approx(b, rel=0.05)
+
+
+def test_unknown_orders_with_a_missing_mode_are_found_with_the_delay() -> None:
+    truth = tr.Tyre.preset("pirelli-175-70-r13").replace(s_n=1.2 * tr.Tyre.preset("pirelli-175-70-r13").s_n)
+    a = truth.s_f / truth.mass
+    b = truth.s_n / truth.mass
+    orders = np.array([1, 2, 4, 5, 6, 7])  # order 3 hidden by a node
+    rng = np.random.default_rng(7)
+    f = closed_form_hz(a, b, orders) + rng.normal(0, 0.3, orders.size)
+    delay = tr.simulate(truth, tr.Hammer(), duration=0.04, sensors=[36]).half_delay
+    fit = tr.identify(f, diameter=0.6, delay=delay)
+    assert fit.orders == tuple(orders)
+    assert fit.s_n_per_mass == pytest.approx(b, rel=0.05)
+    assert fit.half_delay == pytest.approx(delay, abs=1e-3)
+    assert fit.critical_speed == pytest.approx(tr.critical_speed(truth), rel=0.03)
+
+
+def test_order_zero_the_breathing_mode_is_a_candidate() -> None:
+    a, b = 2.3e5, 4.1e6
+    orders = np.array([0, 1, 2, 3, 4])
+    f = closed_form_hz(a, b, orders)
+    fit = tr.identify(f, diameter=0.6)
+    assert fit.orders == (0, 1, 2, 3, 4)
+    assert fit.s_f_per_mass == pytest.approx(a, rel=1e-6)
+
+
+def test_the_paper_peaks_with_the_delay() -> None:
+    fit = tr.identify(PAPER_PEAKS_HZ, diameter=0.6, delay=15.5e-3)
+    # the paper's own assignment: order 2 hidden, 1, 3..7 seen
+    assert fit.orders == (1, 3, 4, 5, 6, 7)
+    assert 185 < fit.critical_speed_kmh < 215
+    assert abs(fit.half_delay - 15.5e-3) < 1.5e-3
+    assert not fit.ambiguous
+
+
+def test_the_paper_peaks_without_the_delay_are_ambiguous() -> None:
+    fit = tr.identify(PAPER_PEAKS_HZ, diameter=0.6)
+    assert fit.ambiguous
+    assert "AMBIGUOUS" in fit.message and "delay" in fit.message
+    speeds = [fit.critical_speed_kmh] + [c.critical_speed_kmh for c in fit.alternatives]
+    assert max(speeds) > 1.5 * min(speeds)  # tyres with very different dangerous speeds fit alike
+    assert any(c.orders == (1, 3, 4, 5, 6, 7) for c in fit.alternatives) or fit.orders == (1, 3, 4, 5, 6, 7)
+    for c in fit.alternatives:
+        assert c.rms_residual_hz <= 3.0
+
+
+def test_json_of_the_identification() -> None:
+    data = tr.identify(PAPER_PEAKS_HZ, diameter=0.6, delay=15.5e-3).to_json()
+    for key in ("orders", "s_f_per_mass", "s_n_per_mass", "residual_hz", "critical_speed_kmh", "alternatives"):
+        assert key in data
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"frequencies_hz": []}, "empty"),
+        ({"frequencies_hz": [82.0]}, "at least two"),
+        ({"frequencies_hz": [82.0, -114.0]}, "positive"),
+        ({"frequencies_hz": [82.0, math.nan]}, "positive and finite"),
+        ({"frequencies_hz": ["a", "b"]}, "numbers"),
+        ({"frequencies_hz": [114.0, 82.0], "orders": [1, 2]}, "increase with the order"),
+        ({"frequencies_hz": [82.0, 114.0], "orders": [2, 1]}, "increase strictly"),
+        ({"frequencies_hz": [82.0, 114.0], "orders": [1]}, "one per frequency"),
+        ({"frequencies_hz": [82.0, 114.0], "orders": [1, 99]}, "0..36"),
+        ({"frequencies_hz": [82.0, 82.0]}, "repeats"),
+        ({"frequencies_hz": [82.0, 114.0], "delay": -1.0}, "delay"),
+        ({"frequencies_hz": [82.0, 114.0], "diameter": 0.0}, "diameter"),
+        ({"frequencies_hz": [82.0, 114.0], "damping_ratios": [0.02]}, "damping_ratios"),
+        ({"frequencies_hz": [82.0, 114.0], "mass": -1.0}, "mass"),
+    ],
+)
+def test_bad_inputs(kwargs: dict[str, object], match: str) -> None:
+    args = {"diameter": 0.6, **kwargs}
+    with pytest.raises(tr.InvalidParameterError, match=match):
+        tr.identify(**args)  # type: ignore[arg-type]
