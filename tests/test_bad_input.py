@@ -131,7 +131,7 @@ def test_step_above_the_stability_limit_is_refused_with_the_limit() -> None:
 def test_explicit_euler_on_an_undamped_ring_is_always_refused() -> None:
     t = tyre(d_f=0.0, d_n=0.0)
     assert t.stability_limit("euler") == 0.0
-    with pytest.raises(tr.UnstableStepError, match="unstable for every dt.*symplectic_euler"):
+    with pytest.raises(tr.UnstableStepError, match=r"unstable for every dt.*symplectic_euler"):
         tr.simulate(t, tr.Hammer(), duration=0.001, dt=1e-9, integrator="euler")
 
 
@@ -154,7 +154,7 @@ def test_wrong_dtype_and_shape_reach_the_extension_as_invalid_parameter() -> Non
     ok = np.full(8, 1.0)
     with pytest.raises(tr.InvalidParameterError, match="mass must be a 1-D float64"):
         _core.Ring(0.6, np.full(8, 1, dtype=np.int64), ok, ok, ok, ok, 0.0)
-    with pytest.raises(tr.InvalidParameterError, match="s_f must be a 1-D float64.*shape"):
+    with pytest.raises(tr.InvalidParameterError, match=r"s_f must be a 1-D float64.*shape"):
         _core.Ring(0.6, ok, np.ones((2, 4)), ok, ok, ok, 0.0)
     with pytest.raises(tr.InvalidParameterError, match="d_f"):
         _core.Ring(0.6, ok, ok, [1.0] * 8, ok, ok, 0.0)  # type: ignore[arg-type]

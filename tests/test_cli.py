@@ -96,12 +96,26 @@ def test_the_installed_command_and_python_m() -> None:
 def test_identify_json_and_save(capsys: pytest.CaptureFixture[str], tmp_path) -> None:
     path = tmp_path / "fit.toml"
     code, out, _ = run_cli(
-        capsys, "identify", "--freqs-hz", "82,114,136,160,186,216", "--delay-ms", "15.5", "--json",
-        "--save", str(path),
+        capsys,
+        "identify",
+        "--freqs-hz",
+        "82,114,136,160,186,216",
+        "--delay-ms",
+        "15.5",
+        "--json",
+        "--save",
+        str(path),
     )
     assert code == 0
     data = json.loads(out)
-    for key in ("orders", "s_f_per_mass", "s_n_per_mass", "residual_hz", "critical_speed_kmh", "alternatives"):
+    for key in (
+        "orders",
+        "s_f_per_mass",
+        "s_n_per_mass",
+        "residual_hz",
+        "critical_speed_kmh",
+        "alternatives",
+    ):
         assert key in data
     assert data["orders"] == [1, 3, 4, 5, 6, 7]
     import tyre_ring as tr

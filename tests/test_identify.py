@@ -90,7 +90,14 @@ def test_the_paper_peaks_without_the_delay_are_ambiguous() -> None:
 
 def test_json_of_the_identification() -> None:
     data = tr.identify(PAPER_PEAKS_HZ, diameter=0.6, delay=15.5e-3).to_json()
-    for key in ("orders", "s_f_per_mass", "s_n_per_mass", "residual_hz", "critical_speed_kmh", "alternatives"):
+    for key in (
+        "orders",
+        "s_f_per_mass",
+        "s_n_per_mass",
+        "residual_hz",
+        "critical_speed_kmh",
+        "alternatives",
+    ):
         assert key in data
 
 

@@ -2,16 +2,17 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
 import pytest
 import scipy.linalg
-from conftest import random_ring
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import tyre_ring as tr
+from conftest import random_ring
 
 
 @settings(max_examples=40, deadline=None)
@@ -91,7 +92,7 @@ def test_table_1_and_the_critical_speed(preset: tr.Tyre) -> None:
     rows = tr.wave_speed_table(preset)
     assert [r.order for r in rows] == list(range(1, 10))
     speeds = [r.wave_speed_kmh for r in rows]
-    assert all(a > b for a, b in zip(speeds, speeds[1:], strict=False))  # decreasing
+    assert all(a > b for a, b in itertools.pairwise(speeds))  # decreasing
     for r in rows:
         assert r.wave_speed_kmh == pytest.approx(math.pi * 0.6 * r.frequency_hz / r.order * 3.6)
     vcr = tr.critical_speed(preset)

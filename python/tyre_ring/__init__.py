@@ -10,9 +10,9 @@ Example:
 
 from __future__ import annotations
 
+from . import modal
 from ._core import __version__
 from .errors import DivergenceError, InvalidParameterError, TyreRingError, UnstableStepError
-from . import modal
 from .identify import Identification, identify
 from .modal import Modes, critical_speed, modes, wave_speed_table
 from .model import Tyre, presets
@@ -31,8 +31,8 @@ __all__ = [
     "BatchRun",
     "DivergenceError",
     "Hammer",
-    "InitialState",
     "Identification",
+    "InitialState",
     "InvalidParameterError",
     "ModeShape",
     "Modes",

@@ -38,9 +38,7 @@ class Excitation:
     @staticmethod
     def mode_shape(order: int, amplitude: float, phase: float) -> Excitation: ...
     @staticmethod
-    def initial_state(
-        x: npt.NDArray[np.float64], v: npt.NDArray[np.float64]
-    ) -> Excitation: ...
+    def initial_state(x: npt.NDArray[np.float64], v: npt.NDArray[np.float64]) -> Excitation: ...
 
 def simulate_batch(
     rings: Sequence[Ring],

@@ -39,7 +39,9 @@ def _int_list(text: str, what: str) -> list[int]:
             else:
                 out.append(int(part))
     except ValueError:
-        raise InvalidParameterError(f"{what} must be integers like '0,18,36' or '1-9', got {text!r}") from None
+        raise InvalidParameterError(
+            f"{what} must be integers like '0,18,36' or '1-9', got {text!r}"
+        ) from None
     if not out:
         raise InvalidParameterError(f"{what} is empty")
     return out
@@ -157,8 +159,10 @@ def cmd_identify(args: argparse.Namespace) -> int:
         _print_json(fit.to_json())
         return 0
     print(f"{'order':>5}  {'measured Hz':>11}  {'model Hz':>9}  {'residual Hz':>11}")
-    measured = sorted(_float_list(args.freqs_hz, "--freqs-hz")) if not args.orders else _float_list(
-        args.freqs_hz, "--freqs-hz"
+    measured = (
+        sorted(_float_list(args.freqs_hz, "--freqs-hz"))
+        if not args.orders
+        else _float_list(args.freqs_hz, "--freqs-hz")
     )
     for n, f, r in zip(fit.orders, measured, fit.residual_hz, strict=True):
         print(f"{n:>5}  {f:>11.1f}  {f + r:>9.1f}  {r:>11.2f}")
@@ -195,7 +199,9 @@ def parser() -> argparse.ArgumentParser:
     sub = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("demo", help="the main job: the paper's story on the default tyre")
-    p.add_argument("--out", type=Path, default=Path("tyre-ring-demo"), help="output folder (default: %(default)s)")
+    p.add_argument(
+        "--out", type=Path, default=Path("tyre-ring-demo"), help="output folder (default: %(default)s)"
+    )
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("modes", help="eigenfrequencies, damping and wave speed of each order (Table 1)")
@@ -216,7 +222,9 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--sensors", default=None, help="sensor elements, e.g. 0,18,36,54 (default: N/4 apart)")
     p.add_argument("--element", type=int, default=0, help="the element hit (default: %(default)s)")
-    p.add_argument("--impulse-ns", type=float, default=1e-2, help="hammer impulse, N·s (default: %(default)s)")
+    p.add_argument(
+        "--impulse-ns", type=float, default=1e-2, help="hammer impulse, N·s (default: %(default)s)"
+    )
     p.add_argument(
         "--pulse-s", type=float, default=0.0, help="hammer pulse duration, s; 0 is an ideal impulse"
     )
@@ -255,5 +263,3 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
-
-

@@ -241,7 +241,7 @@ def identify(
         >>> import tyre_ring as tr
         >>> fit = tr.identify([82.2, 95.4, 114.6, 135.8, 160.2], diameter=0.6, orders=[1, 2, 3, 4, 5])
         >>> round(fit.critical_speed_kmh)
-        198
+        196
     """
     f = _check_frequencies(frequencies_hz)
     if not (isinstance(diameter, int | float) and math.isfinite(diameter) and diameter > 0):

@@ -5,9 +5,8 @@ and the complex-FRF text files of hammer tests.
 A :class:`Record` is one function record as a modal analyser stores it: its abscissa (time [s] or
 frequency [Hz]), its values (real or complex), its kind (``"time"``, ``"frf"``, ``"psd"``,
 ``"spectrum"``, ... from the UFF function type), its unit and its name. :class:`Records` is a
-sequence
-of them (``len()`` is the number of function records); time records of one length and step stack to
-an array (n_times, n_channels) with :meth:`Records.stack`.
+sequence of them (``len()`` is the number of function records); time records of one length and step
+stack to an array (n_times, n_channels) with :meth:`Records.stack`.
 
 Formats (:func:`read_records` chooses by the file's content, not only its name):
 
@@ -23,9 +22,8 @@ Formats (:func:`read_records` chooses by the file's content, not only its name):
 * **NPZ** (``.npz``) written by :func:`write_records`: arrays ``abscissa_<i>``, ``values_<i>`` and
   string arrays ``names, kinds, units, abscissa_units, references``, int array ``nodes`` (-1: none),
   ``format = "tyre-ring records 1"``; no pickles. Any other ``.npz`` is read as time records if it
-  has
-  an array ``t`` or ``time`` (each other array of that length, 1-D or (n_times, n_channels), is a
-  channel, named after the key), else as channels sampled at ``fs_hz``.
+  has an array ``t`` or ``time`` (each other array of that length, 1-D or (n_times, n_channels), is
+  a channel, named after the key), else as channels sampled at ``fs_hz``.
 * **NPY**: one (n_times,) or (n_times, n_channels) array of time channels sampled at ``fs_hz``.
 * **UFF dataset 58 / 58b** (``.uff``, ``.unv``) through pyuff: every dataset 58 is one record; other
   datasets (geometry, units, ...) are ignored; a file without any dataset 58 is refused.
@@ -34,8 +32,7 @@ Formats (:func:`read_records` chooses by the file's content, not only its name):
   :func:`read_frf_text`. :func:`read_records` recognises it by content.
 
 Every failure to read raises :class:`~tyre_ring.errors.InvalidParameterError` naming the file and
-the
-problem (empty, ragged, non-numeric, no function records, not a known format, too big for the
+the problem (empty, ragged, non-numeric, no function records, not a known format, too big for the
 available memory: the size is checked before reading).
 """
 
@@ -54,6 +51,7 @@ from typing import Any, TypeAlias, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
 from tyre_ring.errors import InvalidParameterError
 
 __all__ = [
@@ -163,8 +161,7 @@ class Record:
             raise InvalidParameterError(f"record {self.name!r}: not numeric: {exc}") from exc
         if x.ndim != 1 or v.ndim != 1:
             raise InvalidParameterError(
-                f"record {self.name!r}: abscissa and values must be 1-D, got shapes "
-                f"{x.shape} and {v.shape}"
+                f"record {self.name!r}: abscissa and values must be 1-D, got shapes {x.shape} and {v.shape}"
             )
         if x.size != v.size:
             raise InvalidParameterError(
@@ -266,13 +263,13 @@ class Records(Sequence[Record]):
         names = [f"channel {i}" for i in range(n_ch)] if names is None else list(names)
         units = [unit] * n_ch if isinstance(unit, str) else list(unit)
         if len(names) != n_ch or len(units) != n_ch:
-            raise InvalidParameterError(
-                f"{n_ch} channels but {len(names)} names and {len(units)} units"
-            )
+            raise InvalidParameterError(f"{n_ch} channels but {len(names)} names and {len(units)} units")
         t = float(t0) + np.arange(n) / fs
         return cls(
-            (Record(nm, t, arr[:, i], kind="time", unit=u) for i, (nm, u) in
-             enumerate(zip(names, units, strict=True))),
+            (
+                Record(nm, t, arr[:, i], kind="time", unit=u)
+                for i, (nm, u) in enumerate(zip(names, units, strict=True))
+            ),
             source=source,
         )
 
@@ -504,8 +501,10 @@ def read_records(path: PathLike, *, fs_hz: float | None = None) -> Records:
         else:
             _check_memory(p, size, _TEXT_MEMORY_FACTOR)
             text = _decode(p)
-            recs = _read_frf_lines(p, text, 0.0, 1.0, "") if _looks_like_frf_text(text) else (
-                _read_csv(p, text, fs_hz)
+            recs = (
+                _read_frf_lines(p, text, 0.0, 1.0, "")
+                if _looks_like_frf_text(text)
+                else (_read_csv(p, text, fs_hz))
             )
     except InvalidParameterError:
         raise
@@ -531,9 +530,7 @@ def _decode(p: Path) -> str:
             raise _fail(p, "not a text file") from exc
 
 
-_COMPLEX_LINE = re.compile(
-    r"^\(?\s*[-+0-9.eEinfa]+\s*[-+]\s*[0-9.eEinfa]*j\s*\)?$|^\(?[-+0-9.eE]+j\)?$"
-)
+_COMPLEX_LINE = re.compile(r"^\(?\s*[-+0-9.eEinfa]+\s*[-+]\s*[0-9.eEinfa]*j\s*\)?$|^\(?[-+0-9.eE]+j\)?$")
 
 
 def _looks_like_frf_text(text: str) -> bool:
@@ -543,9 +540,7 @@ def _looks_like_frf_text(text: str) -> bool:
     return all(_COMPLEX_LINE.match(ln) for ln in lines[:20]) and "j" in lines[0]
 
 
-def read_frf_text(
-    path: PathLike, *, f0_hz: float = 0.0, df_hz: float = 1.0, unit: str = ""
-) -> Records:
+def read_frf_text(path: PathLike, *, f0_hz: float = 0.0, df_hz: float = 1.0, unit: str = "") -> Records:
     """Read an FRF stored as one complex number per line (Python syntax, ``(a+bj)``).
 
     This is the format of the pyuff sample hammer-test FRFs ``meas_point_*.txt`` (accelerance,
@@ -605,9 +600,7 @@ def _read_frf_lines(p: Path, text: str, f0: float, df: float, unit: str) -> Reco
     return Records([Record(p.stem, f, v, kind="frf", unit=unit, abscissa_unit="Hz")], str(p))
 
 
-_HEADER_CELL = re.compile(
-    r"^\s*(?P<name>.*?)\s*(?:\[(?P<unit>[^\]]*)\])?\s*(?:\((?P<part>re|im)\))?\s*$"
-)
+_HEADER_CELL = re.compile(r"^\s*(?P<name>.*?)\s*(?:\[(?P<unit>[^\]]*)\])?\s*(?:\((?P<part>re|im)\))?\s*$")
 _TIME_NAMES = {"time", "t"}
 _FREQ_NAMES = {"frequency", "freq", "f"}
 
@@ -636,8 +629,7 @@ def _split_rows(text: str) -> tuple[list[str], list[tuple[int, list[str]]]]:
         rows = [(i, s.split()) for i, s in lines]
     else:
         reader = csv.reader(_stdio.StringIO("\n".join(s for _, s in lines)), delimiter=delim)
-        rows = [(i, [c.strip() for c in cells]) for (i, _), cells in zip(lines, reader,
-                                                                          strict=True)]
+        rows = [(i, [c.strip() for c in cells]) for (i, _), cells in zip(lines, reader, strict=True)]
     return comments, rows
 
 
@@ -667,16 +659,12 @@ def _read_csv(p: Path, text: str, fs_hz: float | None) -> Records:
     values = np.empty((len(data_rows), n_cols))
     for r, (line_no, cells) in enumerate(data_rows):
         if len(cells) != n_cols:
-            raise _fail(
-                p, f"ragged: line {line_no} has {len(cells)} fields, expected {n_cols}"
-            )
+            raise _fail(p, f"ragged: line {line_no} has {len(cells)} fields, expected {n_cols}")
         for c, cell in enumerate(cells):
             try:
                 v = float(cell)
             except ValueError as exc:
-                raise _fail(
-                    p, f"line {line_no}, column {c + 1}: {cell[:30]!r} is not a number"
-                ) from exc
+                raise _fail(p, f"line {line_no}, column {c + 1}: {cell[:30]!r} is not a number") from exc
             if not math.isfinite(v):
                 raise _fail(p, f"line {line_no}, column {c + 1}: non-finite value {cell!r}")
             values[r, c] = v
@@ -738,8 +726,15 @@ def _read_csv(p: Path, text: str, fs_hz: float | None) -> Records:
             vals = values[:, c]
             i += 1
         records.append(
-            Record(name, abscissa, vals, kind=kind, unit=unit.strip(),
-                   abscissa_unit=abscissa_unit, reference=reference if kind != "time" else "")
+            Record(
+                name,
+                abscissa,
+                vals,
+                kind=kind,
+                unit=unit.strip(),
+                abscissa_unit=abscissa_unit,
+                reference=reference if kind != "time" else "",
+            )
         )
     names = [r.name for r in records]
     if len(set(names)) != len(names):
@@ -769,9 +764,7 @@ def _array_records(
         abscissa, unit = np.arange(a.shape[0]) / float(fs_hz), "s"
     else:
         abscissa, unit = np.arange(a.shape[0], dtype=np.float64), "sample"
-    names = [base] if a.shape[1] == 1 and base != "channel" else [
-        f"{base} {j}" for j in range(a.shape[1])
-    ]
+    names = [base] if a.shape[1] == 1 and base != "channel" else [f"{base} {j}" for j in range(a.shape[1])]
     return Records(
         [Record(names[j], abscissa, a[:, j], abscissa_unit=unit) for j in range(a.shape[1])],
         str(p),
@@ -804,9 +797,16 @@ def _read_npz(p: Path, size: int, fs_hz: float | None) -> Records:
                 if f"values_{i}" not in keys or f"abscissa_{i}" not in keys:
                     raise _fail(p, f"record {i} ({names[i]!r}) has no data arrays")
                 recs.append(
-                    Record(names[i], z[f"abscissa_{i}"], z[f"values_{i}"], kind=kinds[i],
-                           unit=units[i], abscissa_unit=ab_units[i],
-                           node=None if nodes[i] < 0 else nodes[i], reference=refs[i])
+                    Record(
+                        names[i],
+                        z[f"abscissa_{i}"],
+                        z[f"values_{i}"],
+                        kind=kinds[i],
+                        unit=units[i],
+                        abscissa_unit=ab_units[i],
+                        node=None if nodes[i] < 0 else nodes[i],
+                        reference=refs[i],
+                    )
                 )
             source = str(z["source"]) if "source" in keys else str(p)
             return Records(recs, source or str(p))
@@ -872,14 +872,12 @@ def _uff_to_record(d: dict[str, Any]) -> Record:
     kind = UFF_FUNCTION_KINDS.get(func_type, "general")
     id1, id2 = _clean_label(d.get("id1", "")), _clean_label(d.get("id2", ""))
     if id2.startswith(_UFF_MARK):
-        kind = id2[len(_UFF_MARK):].strip()
+        kind = id2[len(_UFF_MARK) :].strip()
         name = id1
     else:
         ent = _clean_label(d.get("rsp_ent_name", ""))
         name = ent or id1 or f"node {d.get('rsp_node', 0)}"
-    unit = _clean_label(d.get("ordinate_axis_units_lab", "")) or _clean_label(
-        d.get("ordinate_axis_lab", "")
-    )
+    unit = _clean_label(d.get("ordinate_axis_units_lab", "")) or _clean_label(d.get("ordinate_axis_lab", ""))
     denom = _clean_label(d.get("orddenom_axis_units_lab", ""))
     if denom and not id2.startswith(_UFF_MARK):
         unit = f"({unit})/{denom}" if unit else f"1/{denom}"
@@ -929,17 +927,13 @@ def records_from_run(run: Any, quantity: str = "acceleration") -> Records:
         ('element 0', 'element 18')
     """
     if quantity not in _QUANTITY_UNITS:
-        raise InvalidParameterError(
-            f"quantity must be one of {sorted(_QUANTITY_UNITS)}, got {quantity!r}"
-        )
+        raise InvalidParameterError(f"quantity must be one of {sorted(_QUANTITY_UNITS)}, got {quantity!r}")
     try:
         t = np.asarray(run.t, dtype=np.float64)
         data = np.asarray(getattr(run, quantity), dtype=np.float64)
         sensors = [int(s) for s in np.atleast_1d(np.asarray(run.sensors))]
     except AttributeError as exc:
-        raise InvalidParameterError(
-            f"not a simulated run (needs .t, .{quantity}, .sensors): {exc}"
-        ) from exc
+        raise InvalidParameterError(f"not a simulated run (needs .t, .{quantity}, .sensors): {exc}") from exc
     if data.ndim == 1:
         data = data[:, np.newaxis]
     if data.shape != (t.size, len(sensors)):
@@ -970,9 +964,7 @@ def _as_records(obj: Any) -> Records:
 # --------------------------------------------------------------------------------------------------
 # writing
 # --------------------------------------------------------------------------------------------------
-def write_records(
-    path: PathLike, records: Any, *, format: str | None = None, binary: bool = False
-) -> None:
+def write_records(path: PathLike, records: Any, *, format: str | None = None, binary: bool = False) -> None:
     """Write records (or a simulated Run's sensor accelerations) to CSV, NPZ or UFF 58.
 
     Args:
@@ -1084,8 +1076,6 @@ def _ascii(s: str, width: int, what: str, p: Path) -> str:
 
 
 def _write_uff(p: Path, recs: Records, binary: bool) -> None:
-    import pyuff
-
     sets = []
     for r in recs:
         if len(r) < 2:
@@ -1131,9 +1121,38 @@ def _write_uff(p: Path, recs: Records, binary: bool) -> None:
             "data": np.array(r.values),
         }
         sets.append(d)
-    if p.exists():
-        p.unlink()
+    chunks: list[bytes] = []
+    for d in sets:
+        chunks.append(_uff58_bytes(d, binary))
+    p.write_bytes(b"".join(chunks))
+
+
+def _uff58_bytes(d: dict[str, Any], binary: bool) -> bytes:
+    """One dataset 58 (ASCII) or 58b (binary, little-endian doubles) as bytes.
+
+    The header lines are pyuff's own (its ASCII writer, into memory); the binary body is written
+    here, because pyuff's binary writer reopens the file (truncating it in overwrite mode and
+    leaving handles open).
+    """
+    from pyuff.datasets.dataset_58 import _write58
+
+    buf = _stdio.StringIO()
     try:
-        pyuff.UFF(str(p)).write_sets(sets, mode="overwrite")
+        _write58(buf, dict(d, binary=0), mode="add", _filename=None, force_double=True)
     except Exception as exc:
-        raise InvalidParameterError(f"{p}: cannot write UFF: {exc}") from exc
+        raise InvalidParameterError(f"cannot write record {d.get('id1', '')!r} as UFF: {exc}") from exc
+    text = buf.getvalue()
+    if not binary:
+        return text.encode("ascii", "replace")
+    lines = text.split("\n")
+    x = np.asarray(d["x"], dtype=np.float64)
+    v = np.asarray(d["data"])
+    even = bool(d["abscissa_spacing"])
+    if np.iscomplexobj(v):
+        cols = [v.real, v.imag] if even else [x, v.real, v.imag]
+    else:
+        cols = [v] if even else [x, v]
+    body = np.stack([np.asarray(c, dtype="<f8") for c in cols], axis=1).ravel().tobytes()
+    head = f"{-1:6d}\n{58:6d}b{1:6d}{2:6d}{11:12d}{len(body):12d}{0:6d}{0:6d}{0:12d}{0:12d}\n"
+    header = head + "\n".join(lines[2:13]) + "\n"
+    return header.encode("ascii", "replace") + body + f"{-1:6d}\n".encode("ascii")

@@ -1,14 +1,12 @@
 """Virtual measurement: turn a simulated hammer run into records like the paper's measurement.
 
 The paper (Semsey 1992, §4) hit the tyre with a hammer and recorded four piezo accelerometers
-through
-charge amplifiers on a multi-channel analyser, for no longer than half a second per hit.
+through charge amplifiers on a multi-channel analyser, for no longer than half a second per hit.
 :func:`virtual_measurement` does the same to a simulated :class:`tyre_ring.simulate.Run`: it
-samples the
-sensors' accelerations (or velocities, displacements) at the analyser's rate after an anti-alias
-filter, adds the hammer's force record, and optionally sensor noise and a pre-trigger part, giving
-:class:`tyre_ring.io.Records` that every function of :mod:`tyre_ring.signal` and :mod:`tyre_ring.io`
-takes like a real measurement.
+samples the sensors' accelerations (or velocities, displacements) at the analyser's rate after an
+anti-alias filter, adds the hammer's force record, and optionally sensor noise and a pre-trigger
+part, giving :class:`tyre_ring.io.Records` that every function of :mod:`tyre_ring.signal` and
+:mod:`tyre_ring.io` takes like a real measurement.
 
 The run is duck-typed: ``.t`` (n_times,) [s] uniformly spaced, ``.acceleration``, ``.velocity``,
 ``.displacement`` (n_times, n_sensors) SI, ``.sensors`` (element indices), optionally
@@ -24,6 +22,7 @@ import numpy as np
 import scipy.interpolate
 import scipy.signal
 from numpy.typing import NDArray
+
 from tyre_ring.errors import InvalidParameterError
 from tyre_ring.io import Record, Records
 
@@ -47,14 +46,10 @@ def hammer_force(t: NDArray[np.float64], impulse: float, duration: float) -> NDA
         0.01
     """
     if duration <= 0.0:
-        raise InvalidParameterError(
-            "hammer_force needs duration > 0 (an ideal impulse has no shape)"
-        )
+        raise InvalidParameterError("hammer_force needs duration > 0 (an ideal impulse has no shape)")
     tt = np.asarray(t, dtype=np.float64)
     inside = (tt >= 0.0) & (tt <= duration)
-    return np.where(
-        inside, math.pi * impulse / (2.0 * duration) * np.sin(math.pi * tt / duration), 0.0
-    )
+    return np.where(inside, math.pi * impulse / (2.0 * duration) * np.sin(math.pi * tt / duration), 0.0)
 
 
 def _hammer_of(run: Any) -> tuple[int, float, float] | None:
@@ -69,24 +64,28 @@ def _resample(
     data: NDArray[np.float64],
     t_out: NDArray[np.float64],
     fs_out: float,
-    anti_alias: bool,
+    anti_alias: str,
     at_rest_before: bool,
 ) -> NDArray[np.float64]:
-    """Filter (zero-phase Butterworth at fs_out/2.56) at the simulation rate and sample at t_out."""
+    """Filter (Butterworth at fs_out/2.56) at the simulation rate and sample at t_out."""
     step = float(t_sim[1] - t_sim[0])
     fs_sim = 1.0 / step
     x = data
     n_pad = 0
-    if anti_alias:
+    if anti_alias != "none":
         cutoff = fs_out / ANTI_ALIAS_RATIO
         sos = scipy.signal.butter(ANTI_ALIAS_ORDER, cutoff, btype="low", fs=fs_sim, output="sos")
         if at_rest_before:
             # before the hit the ring is at rest: pad with the true past (zeros), long enough for
             # the filter's response to settle (~10 periods of the cut-off)
             n_pad = math.ceil(10.0 * fs_sim / cutoff) + 1
+            n_pad += max(0, math.ceil((float(t_sim[0]) - float(t_out[0])) * fs_sim))
             x = np.concatenate([np.zeros((n_pad, x.shape[1])), x], axis=0)
-        padlen = min(x.shape[0] - 1, 3 * (2 * sos.shape[0] + 1))
-        x = scipy.signal.sosfiltfilt(sos, x, axis=0, padlen=padlen)
+        if anti_alias == "causal":
+            x = scipy.signal.sosfilt(sos, x, axis=0)
+        else:
+            padlen = min(x.shape[0] - 1, 3 * (2 * sos.shape[0] + 1))
+            x = scipy.signal.sosfiltfilt(sos, x, axis=0, padlen=padlen)
     t_full = t_sim[0] + (np.arange(x.shape[0]) - n_pad) * step
     if t_full.size < 4:
         return np.asarray(np.interp(t_out, t_full, x[:, 0])[:, np.newaxis], dtype=np.float64)
@@ -101,7 +100,7 @@ def virtual_measurement(
     noise: float = 0.0,
     force_noise: float = 0.0,
     seed: int | np.random.Generator | None = None,
-    anti_alias: bool = True,
+    anti_alias: bool | str = True,
     quantity: str = "acceleration",
     pretrigger_s: float = 0.0,
     include_force: bool = True,
@@ -109,16 +108,19 @@ def virtual_measurement(
     """Records like the paper's hammer test from a simulated run: four accelerometers and the force.
 
     Steps:
-        1. Anti-alias filter (``anti_alias=True``): an 8th-order Butterworth low-pass at
-           fs / 2.56 (the analysers' usable band), applied forward and backward (zero phase, like
-           the
-           delay-compensated linear-phase filters of modern analysers: arrival times are not
-           shifted,
-           at the price of a small pre-ringing of ~1 / cut-off) at the simulation rate. Before the
-           hit
-           the ring is at rest, so the filter sees zeros there.
+        1. Anti-alias filter: an 8th-order Butterworth low-pass at fs / 2.56 (the analysers'
+           usable band) at the simulation rate. ``anti_alias=True`` (or ``"zero-phase"``) applies
+           it forward and backward: zero phase, like the delay-compensated digital filters of
+           modern analysers, so nothing is delayed, at the price of a pre-ringing before sharp
+           events (the hit shows up to ~4 / cut-off early, at ~1 % of the peak: mind it when
+           timing first arrivals of noisy records). ``anti_alias="causal"`` applies it forward
+           only, like the analogue filters of the paper's 1992 analyser: nothing before the hit,
+           but every filtered record is delayed by the filter's group delay (~0.8 / cut-off at low
+           frequencies; the single-sample ideal impulse is not filtered, so it is not delayed).
+           ``anti_alias=False`` samples without a filter (and aliases). Before the hit the ring
+           is at rest, so the filter sees zeros there.
         2. Sampling at ``fs_hz`` by cubic interpolation of the (filtered) simulated record at the
-           sample times. Without the filter, the record is sampled as it is (and aliases).
+           sample times.
         3. ``pretrigger_s`` of at-rest samples before the hit (t < 0; the hit is at t = 0, on a
            sample), useful for estimating the noise floor (:func:`tyre_ring.signal.arrival_times`).
         4. Noise: white Gaussian noise of RMS ``noise`` (in the unit of the quantity, e.g. m/s²)
@@ -137,7 +139,7 @@ def virtual_measurement(
         noise: sensor noise RMS [unit of the quantity].
         force_noise: force noise RMS [N].
         seed: seed or Generator for the noise.
-        anti_alias: filter before sampling.
+        anti_alias: ``True``/``"zero-phase"``, ``"causal"`` or ``False``/``"none"``.
         quantity: ``"acceleration"`` (the paper's accelerometers), ``"velocity"`` or
             ``"displacement"``.
         pretrigger_s: length of the pre-trigger part [s] (needs a run that starts with the hit).
@@ -172,9 +174,7 @@ def virtual_measurement(
         data = np.asarray(getattr(run, quantity), dtype=np.float64)
         sensors = [int(s) for s in np.atleast_1d(np.asarray(run.sensors))]
     except AttributeError as exc:
-        raise InvalidParameterError(
-            f"not a simulated run (needs .t, .{quantity}, .sensors): {exc}"
-        ) from exc
+        raise InvalidParameterError(f"not a simulated run (needs .t, .{quantity}, .sensors): {exc}") from exc
     if data.ndim == 1:
         data = data[:, np.newaxis]
     if t_sim.ndim != 1 or t_sim.size < 2 or data.shape != (t_sim.size, len(sensors)):
@@ -197,26 +197,26 @@ def virtual_measurement(
     hammer = _hammer_of(run)
     starts_at_rest = hammer is not None and abs(float(t_sim[0])) <= 0.5 * step
     if pretrigger_s > 0.0 and not starts_at_rest:
-        raise InvalidParameterError(
-            "pretrigger_s needs a hammer run that starts with the hit at t = 0"
-        )
+        raise InvalidParameterError("pretrigger_s needs a hammer run that starts with the hit at t = 0")
 
     t0 = float(t_sim[0])
     n_pre = round(pretrigger_s * fs)
     n_post = math.floor((float(t_sim[-1]) - t0) * fs + 1e-9) + 1
     t_out = t0 + (np.arange(n_pre + n_post) - n_pre) / fs
-    sampled = _resample(t_sim, data, t_out, fs, anti_alias, starts_at_rest)
-    if not anti_alias:
+    mode = "zero-phase" if anti_alias is True else "none" if anti_alias is False else str(anti_alias)
+    if mode not in ("zero-phase", "causal", "none"):
+        raise InvalidParameterError(
+            f"anti_alias must be True, False, 'zero-phase', 'causal' or 'none', got {anti_alias!r}"
+        )
+    sampled = _resample(t_sim, data, t_out, fs, mode, starts_at_rest)
+    if mode == "none":
         sampled[t_out < t0 - 0.5 * step] = 0.0
 
     rng = np.random.default_rng(seed)
     if noise > 0.0:
         sampled = sampled + rng.normal(0.0, noise, size=sampled.shape)
     unit = _UNITS[quantity]
-    records = [
-        Record(f"element {s}", t_out, sampled[:, j], unit=unit, node=s)
-        for j, s in enumerate(sensors)
-    ]
+    records = [Record(f"element {s}", t_out, sampled[:, j], unit=unit, node=s) for j, s in enumerate(sensors)]
     if hammer is not None and include_force:
         element, impulse, duration = hammer
         if duration <= 0.0 or duration < 2.0 * step:
@@ -225,8 +225,8 @@ def virtual_measurement(
             force[k_hit] = impulse * fs
         else:
             f_sim = hammer_force(t_sim, impulse, duration)[:, np.newaxis]
-            if anti_alias:
-                force = _resample(t_sim, f_sim, t_out, fs, True, starts_at_rest)[:, 0]
+            if mode != "none":
+                force = _resample(t_sim, f_sim, t_out, fs, mode, starts_at_rest)[:, 0]
             else:
                 force = hammer_force(t_out, impulse, duration)
         if force_noise > 0.0:

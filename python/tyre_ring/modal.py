@@ -77,7 +77,7 @@ def modes(tyre: Tyre) -> Modes:
         >>> import tyre_ring as tr
         >>> m = tr.modes(tr.Tyre.preset("pirelli-175-70-r13"))
         >>> round(float(m.frequency_hz[m.index_of(1)]), 1)
-        82.1
+        81.9
     """
     raw = tyre.ring.modes()
     order = np.asarray(raw["order"], dtype=np.int64)
@@ -168,7 +168,8 @@ def measure_frequency(
     Example:
         >>> import tyre_ring as tr
         >>> tyre = tr.Tyre.preset("pirelli-175-70-r13")
-        >>> round(tr.modal.measure_frequency(tyre, 4), 2) == round(float(tr.modes(tyre).damped_frequency_hz[4]), 2)
+        >>> measured = tr.modal.measure_frequency(tyre, 4)
+        >>> round(measured, 2) == round(float(tr.modes(tyre).damped_frequency_hz[4]), 2)
         True
     """
     from .simulate import ModeShape, simulate

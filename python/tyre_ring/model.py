@@ -46,8 +46,7 @@ def _parameter(name: str, value: object, n: int) -> Parameter:
         return float(array)
     if array.shape != (n,):
         raise InvalidParameterError(
-            f"{name} must be a number or an array of {n} numbers (one per element), "
-            f"got shape {array.shape}"
+            f"{name} must be a number or an array of {n} numbers (one per element), got shape {array.shape}"
         )
     array.setflags(write=False)
     return array
@@ -115,11 +114,7 @@ class Tyre:
 
     # ---- identity -------------------------------------------------------------------------
     def _key(self) -> tuple[Any, ...]:
-        return tuple(
-            (f.name, np.asarray(getattr(self, f.name)).tobytes())
-            for f in fields(self)
-            if f.compare
-        )
+        return tuple((f.name, np.asarray(getattr(self, f.name)).tobytes()) for f in fields(self) if f.compare)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Tyre):
@@ -280,9 +275,7 @@ class Tyre:
         """
         c = self.continuum()
         c.pop("wave_speed")
-        return Tyre.from_continuum(
-            diameter=self.diameter, n_elements=n_elements, name=self.name, **c
-        )
+        return Tyre.from_continuum(diameter=self.diameter, n_elements=n_elements, name=self.name, **c)
 
     # ---- presets and files --------------------------------------------------------------------
     @classmethod

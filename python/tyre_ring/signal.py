@@ -3,10 +3,9 @@
 This is the analysis the paper did with the LMS package on its hammer-test records (Semsey 1992,
 §4-8):
 the *spectrum analysis* (eigenfrequencies as amplitude peaks; a sensor near a node of a mode shows
-that
-peak "almost disappearing"), the *time records* (the first arrival of the hammer hit at each
-sensor) and
-the *cross-correlation function* (its extreme is at the delay; a minimum when the wave inverts).
+that peak "almost disappearing"), the *time records* (the first arrival of the hammer hit at each
+sensor) and the *cross-correlation function* (its extreme is at the delay; a minimum when the wave
+inverts).
 
 Conventions (see DESIGN.md): SI units, float64, time series of shape ``(n_times, n_channels)``;
 frequencies in Hz, times in s. Bad input raises :class:`tyre_ring.errors.InvalidParameterError`.
@@ -14,15 +13,13 @@ frequencies in Hz, times in s. Bad input raises :class:`tyre_ring.errors.Invalid
 Which spectrum for which record
 -------------------------------
 A hammer record is a decaying *transient*: its spectrum is that of the whole record (one FFT,
-optionally
-zero padded, rectangular window by default, optionally an exponential window for records that do not
-decay to the noise within the record). A long *stationary* (ambient, output-only) record is
-analysed by
+optionally zero padded, rectangular window by default, optionally an exponential window for records
+that do not decay to the noise within the record). A long *stationary* (ambient, output-only) record
+is analysed by
 Welch averaging (Hann-windowed, 50 % overlapping segments). :func:`spectrum` with ``method="auto"``
 (the default) chooses by the record itself (:func:`classify_record`): a record whose short-time RMS
 falls by more than 20 dB from its loudest part to its end is a transient, anything else is
-stationary.
-Pass ``method="transient"`` or ``method="welch"`` to choose yourself.
+stationary. Pass ``method="transient"`` or ``method="welch"`` to choose yourself.
 """
 
 from __future__ import annotations
@@ -37,10 +34,13 @@ import scipy.fft
 import scipy.optimize
 import scipy.signal
 from numpy.typing import ArrayLike, NDArray
+
 from tyre_ring.errors import InvalidParameterError
 
 __all__ = [
     "FRF",
+    "PRETRIGGER_QUIET",
+    "TRANSIENT_DECAY_FACTOR",
     "Arrivals",
     "Delay",
     "NodeMap",
@@ -67,6 +67,9 @@ SpectrumMethod: TypeAlias = Literal["auto", "transient", "welch"]
 #: loudest segment to the last one (see :func:`classify_record`).
 TRANSIENT_DECAY_FACTOR = 10.0
 _N_SEGMENTS = 16
+#: An automatically found pre-trigger part counts as noise only if its standard deviation is at most
+#: this fraction (1 %, -40 dB) of the reference channel's peak (see :func:`arrival_times`).
+PRETRIGGER_QUIET = 0.01
 
 
 # --------------------------------------------------------------------------------------------------
@@ -143,10 +146,9 @@ def exponential_window(n: int, fs: float, end_value: float) -> tuple[FloatArray,
     last sample.
 
     It forces a lightly damped response to decay within the record (no leakage) at the cost of an
-    added
-    decay rate σ_w [1/s]: a mode of frequency f then shows the damping ratio ζ + σ_w / (2π f), which
-    :func:`peaks` removes again when given ``added_decay_rate=σ_w`` (:meth:`Spectrum.peaks` does
-    it).
+    added decay rate σ_w [1/s]: a mode of frequency f then shows the damping ratio ζ + σ_w / (2π f),
+    which :func:`peaks` removes again when given ``added_decay_rate=σ_w`` (:meth:`Spectrum.peaks`
+    does it).
 
     Args:
         n: number of samples.
@@ -229,7 +231,9 @@ def classify_record(x: ArrayLike) -> Literal["transient", "stationary"]:
 
     The record is cut into 16 segments; channels are normalised to equal energy and pooled. It is a
     transient if the RMS of the last segment is at least 20 dB (a factor
-    :data:`TRANSIENT_DECAY_FACTOR` = 10) below that of the loudest segment. Records shorter than 64
+    :data:`TRANSIENT_DECAY_FACTOR` = 10) below that of the loudest segment, or if the loudest
+    segment is one of the first two and the last is at least 6 dB below it (a hit that has not
+    rung out within the record, like the paper's half-second records). Records shorter than 64
     samples are treated as transients (too short to average).
 
     Args:
@@ -258,6 +262,8 @@ def classify_record(x: ArrayLike) -> Literal["transient", "stationary"]:
     rms = np.sqrt(seg)
     if rms[-1] * TRANSIENT_DECAY_FACTOR <= rms.max():
         return "transient"
+    if int(np.argmax(rms)) < 2 and rms[-1] * 2.0 <= rms.max():
+        return "transient"  # starts with its loudest part and decays: a hit, not yet rung out
     return "stationary"
 
 
@@ -303,9 +309,7 @@ class Spectrum:
                 raise InvalidParameterError(f"channel {index} out of range: 1 channel")
             return self.amplitude
         if not -self.n_channels <= index < self.n_channels:
-            raise InvalidParameterError(
-                f"channel {index} out of range: {self.n_channels} channels"
-            )
+            raise InvalidParameterError(f"channel {index} out of range: {self.n_channels} channels")
         return np.asarray(self.amplitude[:, index])
 
     def peaks(self, channel: int = 0, **kwargs: Any) -> Peaks:
@@ -346,9 +350,8 @@ def spectrum(
         :func:`exponential_window`).
         No mean is removed (a force pulse has one).
         ``"welch"``: Welch averaging of Hann-windowed, 50 % overlapping segments of ``nperseg``
-        samples
-        (default: the largest power of two ≤ n/8, at least 256 and at most n), mean removed per
-        segment: for long stationary (ambient) records.
+        samples (default: the largest power of two ≤ n/8, at least 256 and at most n), mean removed
+        per segment: for long stationary (ambient) records.
         ``"auto"`` (default): :func:`classify_record` decides.
 
     Args:
@@ -379,9 +382,7 @@ def spectrum(
     elif method in ("transient", "welch"):
         chosen = method
     else:
-        raise InvalidParameterError(
-            f"unknown spectrum method {method!r}: use 'auto', 'transient' or 'welch'"
-        )
+        raise InvalidParameterError(f"unknown spectrum method {method!r}: use 'auto', 'transient' or 'welch'")
 
     if chosen == "transient":
         if nperseg is not None:
@@ -508,9 +509,8 @@ def frf(
     hits (averaged): ``force`` (n_hits, n_times), ``response`` (n_hits, n_times) or
     (n_hits, n_times, n_channels). With ``method="transient"`` (hammer hits; the default when the
     force record is a transient, see :func:`classify_record`) each hit gives one whole-record
-    spectrum
-    (zero padded like :func:`spectrum`), the force optionally force-windowed (``force_window_s``,
-    see
+    spectrum (zero padded like :func:`spectrum`), the force optionally force-windowed
+    (``force_window_s``, see
     :func:`force_window`) and both optionally exponentially windowed (same window on force and
     response, so H is unbiased except for the added damping). With ``method="welch"`` (random
     excitation in a long record) the auto and cross spectra are Welch averages over segments.
@@ -545,9 +545,7 @@ def frf(
         f_arr = f_arr[np.newaxis, :]
         x_arr = x_arr[np.newaxis, ...]
     elif f_arr.ndim != 2:
-        raise InvalidParameterError(
-            f"force must be (n_times,) or (n_hits, n_times), got shape {f_arr.shape}"
-        )
+        raise InvalidParameterError(f"force must be (n_times,) or (n_hits, n_times), got shape {f_arr.shape}")
     single_channel = x_arr.ndim == 2
     if single_channel:
         x_arr = x_arr[..., np.newaxis]
@@ -568,9 +566,7 @@ def frf(
     elif method in ("transient", "welch"):
         chosen = method
     else:
-        raise InvalidParameterError(
-            f"unknown FRF method {method!r}: use 'auto', 'transient' or 'welch'"
-        )
+        raise InvalidParameterError(f"unknown FRF method {method!r}: use 'auto', 'transient' or 'welch'")
 
     if chosen == "transient":
         nfft = scipy.fft.next_fast_len(2 * n, real=True) if n_fft is None else int(n_fft)
@@ -597,9 +593,7 @@ def frf(
         resolution = fs / n
     else:
         if force_window_s is not None or exp_window_end is not None:
-            raise InvalidParameterError(
-                "force_window_s and exp_window_end apply to method='transient' only"
-            )
+            raise InvalidParameterError("force_window_s and exp_window_end apply to method='transient' only")
         seg = min(n, max(256, 2 ** math.floor(math.log2(max(n / 8.0, 1.0)))))
         seg = seg if nperseg is None else int(nperseg)
         if not 2 <= seg <= n:
@@ -647,9 +641,8 @@ class Peaks:
         frequency_hz: (n_peaks,) sub-bin (parabolic on the dB curve) peak frequencies [Hz].
         amplitude: (n_peaks,) interpolated peak heights, in the unit of the values.
         damping_ratio: (n_peaks,) half-power damping ratio ζ = (f₂ − f₁) / (2 f) [-], NaN where it
-            is
-            not measurable (the curve does not fall to the half-power level before the next peak or
-            the band edge, or the half-power band is narrower than two resolution cells).
+            is not measurable (the curve does not fall to the half-power level before the next peak
+            or the band edge, or the half-power band is narrower than two resolution cells).
         index: (n_peaks,) bin index of each peak.
         prominence_db: (n_peaks,) prominence of each peak [dB].
     """
@@ -664,9 +657,7 @@ class Peaks:
         return int(self.frequency_hz.size)
 
 
-def _half_power_crossing(
-    v: FloatArray, f: FloatArray, k: int, level: float, step: int
-) -> float:
+def _half_power_crossing(v: FloatArray, f: FloatArray, k: int, level: float, step: int) -> float:
     """Frequency where ``v`` first falls to ``level`` going from bin k in direction ``step``;
     NaN if the curve rises again (another peak) or the band ends first."""
     j = k
@@ -735,9 +726,7 @@ def peaks(
     f = _as_1d(frequency_hz, "frequency_hz", min_len=3)
     v = np.abs(_as_1d(values, "values", complex_ok=True, min_len=3)).astype(np.float64)
     if v.size != f.size:
-        raise InvalidParameterError(
-            f"frequency_hz has {f.size} values but values has {v.size}"
-        )
+        raise InvalidParameterError(f"frequency_hz has {f.size} values but values has {v.size}")
     df = np.diff(f)
     if np.any(df <= 0.0):
         raise InvalidParameterError("frequency_hz must be strictly increasing")
@@ -768,8 +757,7 @@ def peaks(
         "height": scale * math.log10(vmax) + float(min_height_db),
     }
     if min_distance_hz is not None:
-        kwargs["distance"] = max(1, round(_positive(min_distance_hz, "min_distance_hz")
-                                              / spacing))
+        kwargs["distance"] = max(1, round(_positive(min_distance_hz, "min_distance_hz") / spacing))
     idx, props = scipy.signal.find_peaks(level, **kwargs)
     prom = np.asarray(props["prominences"], dtype=np.float64)
     keep = np.ones(idx.size, dtype=bool)
@@ -871,8 +859,9 @@ def cross_correlation_delay(
         raise InvalidParameterError("a or b is constant: the cross-correlation is undefined")
     c = scipy.signal.correlate(y, x, mode="full") / norm
     lags = scipy.signal.correlation_lags(y.size, x.size, mode="full")
-    max_lag = x.size // 2 if max_delay_s is None else math.floor(
-        _positive(max_delay_s, "max_delay_s") * fs + 1e-9)
+    max_lag = (
+        x.size // 2 if max_delay_s is None else math.floor(_positive(max_delay_s, "max_delay_s") * fs + 1e-9)
+    )
     sel = np.abs(lags) <= max_lag
     c_sel, lag_sel = c[sel], lags[sel]
     k = int(np.argmax(np.abs(c_sel)))
@@ -917,8 +906,7 @@ class Arrivals:
         delay_s: (n_channels,) ``time_s - time_s[reference]`` [s]: the delay after the hit channel.
         noise_rms: (n_channels,) RMS of each channel in the pre-trigger part [unit] (0 if none).
         noise_floor: (n_channels,) ``noise_factor * noise_rms``: the lowest threshold allowed
-            [unit].
-        reference: index of the reference (hit) channel.
+        [unit]. reference: index of the reference (hit) channel.
         front_fraction: the fraction used.
         pretrigger_samples: number of samples used for the noise estimate.
     """
@@ -947,8 +935,7 @@ def arrival_times(
 
     Definition (PHYSICS.md §5): the arrival at channel s is the first time |x_s| reaches
     ``front_fraction`` times the peak |x_ref| seen so far at the reference (hit) channel. Between
-    the
-    samples k−1 (below) and k (reached) the time is interpolated linearly:
+    the samples k−1 (below) and k (reached) the time is interpolated linearly:
     t = t_{k−1} + (thr_k − |x_s,k−1|) / (|x_s,k| − |x_s,k−1|) / fs, with thr_k the threshold at k.
 
     Noise floor (measured records): a threshold below the sensor noise is meaningless (noise would
@@ -957,9 +944,12 @@ def arrival_times(
     from the whole channel), and the threshold of channel s becomes
     max(front_fraction · peak_ref_so_far, noise_factor · σ_s). The pre-trigger part is the first
     ``pretrigger_s`` seconds if given; otherwise the first 80 % of the samples before the reference
-    first reaches 10 % of its peak (at least 8 samples, else no floor: the noiseless simulated case,
-    where the definition is exactly the kernel's). ``noise_floor`` (absolute, per channel or scalar)
-    overrides the estimate. No channel can arrive before the reference does (the hit).
+    first departs from its first value by 10 % of its range, provided they are at least 8 and quiet
+    (standard deviation ≤ :data:`PRETRIGGER_QUIET` = 1 % of the reference's peak); else there is
+    no floor: the noiseless simulated case, where the definition is exactly the kernel's. (A record
+    with noise above 1 % of its peak needs ``pretrigger_s`` or ``noise_floor``.) ``noise_floor``
+    (absolute, per channel or scalar) overrides the estimate. No channel can arrive before the
+    reference does (the hit).
 
     Args:
         records: (n_times, n_channels) records, e.g. displacement or acceleration, one unit.
@@ -1003,9 +993,17 @@ def arrival_times(
             raise InvalidParameterError(f"pretrigger_s must be >= 0, got {pretrigger_s!r}")
         n_pre = min(round(float(pretrigger_s) * fs), n - 1)
     else:
-        k10 = int(np.argmax(ref_abs >= 0.1 * ref_abs.max()))
+        # the hit: where the reference first departs from its first value by 10 % of its range
+        dev = np.abs(x[:, reference] - x[0, reference])
+        k10 = int(np.argmax(dev >= 0.1 * dev.max())) if dev.max() > 0.0 else 0
         n_pre = int(0.8 * k10)
-        if n_pre < 8:
+        if n_pre >= 8:
+            cand = x[:n_pre, reference]
+            quiet = float(np.std(cand)) <= PRETRIGGER_QUIET * float(
+                np.max(np.abs(x[:, reference] - cand.mean()))
+            )
+            n_pre = n_pre if quiet else 0
+        else:
             n_pre = 0
     if n_pre > 0:
         pre = x[:n_pre]
@@ -1018,9 +1016,7 @@ def arrival_times(
         try:
             given = np.broadcast_to(np.asarray(noise_floor, dtype=np.float64), (n_ch,))
         except ValueError as exc:
-            raise InvalidParameterError(
-                f"noise_floor must be a scalar or have {n_ch} values: {exc}"
-            ) from exc
+            raise InvalidParameterError(f"noise_floor must be a scalar or have {n_ch} values: {exc}") from exc
         if np.any(~np.isfinite(given)) or np.any(given < 0.0):
             raise InvalidParameterError("noise_floor must be finite and >= 0")
         floors = given.astype(np.float64).copy()
@@ -1071,11 +1067,9 @@ class NodeMap:
     Attributes:
         frequency_hz: (n_modes,) mode (peak) frequencies [Hz].
         level_db: (n_modes, n_channels) each channel's level at each mode relative to its own
-            strongest
-            mode [dB] (≤ 0).
+            strongest mode [dB] (≤ 0).
         drop_db: (n_modes, n_channels) how far the channel's level lies below the median of the
-            other
-            channels at that mode [dB].
+            other channels at that mode [dB].
         near_node: (n_modes, n_channels) bool, ``drop_db >= threshold``.
     """
 
@@ -1102,12 +1096,11 @@ def near_nodes(
     channel's spectrum relative to the others (the paper, §5, Fig. 3).
 
     Each channel's amplitude at each mode frequency (the largest value within ±1 bin) is expressed
-    in
-    dB relative to that channel's strongest mode (removing sensor gain and distance from the hit);
-    a channel is near a node of a mode when that level lies ``drop_db`` or more below the median of
-    the other channels at the same mode. The mode frequencies default to the peaks of the pooled
-    spectrum (each channel normalised by its median, then the maximum over channels), so a mode that
-    vanishes in one channel is still found in the others.
+    in dB relative to that channel's strongest mode (removing sensor gain and distance from the
+    hit); a channel is near a node of a mode when that level lies ``drop_db`` or more below the
+    median of the other channels at the same mode. The mode frequencies default to the peaks of the
+    pooled spectrum (each channel normalised by its median, then the maximum over channels), so a
+    mode that vanishes in one channel is still found in the others.
 
     Args:
         frequency_hz: (n_freq,) [Hz].
@@ -1199,8 +1192,7 @@ def analyze_records(records: Any, fs_hz: float | None = None) -> dict[str, Any]:
     channel) relative to the first channel; ``mode_peaks_hz`` the peaks of the pooled spectrum and
     ``near_nodes`` the channels near a node of a mode; with one force channel also ``frf_peaks_hz``
     (peaks of |H1| per channel). ``fs_hz`` overrides the file's sample rate (needed when the file
-    has
-    none, e.g. a bare .npy array).
+    has none, e.g. a bare .npy array).
 
     Frequency records (FRF, PSD, spectra, ...): the peaks of each record's magnitude (power
     conventions for PSD and auto spectra); ``delays_ms`` and ``arrival_ms`` are ``None``.
@@ -1265,8 +1257,7 @@ def analyze_records(records: Any, fs_hz: float | None = None) -> dict[str, Any]:
         data = records.stack()
         names = list(records.names)
         units = list(records.units)
-        force_idx = [i for i, (nm, u) in enumerate(zip(names, units, strict=True))
-                     if _is_force(nm, u)]
+        force_idx = [i for i, (nm, u) in enumerate(zip(names, units, strict=True)) if _is_force(nm, u)]
         resp_idx = [i for i in range(len(names)) if i not in force_idx]
         if not resp_idx:
             raise InvalidParameterError("the records hold only force channels: nothing to analyse")
@@ -1307,9 +1298,7 @@ def analyze_records(records: Any, fs_hz: float | None = None) -> dict[str, Any]:
         if len(resp_idx) >= 2:
             nm = near_nodes(spec.frequency_hz, spec.amplitude)
             out["mode_peaks_hz"] = [float(v) for v in nm.frequency_hz]
-            out["near_nodes"] = [
-                {"frequency_hz": fr, "channel": out["channels"][c]} for fr, c in nm.pairs()
-            ]
+            out["near_nodes"] = [{"frequency_hz": fr, "channel": out["channels"][c]} for fr, c in nm.pairs()]
         else:
             out["mode_peaks_hz"] = list(out["peaks_hz"][0])
         if len(force_idx) == 1:
@@ -1321,8 +1310,7 @@ def analyze_records(records: Any, fs_hz: float | None = None) -> dict[str, Any]:
                 if not np.all(ok):
                     hc = np.where(ok, hc, 0.0)
                 out["frf_peaks_hz"].append(
-                    [float(v) for v in peaks(h.frequency_hz, hc,
-                                             resolution_hz=h.resolution_hz).frequency_hz]
+                    [float(v) for v in peaks(h.frequency_hz, hc, resolution_hz=h.resolution_hz).frequency_hz]
                 )
         return out
 
@@ -1337,9 +1325,7 @@ def analyze_records(records: Any, fs_hz: float | None = None) -> dict[str, Any]:
     out["channels"] = list(records.names)
     out["units"] = list(records.units)
     for rec in records:
-        quantity: Literal["amplitude", "power"] = (
-            "power" if rec.kind in _POWER_KINDS else "amplitude"
-        )
+        quantity: Literal["amplitude", "power"] = "power" if rec.kind in _POWER_KINDS else "amplitude"
         try:
             p = peaks(rec.abscissa, rec.values, quantity=quantity)
         except InvalidParameterError as exc:
@@ -1352,9 +1338,7 @@ def analyze_records(records: Any, fs_hz: float | None = None) -> dict[str, Any]:
             stacked = records.stack()
             nm = near_nodes(records[0].abscissa, np.abs(stacked))
             out["mode_peaks_hz"] = [float(v) for v in nm.frequency_hz]
-            out["near_nodes"] = [
-                {"frequency_hz": fr, "channel": out["channels"][c]} for fr, c in nm.pairs()
-            ]
+            out["near_nodes"] = [{"frequency_hz": fr, "channel": out["channels"][c]} for fr, c in nm.pairs()]
         except InvalidParameterError as exc:
             notes.append(f"node analysis skipped: {exc}")
     elif out["peaks_hz"]:

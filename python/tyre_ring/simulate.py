@@ -189,9 +189,7 @@ class Run:
             "arrival_ms": [None if math.isnan(a) else 1e3 * float(a) for a in self.arrival_time],
             "half_delay_ms": None if math.isnan(self.half_delay) else 1e3 * self.half_delay,
             "front_speed_kmh": None if math.isnan(self.front_speed) else 3.6 * self.front_speed,
-            "half_delay_speed_kmh": (
-                None if math.isnan(self.half_delay) else 3.6 * self.half_delay_speed
-            ),
+            "half_delay_speed_kmh": (None if math.isnan(self.half_delay) else 3.6 * self.half_delay_speed),
             "integrator": self.integrator,
             "dt_s": self.dt,
         }
@@ -288,9 +286,7 @@ class TyreBatch:
         size: int | None = None
         for name, value in varied.items():
             if name not in allowed:
-                raise InvalidParameterError(
-                    f"cannot vary {name!r}: choose among {', '.join(allowed)}"
-                )
+                raise InvalidParameterError(f"cannot vary {name!r}: choose among {', '.join(allowed)}")
             try:
                 a = np.array(value, dtype=np.float64)
             except (TypeError, ValueError) as exc:
@@ -345,9 +341,7 @@ class TyreBatch:
             diameter = float(row.get("diameter", self.base.diameter))
             s_b = float(row.get("s_b", self.base.s_b))
             try:
-                ring = _core.Ring(
-                    diameter, p["mass"], p["s_f"], p["d_f"], p["s_n"], p["d_n"], s_b
-                )
+                ring = _core.Ring(diameter, p["mass"], p["s_f"], p["d_f"], p["s_n"], p["d_n"], s_b)
             except InvalidParameterError as exc:
                 raise InvalidParameterError(f"tyre {k} of the batch: {exc}") from None
             rings.append(ring)
@@ -357,8 +351,7 @@ class TyreBatch:
 def _excitation(excitation: object, n_elements: int) -> _core.Excitation:
     if not isinstance(excitation, Hammer | ModeShape | InitialState):
         raise InvalidParameterError(
-            "excitation must be a Hammer, ModeShape or InitialState, "
-            f"got {type(excitation).__name__}"
+            f"excitation must be a Hammer, ModeShape or InitialState, got {type(excitation).__name__}"
         )
     return excitation._to_core(n_elements)
 
@@ -380,7 +373,9 @@ def _options(
         try:
             items = list(sensors)  # type: ignore[call-overload]
         except TypeError:
-            raise InvalidParameterError(f"sensors must be a list of element indices, got {sensors!r}") from None
+            raise InvalidParameterError(
+                f"sensors must be a list of element indices, got {sensors!r}"
+            ) from None
         sensors = [_index("sensor element", s) for s in items]
     return {
         "integrator": integrator,

@@ -258,28 +258,49 @@ impl<'a> ForceLaw<'a> {
             }
         }
     }
+
+    /// Acceleration of one element from the springs and dampers plus f_i/m_i, with the same
+    /// arithmetic as [`ForceLaw::acceleration`] (so recorded and stepped accelerations agree to the bit).
+    pub fn element_acceleration(
+        &self,
+        ring: &Ring,
+        i: usize,
+        x: &[f64],
+        v: &[f64],
+        f_i: f64,
+    ) -> f64 {
+        let a = match self {
+            ForceLaw::Uniform(u) => uniform_element_acceleration(u, i, x, v),
+            ForceLaw::General(r) => r.element_force(i, x, v) / r.mass[i],
+        };
+        a + f_i / ring.mass[i]
+    }
+}
+
+/// One element of [`uniform_acceleration`].
+fn uniform_element_acceleration(u: &Uniform, i: usize, x: &[f64], v: &[f64]) -> f64 {
+    let n = x.len();
+    let inv_m = 1.0 / u.mass;
+    let im = if i == 0 { n - 1 } else { i - 1 };
+    let ip = if i + 1 == n { 0 } else { i + 1 };
+    let f = -u.s_f * x[i]
+        - u.d_f * v[i]
+        - u.s_n * (2.0 * x[i] - (x[im] + x[ip]))
+        - u.d_n * (2.0 * v[i] - (v[im] + v[ip]));
+    let mut a = f * inv_m;
+    if u.s_b != 0.0 {
+        let near = x[(i + n - 1) % n] + x[(i + 1) % n];
+        let far = x[(i + n - 2) % n] + x[(i + 2) % n];
+        a -= u.s_b * (far - 4.0 * near + 6.0 * x[i]) * inv_m;
+    }
+    a
 }
 
 /// The uniform ring's acceleration: scalar coefficients, neighbours by explicit wrap at the ends.
 /// Neighbours enter as sums (x_{i−1} + x_{i+1}), so mirror-symmetric states stay symmetric to the bit.
 pub fn uniform_acceleration(u: &Uniform, x: &[f64], v: &[f64], a: &mut [f64]) {
-    let n = x.len();
-    let inv_m = 1.0 / u.mass;
-    for i in 0..n {
-        let im = if i == 0 { n - 1 } else { i - 1 };
-        let ip = if i + 1 == n { 0 } else { i + 1 };
-        let f = -u.s_f * x[i]
-            - u.d_f * v[i]
-            - u.s_n * (2.0 * x[i] - (x[im] + x[ip]))
-            - u.d_n * (2.0 * v[i] - (v[im] + v[ip]));
-        a[i] = f * inv_m;
-    }
-    if u.s_b != 0.0 {
-        for i in 0..n {
-            let near = x[(i + n - 1) % n] + x[(i + 1) % n];
-            let far = x[(i + n - 2) % n] + x[(i + 2) % n];
-            a[i] -= u.s_b * (far - 4.0 * near + 6.0 * x[i]) * inv_m;
-        }
+    for (i, ai) in a.iter_mut().enumerate() {
+        *ai = uniform_element_acceleration(u, i, x, v);
     }
 }
 

@@ -110,7 +110,7 @@ impl<'a> Stepper<'a> {
         let ring = self.ring;
         let fi = f.map_or(0.0, |f| f[i]);
         match &mut self.engine {
-            Engine::Explicit { x, v, .. } => (ring.element_force(i, x, v) + fi) / ring.mass[i],
+            Engine::Explicit { law, x, v, .. } => law.element_acceleration(ring, i, x, v, fi),
             Engine::Modal(m) => m.acceleration(i, f),
             Engine::Dense(d) => d.acceleration(i, f),
         }
