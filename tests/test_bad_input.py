@@ -107,7 +107,7 @@ def test_bad_excitation_fields(make: object) -> None:
 
 
 def test_not_an_excitation_or_tyre() -> None:
-    with pytest.raises(tr.InvalidParameterError, match="Hammer, ModeShape or InitialState"):
+    with pytest.raises(tr.InvalidParameterError, match="Hammer, ModeShape, InitialState or MovingLoad"):
         tr.simulate(tyre(), "hammer", duration=0.001)  # type: ignore[arg-type]
     with pytest.raises(tr.InvalidParameterError, match="must be a Tyre"):
         tr.simulate({"mass": 1}, tr.Hammer())  # type: ignore[arg-type]

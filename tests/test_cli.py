@@ -129,3 +129,38 @@ def test_identify_table_warns_of_ambiguity(capsys: pytest.CaptureFixture[str]) -
     assert code == 0 and "AMBIGUOUS" in out and "alternative" in out
     code, _, err = run_cli(capsys, "identify", "--freqs-hz", "82,x")
     assert code == 2 and "--freqs-hz" in err
+
+
+def test_roll_json_keys_and_the_paper_observation(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run_cli(capsys, "roll", "--speed-kmh", "230", "--json")
+    assert code == 0
+    data = json.loads(out)
+    for key in (
+        "speed_kmh",
+        "standing_wave",
+        "dominant_order",
+        "wavelength_m",
+        "amplitude_m",
+        "critical_speed_kmh",
+    ):
+        assert key in data
+    assert data["standing_wave"] is True and data["dominant_order"] == 4
+    code, out, _ = run_cli(capsys, "roll", "--speed-kmh", "150", "--json")
+    assert json.loads(out)["standing_wave"] is False
+    code, out, _ = run_cli(capsys, "roll", "--speed-kmh", "150")
+    assert code == 0 and "no standing wave" in out
+
+
+def test_sweep_over_speeds_and_pressures(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run_cli(
+        capsys, "sweep", "--speeds-kmh", "150:300:50", "--pressures-mpa", "0.15,0.25", "--json"
+    )
+    assert code == 0
+    low, high = json.loads(out)["sweeps"]
+    assert low["speeds_kmh"] == [150.0, 200.0, 250.0, 300.0]
+    assert low["critical_speed_kmh"] < high["critical_speed_kmh"]
+    assert low["half_delay_ms"] > high["half_delay_ms"]
+    code, _, err = run_cli(capsys, "sweep", "--speeds-kmh", "300:100:10")
+    assert code == 2 and "start:stop:step" in err
+    code, _, err = run_cli(capsys, "roll", "--speed-kmh", "-5")
+    assert code == 2 and "--speed-kmh" in err

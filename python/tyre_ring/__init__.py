@@ -10,17 +10,19 @@ Example:
 
 from __future__ import annotations
 
-from . import modal
+from . import io, measure, modal, rolling, signal
 from ._core import __version__
 from .errors import DivergenceError, InvalidParameterError, TyreRingError, UnstableStepError
 from .identify import Identification, identify
 from .modal import Modes, critical_speed, modes, wave_speed_table
 from .model import Tyre, presets
+from .rolling import SpeedSweep, SteadyWave, speed_sweep, steady_wave
 from .simulate import (
     BatchRun,
     Hammer,
     InitialState,
     ModeShape,
+    MovingLoad,
     Run,
     TyreBatch,
     simulate,
@@ -36,7 +38,10 @@ __all__ = [
     "InvalidParameterError",
     "ModeShape",
     "Modes",
+    "MovingLoad",
     "Run",
+    "SpeedSweep",
+    "SteadyWave",
     "Tyre",
     "TyreBatch",
     "TyreRingError",
@@ -44,10 +49,25 @@ __all__ = [
     "__version__",
     "critical_speed",
     "identify",
+    "io",
+    "measure",
     "modal",
     "modes",
     "presets",
+    "rolling",
+    "signal",
     "simulate",
     "simulate_batch",
+    "speed_sweep",
+    "steady_wave",
     "wave_speed_table",
 ]
+
+
+def __getattr__(name: str) -> object:
+    # plot and animate need matplotlib: load them on first use, so that `import tyre_ring` does not
+    if name in ("plot", "animate"):
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'tyre_ring' has no attribute {name!r}")

@@ -27,7 +27,7 @@ class Ring:
     @property
     def is_uniform(self) -> bool: ...
     def stability_limit(self, integrator: str) -> float: ...
-    def default_dt(self, integrator: str, pulse_duration: float | None = None) -> float: ...
+    def default_dt(self, integrator: str, excitation: Excitation | None = None) -> float: ...
     def modes(self) -> dict[str, Any]: ...
     def max_omega(self) -> float: ...
 
@@ -38,11 +38,25 @@ class Excitation:
     @staticmethod
     def mode_shape(order: int, amplitude: float, phase: float) -> Excitation: ...
     @staticmethod
+    def moving_load(
+        speed: float,
+        depth: float,
+        start_angle: float,
+        load_ramp: float,
+        speed_ramp: float,
+        contact: str,
+        *,
+        stiffness: float = 0.0,
+        damping: float = 0.0,
+        force: float = 0.0,
+        half_angle: float = 0.0,
+    ) -> Excitation: ...
+    @staticmethod
     def initial_state(x: npt.NDArray[np.float64], v: npt.NDArray[np.float64]) -> Excitation: ...
 
 def simulate_batch(
     rings: Sequence[Ring],
-    excitation: Excitation,
+    excitations: Sequence[Excitation],
     *,
     duration: float,
     dt: float | None,

@@ -13,8 +13,11 @@ from typing import Any
 from . import __version__
 from .errors import InvalidParameterError, TyreRingError
 from .identify import identify
+from .io import read_records
 from .modal import critical_speed, modes, wave_speed_table
 from .model import Tyre, presets
+from .rolling import SteadyWave, speed_sweep, steady_wave
+from .signal import analyze_records
 from .simulate import Hammer, simulate
 
 DEFAULT_TYRE = "pirelli-175-70-r13"
@@ -181,6 +184,165 @@ def cmd_identify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _fmt_list(values: Sequence[float | None], digits: int = 1) -> str:
+    if not values:
+        return "-"
+    return ", ".join("-" if v is None else f"{v:.{digits}f}" for v in values)
+
+
+def _print_analysis(out: dict[str, Any]) -> None:
+    channels: list[str] = out["channels"]
+    if out["kind"] == "time":
+        n = out["n_samples"]
+        print(
+            f"{out['source']}: {len(channels)} time records, {n} samples at {out['fs_hz']:g} Hz "
+            f"({n / out['fs_hz']:g} s)"
+        )
+        print(f"spectrum: {out['spectrum_method']}, resolution {out['resolution_hz']:.4g} Hz")
+    else:
+        print(f"{out['source']}: {len(channels)} {out['kind']} records")
+    if out["force_channel"] is not None:
+        print(f"force channel (not analysed as a response): {out['force_channel']}")
+    width = max(len("channel"), *(len(c) for c in channels))
+    print(f"{'channel':<{width}}  {'unit':<10}  peaks Hz (damping %)")
+    for c, u, fr, z in zip(channels, out["units"], out["peaks_hz"], out["damping_ratios"], strict=True):
+        peaks = ", ".join(
+            f"{f:.1f}" + ("" if d is None else f" ({100 * d:.1f})") for f, d in zip(fr, z, strict=True)
+        )
+        print(f"{c:<{width}}  {u or '-':<10}  {peaks or '-'}")
+    if out["delays_ms"] is not None and len(channels) > 1:
+        print(f"cross-correlation delay after {channels[0]!r}:")
+        print(f"{'channel':<{width}}  {'delay ms':>9}  {'inverted':>8}  {'coefficient':>11}")
+        for c, d, inv, r in zip(
+            channels[1:], out["delays_ms"], out["inverted"], out["correlation"], strict=True
+        ):
+            if d is None:
+                print(f"{c:<{width}}  {'-':>9}  {'-':>8}  {'-':>11}")
+            else:
+                print(f"{c:<{width}}  {d:>9.3f}  {'yes' if inv else 'no':>8}  {r:>11.3f}")
+    if out["arrival_ms"] is not None:
+        print(f"first arrival after {channels[0]!r}, ms: {_fmt_list(out['arrival_ms'], 3)}")
+    if len(channels) > 1:
+        print(f"mode peaks (all channels), Hz: {_fmt_list(out['mode_peaks_hz'])}")
+        nodes = [f"{d['frequency_hz']:.1f} Hz at {d['channel']}" for d in out["near_nodes"]]
+        print(f"near a node (peak almost disappears): {', '.join(nodes) or '-'}")
+    if out["frf_peaks_hz"] is not None:
+        for c, fr in zip(channels, out["frf_peaks_hz"], strict=True):
+            print(f"FRF peaks {c}, Hz: {_fmt_list(fr)}")
+    for note in out["notes"]:
+        print(f"note: {note}")
+
+
+def cmd_analyze(args: argparse.Namespace) -> int:
+    fs = args.fs_hz
+    if fs is not None and not (math.isfinite(fs) and fs > 0.0):
+        raise InvalidParameterError(f"--fs-hz must be a positive number, got {fs:g}")
+    records = read_records(args.file, fs_hz=fs)
+    try:
+        out = analyze_records(records, fs_hz=fs)
+    except InvalidParameterError as exc:
+        message = str(exc).replace("give fs_hz", "give --fs-hz")
+        raise InvalidParameterError(f"{args.file}: {message}") from None
+    if args.json:
+        _print_json(out)
+    else:
+        _print_analysis(out)
+    return 0
+
+
+def _speeds_kmh(text: str) -> list[float]:
+    """'100:300:10' (start:stop:step, stop included) or '150,230'."""
+    try:
+        if ":" in text:
+            start, stop, step = (float(v) for v in text.split(":"))
+            if step <= 0 or stop < start:
+                raise ValueError
+            count = math.floor((stop - start) / step + 1e-9) + 1
+            return [start + i * step for i in range(count)]
+        return _float_list(text, "--speeds-kmh")
+    except ValueError:
+        raise InvalidParameterError(
+            f"--speeds-kmh must be like '100:300:10' (start:stop:step) or '150,230', got {text!r}"
+        ) from None
+
+
+def _roll_data(wave: SteadyWave) -> dict[str, Any]:
+    return {
+        "speed_kmh": wave.speed_kmh,
+        "standing_wave": wave.standing_wave,
+        "dominant_order": wave.dominant_order,
+        "wavelength_m": wave.wavelength,
+        "amplitude_m": wave.amplitude,
+        "amplitude_behind_m": wave.amplitude_behind,
+        "amplitude_ahead_m": wave.amplitude_ahead,
+        "load_n": wave.load,
+        "depth_m": wave.depth,
+        "critical_speed_kmh": 3.6 * wave.critical_speed,
+    }
+
+
+def cmd_roll(args: argparse.Namespace) -> int:
+    if not args.speed_kmh > 0:
+        raise InvalidParameterError(f"--speed-kmh = {args.speed_kmh} must be positive")
+    tyre = _tyre(args.tyre)
+    if args.pressure_mpa is not None:
+        tyre = tyre.at_pressure(1e6 * args.pressure_mpa)
+    wave = steady_wave(tyre, args.speed_kmh / 3.6, depth=args.depth_m)
+    data = _roll_data(wave)
+    if args.json:
+        _print_json(data)
+        return 0
+    verdict = "a standing wave" if wave.standing_wave else "no standing wave"
+    print(f"rolling at {wave.speed_kmh:.1f} km/h: {verdict}")
+    print(f"critical speed: {data['critical_speed_kmh']:.1f} km/h")
+    print(
+        f"dominant order {wave.dominant_order} (wavelength {wave.wavelength:.3f} m), "
+        f"amplitude {1e3 * wave.amplitude:.2f} mm for a {1e3 * wave.depth:.1f} mm deep load"
+    )
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    tyre = _tyre(args.tyre)
+    speeds = _speeds_kmh(args.speeds_kmh)
+    if min(speeds) <= 0:
+        raise InvalidParameterError(f"--speeds-kmh must be positive, got {args.speeds_kmh!r}")
+    pressures = _float_list(args.pressures_mpa, "--pressures-mpa") if args.pressures_mpa else [None]
+    rows: list[dict[str, Any]] = []
+    for p in pressures:
+        t = tyre if p is None else tyre.at_pressure(1e6 * p)
+        sweep = speed_sweep(t, [v / 3.6 for v in speeds], depth=args.depth_m)
+        delay = simulate(t, Hammer(), duration=0.06, sensors=[t.n_elements // 2]).half_delay
+        row: dict[str, Any] = {
+            "pressure_mpa": p,
+            "critical_speed_kmh": 3.6 * sweep.critical_speed,
+            "onset_speed_kmh": None if math.isnan(sweep.onset_speed) else 3.6 * sweep.onset_speed,
+            "half_delay_ms": None if math.isnan(delay) else 1e3 * delay,
+            "speeds_kmh": speeds,
+            "standing_wave": [bool(b) for b in sweep.standing_wave],
+            "dominant_order": [int(o) for o in sweep.dominant_order],
+            "amplitude_m": [float(a) for a in sweep.amplitude],
+        }
+        rows.append(row)
+    if args.json:
+        _print_json({"sweeps": rows})
+        return 0
+    for row in rows:
+        label = "" if row["pressure_mpa"] is None else f" at {row['pressure_mpa']} MPa"
+        onset = row["onset_speed_kmh"]
+        print(
+            f"tyre{label}: critical speed {row['critical_speed_kmh']:.1f} km/h, standing waves from "
+            f"{'-' if onset is None else f'{onset:.0f}'} km/h, "
+            f"hammer half delay {row['half_delay_ms']:.2f} ms"
+        )
+        print(f"{'km/h':>7}  {'standing':>8}  {'order':>5}  {'amplitude mm':>12}")
+        for v, s, o, a in zip(
+            speeds, row["standing_wave"], row["dominant_order"], row["amplitude_m"], strict=True
+        ):
+            print(f"{v:>7.1f}  {'yes' if s else 'no':>8}  {o:>5}  {1e3 * a:>12.3f}")
+    return 0
+
+
 def _add_tyre(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--tyre",
@@ -244,6 +406,61 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.add_argument("--save", type=Path, default=None, help="write the identified tyre to a .toml/.json file")
     p.set_defaults(func=cmd_identify)
+
+    p = sub.add_parser(
+        "analyze",
+        help="spectra, peaks, damping and delays of measured records (the paper's LMS analysis)",
+        description=(
+            "Analyse the records of a hammer test (or any measurement) as the paper did with the LMS "
+            "software: the spectrum of each channel and its peaks (eigenfrequencies, half-power "
+            "damping), the cross-correlation delay of each channel after the first, the first "
+            "arrivals, and the channels near a node of a mode. Frequency records (FRFs, PSDs) give "
+            "their peaks only. See docs/measurement.md."
+        ),
+        epilog=(
+            "examples:  tyre-ring analyze hit.uff --json\n"
+            "           tyre-ring analyze measurement.npy --fs-hz 256\n"
+            "           tyre-ring analyze meas_point_1.txt"
+        ),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "file",
+        type=Path,
+        metavar="FILE",
+        help="the records: UFF 58/58b (.uff, .unv), CSV, NPZ, NPY, or an FRF text file "
+        "(one complex number per line); the format is recognised by the content",
+    )
+    p.add_argument(
+        "--fs-hz",
+        type=float,
+        default=None,
+        help="sample rate, Hz, for files without a time axis (a bare .npy, a CSV without a time column); "
+        "overrides the file's own",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(func=cmd_analyze)
+    p = sub.add_parser("roll", help="a rolling tyre: is there a standing wave, of which order (steady state)")
+    _add_tyre(p)
+    p.add_argument("--speed-kmh", type=float, required=True, help="rolling speed, km/h")
+    p.add_argument(
+        "--depth-m", type=float, default=None, help="static deflection of the load, m (default 0.005)"
+    )
+    p.add_argument("--pressure-mpa", type=float, default=None, help="inflate the tyre to this pressure, MPa")
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.set_defaults(func=cmd_roll)
+
+    p = sub.add_parser("sweep", help="standing waves over rolling speeds (and pressures); the onset speed")
+    _add_tyre(p)
+    p.add_argument(
+        "--speeds-kmh", default="100:300:10", help="start:stop:step or a list (default: %(default)s)"
+    )
+    p.add_argument("--pressures-mpa", default=None, help="pressures to compare, e.g. 0.15,0.2,0.25")
+    p.add_argument(
+        "--depth-m", type=float, default=None, help="static deflection of the load, m (default 0.005)"
+    )
+    p.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    p.set_defaults(func=cmd_sweep)
     return top
 
 

@@ -277,6 +277,48 @@ class Tyre:
         c.pop("wave_speed")
         return Tyre.from_continuum(diameter=self.diameter, n_elements=n_elements, name=self.name, **c)
 
+    # ---- inflation pressure -------------------------------------------------------------------
+    def at_pressure(
+        self,
+        pressure: float,
+        *,
+        reference_pressure: float = 2e5,
+        foundation_pressure_share: float = 0.5,
+    ) -> Tyre:
+        """The same tyre inflated to ``pressure`` Pa, this tyre being at ``reference_pressure`` Pa.
+
+        The mapping (PHYSICS.md §2): the belt's tension comes from the inflation, T = p·b·R with an
+        effective belt width b = T_ref/(p_ref·R) fixed by this tyre, so S_n scales with p. The rim
+        stiffness S_f has a structural share (the side walls' own stiffness) and a pressure share
+        ``foundation_pressure_share`` that scales with p: S_f = S_f,ref·(1 − s + s·p/p_ref).
+        Mass, damping and bending stay. Assumptions: the belt carries no tension of its own, the
+        geometry does not change with pressure, and the relation is linear in p.
+
+        Example:
+            >>> import tyre_ring as tr
+            >>> tyre = tr.Tyre.preset("pirelli-175-70-r13")
+            >>> soft = tyre.at_pressure(1.5e5)
+            >>> tr.critical_speed(soft) < tr.critical_speed(tyre)
+            True
+        """
+        for name, value in (("pressure", pressure), ("reference_pressure", reference_pressure)):
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise InvalidParameterError(f"{name} = {value!r} Pa must be a positive number")
+        share = foundation_pressure_share
+        if not (isinstance(share, int | float) and 0.0 <= share <= 1.0):
+            raise InvalidParameterError(f"foundation_pressure_share = {share!r} must lie in [0, 1]")
+        ratio = pressure / reference_pressure
+        s_f_scale = 1.0 - share + share * ratio
+        return self.replace(
+            s_n=self.s_n * ratio,
+            s_f=self.s_f * s_f_scale,
+            name=None if self.name is None else f"{self.name} at {pressure / 1e6:.3g} MPa",
+        )
+
+    def belt_width(self, pressure: float = 2e5) -> float:
+        """The effective belt width b = T/(p·R) this tyre implies at ``pressure`` Pa, m."""
+        return self.continuum()["tension"] / (pressure * self.radius)
+
     # ---- presets and files --------------------------------------------------------------------
     @classmethod
     def preset(cls, name: str) -> Tyre:

@@ -25,6 +25,7 @@ __all__ = [
     "Hammer",
     "InitialState",
     "ModeShape",
+    "MovingLoad",
     "Run",
     "TyreBatch",
     "simulate",
@@ -76,7 +77,7 @@ class Hammer:
         object.__setattr__(self, "impulse", _number("hammer impulse", self.impulse))
         object.__setattr__(self, "duration", _number("hammer duration", self.duration))
 
-    def _to_core(self, n_elements: int) -> _core.Excitation:
+    def _to_core(self, tyre: Tyre) -> _core.Excitation:
         return _core.Excitation.hammer(self.element, self.impulse, self.duration)
 
 
@@ -102,7 +103,7 @@ class ModeShape:
         object.__setattr__(self, "amplitude", _number("mode amplitude", self.amplitude))
         object.__setattr__(self, "phase", _number("mode phase", self.phase))
 
-    def _to_core(self, n_elements: int) -> _core.Excitation:
+    def _to_core(self, tyre: Tyre) -> _core.Excitation:
         return _core.Excitation.mode_shape(self.order, self.amplitude, self.phase)
 
 
@@ -132,12 +133,126 @@ class InitialState:
             array.setflags(write=False)
             object.__setattr__(self, name, array)
 
-    def _to_core(self, n_elements: int) -> _core.Excitation:
+    def _to_core(self, tyre: Tyre) -> _core.Excitation:
         v = self.v if self.v is not None else np.zeros_like(self.x)
         return _core.Excitation.initial_state(self.x, v)
 
 
-Excitation: TypeAlias = Hammer | ModeShape | InitialState
+@dataclass(frozen=True)
+class MovingLoad:
+    """The road's contact moving round the still ring at the rolling speed (PHYSICS.md §6).
+
+    The contact centre starts at ``start_angle`` and moves toward increasing θ at speed/R; the road
+    is a straight line R − δ from the centre. Depth and speed ramp on smoothly (C¹ ramps of
+    ``load_ramp`` and ``speed_ramp`` seconds) so that a start transient is not a standing wave.
+
+    Attributes:
+        speed: rolling speed V, m/s (> 0).
+        depth: road indentation δ at the centre, m (0 < δ < R); or give ``patch_length`` instead
+            (on a flat road L = 2√(2Rδ − δ²)). Default 5 mm.
+        patch_length: contact patch length L, m (instead of depth).
+        mode: "prescribed" (the paper's: the patch follows the road exactly), "contact"
+            (unilateral penalty contact; the road's normal force is recorded) or "force" (a smooth
+            raised-cosine force footprint over the patch: the linear model's load, whose steady state
+            :func:`tyre_ring.steady_wave` computes exactly).
+        load: total force of mode "force", N; None is the force whose static deflection at the
+            contact centre equals the depth (uniform tyres).
+        contact_stiffness: penalty stiffness per element, N/m (mode "contact"). Default 1e5 N/m.
+        contact_damping: penalty damping per element, N·s/m (mode "contact"). Default 0.
+        start_angle: contact angle at t = 0, rad. Default 0 (element 0).
+        load_ramp: s over which the depth ramps on. Default 0.01 s.
+        speed_ramp: s over which the speed ramps up. Default 0.05 s.
+
+    Example:
+        >>> load = MovingLoad(speed=230 / 3.6)
+        >>> round(load.depth_for(0.3) * 1e3, 1)
+        5.0
+    """
+
+    speed: float
+    depth: float | None = None
+    patch_length: float | None = None
+    mode: str = "prescribed"
+    load: float | None = None
+    contact_stiffness: float = 1e5
+    contact_damping: float = 0.0
+    start_angle: float = 0.0
+    load_ramp: float = 0.01
+    speed_ramp: float = 0.05
+
+    def __post_init__(self) -> None:
+        for name in (
+            "speed",
+            "contact_stiffness",
+            "contact_damping",
+            "start_angle",
+            "load_ramp",
+            "speed_ramp",
+        ):
+            object.__setattr__(self, name, _number(name, getattr(self, name)))
+        for name in ("depth", "patch_length"):
+            value = getattr(self, name)
+            if value is not None:
+                value = _number(name, value)
+                if not value > 0:
+                    raise InvalidParameterError(f"{name} = {value} m must be positive")
+                object.__setattr__(self, name, value)
+        if self.depth is not None and self.patch_length is not None:
+            raise InvalidParameterError(
+                "give depth or patch_length, not both: on a flat road one fixes the other (L = 2√(2Rδ − δ²))"
+            )
+        if self.mode not in ("prescribed", "contact", "force"):
+            raise InvalidParameterError(
+                f"unknown mode {self.mode!r}: choose 'prescribed', 'contact' or 'force'"
+            )
+        if self.load is not None:
+            object.__setattr__(self, "load", _number("load", self.load))
+            if not self.load > 0:
+                raise InvalidParameterError(f"load = {self.load} N must be positive")
+        if not self.speed > 0:
+            raise InvalidParameterError(f"rolling speed = {self.speed} m/s must be positive")
+
+    def depth_for(self, radius: float) -> float:
+        """The depth δ on a tyre of this radius, m."""
+        if self.patch_length is not None:
+            half = 0.5 * self.patch_length
+            if half >= radius:
+                raise InvalidParameterError(
+                    f"patch_length = {self.patch_length} m must be shorter than the diameter {2 * radius} m"
+                )
+            return radius - math.sqrt(radius * radius - half * half)
+        return 0.005 if self.depth is None else self.depth
+
+    def patch_half_angle(self, radius: float) -> float:
+        """Half the angle the patch spans, rad: acos((R − δ)/R)."""
+        return math.acos(max(-1.0, (radius - self.depth_for(radius)) / radius))
+
+    def force_for(self, tyre: Tyre) -> float:
+        """The total force of mode "force", N: ``load``, or the force whose static deflection at
+        the contact centre is the depth."""
+        if self.load is not None:
+            return self.load
+        from .rolling import force_for_depth
+
+        return force_for_depth(tyre, self.depth_for(tyre.radius), self.patch_half_angle(tyre.radius))
+
+    def _to_core(self, tyre: Tyre) -> _core.Excitation:
+        contact = {"prescribed": "prescribed", "contact": "penalty", "force": "force"}[self.mode]
+        return _core.Excitation.moving_load(
+            self.speed,
+            self.depth_for(tyre.radius),
+            self.start_angle,
+            self.load_ramp,
+            self.speed_ramp,
+            contact,
+            stiffness=self.contact_stiffness,
+            damping=self.contact_damping,
+            force=self.force_for(tyre) if self.mode == "force" else 0.0,
+            half_angle=self.patch_half_angle(tyre.radius),
+        )
+
+
+Excitation: TypeAlias = Hammer | ModeShape | InitialState | MovingLoad
 
 
 @dataclass(frozen=True, eq=False)
@@ -176,6 +291,9 @@ class Run:
     front_speed: float
     half_delay: float
     stability_limit: float
+    load_angle: FloatArray
+    snapshot_load_angle: FloatArray
+    contact_force: FloatArray
 
     @property
     def half_delay_speed(self) -> float:
@@ -203,7 +321,7 @@ class BatchRun:
     """
 
     tyres: TyreBatch
-    excitation: Excitation
+    excitation: Excitation | tuple[Excitation, ...]
     integrator: str
     dt: float
     n_steps: int
@@ -218,6 +336,9 @@ class BatchRun:
     front_speed: FloatArray
     half_delay: FloatArray
     stability_limit: FloatArray
+    load_angle: FloatArray
+    snapshot_load_angle: FloatArray
+    contact_force: FloatArray
 
     def __len__(self) -> int:
         return int(self.front_speed.shape[0])
@@ -225,9 +346,10 @@ class BatchRun:
     def __getitem__(self, k: int) -> Run:
         if not -len(self) <= k < len(self):
             raise IndexError(f"tyre {k} is out of range for a batch of {len(self)}")
+        excitation = self.excitation[k] if isinstance(self.excitation, tuple) else self.excitation
         return Run(
             tyre=self.tyres[k],
-            excitation=self.excitation,
+            excitation=excitation,
             integrator=self.integrator,
             dt=self.dt,
             n_steps=self.n_steps,
@@ -242,6 +364,9 @@ class BatchRun:
             front_speed=float(self.front_speed[k]),
             half_delay=float(self.half_delay[k]),
             stability_limit=float(self.stability_limit[k]),
+            load_angle=self.load_angle[k],
+            snapshot_load_angle=self.snapshot_load_angle[k],
+            contact_force=self.contact_force[k],
         )
 
     def __iter__(self) -> Iterator[Run]:
@@ -348,12 +473,13 @@ class TyreBatch:
         return rings
 
 
-def _excitation(excitation: object, n_elements: int) -> _core.Excitation:
-    if not isinstance(excitation, Hammer | ModeShape | InitialState):
+def _excitation(excitation: object, tyre: Tyre) -> _core.Excitation:
+    if not isinstance(excitation, Hammer | ModeShape | InitialState | MovingLoad):
         raise InvalidParameterError(
-            f"excitation must be a Hammer, ModeShape or InitialState, got {type(excitation).__name__}"
+            "excitation must be a Hammer, ModeShape, InitialState or MovingLoad, "
+            f"got {type(excitation).__name__}"
         )
-    return excitation._to_core(n_elements)
+    return excitation._to_core(tyre)
 
 
 def _options(
@@ -390,7 +516,7 @@ def _options(
 
 def simulate_batch(
     tyres: Sequence[Tyre] | TyreBatch,
-    excitation: Excitation,
+    excitation: Excitation | Sequence[Excitation],
     *,
     duration: float = 0.05,
     dt: float | None = None,
@@ -407,7 +533,8 @@ def simulate_batch(
 
     Takes the keywords of :func:`simulate` and ``threads`` (None: every core, or ``RAYON_NUM_THREADS``).
     All tyres need the same number of elements; one ``dt`` serves them all (dt=None: the smallest safe
-    default among them). Results are bit-identical for any number of threads.
+    default among them). ``excitation`` is one for all, or a sequence of one per tyre (e.g. moving
+    loads at different speeds). Results are bit-identical for any number of threads.
 
     Example:
         >>> import numpy as np, tyre_ring as tr
@@ -425,10 +552,20 @@ def simulate_batch(
     opts = _options(integrator, sensors, record_every, snapshot_every, dt, duration, front_fraction)
     if progress is not None and not callable(progress):
         raise InvalidParameterError("progress must be a callable progress(done_steps, total_steps)")
-    core_excitation = _excitation(excitation, batch.base.n_elements)
+    if isinstance(excitation, Sequence) and not isinstance(excitation, str):
+        excitations = tuple(excitation)
+        if len(excitations) != len(batch):
+            raise InvalidParameterError(
+                f"give one excitation or one per tyre: {len(excitations)} excitations for {len(batch)} tyres"
+            )
+        core_excitations = [_excitation(e, batch[k]) for k, e in enumerate(excitations)]
+        kept: Excitation | tuple[Excitation, ...] = excitations
+    else:
+        core_excitations = [_excitation(excitation, batch.base)]
+        kept = excitation
     out = _core.simulate_batch(
         batch.rings(),
-        core_excitation,
+        core_excitations,
         allow_unstable=bool(allow_unstable),
         threads=threads,
         progress=progress,
@@ -436,7 +573,7 @@ def simulate_batch(
     )
     return BatchRun(
         tyres=batch,
-        excitation=excitation,
+        excitation=kept,
         integrator=opts["integrator"],
         dt=float(out["dt"]),
         n_steps=int(out["n_steps"]),
@@ -451,6 +588,9 @@ def simulate_batch(
         front_speed=out["front_speed"],
         half_delay=out["half_delay"],
         stability_limit=out["stability_limit"],
+        load_angle=out["load_angle"],
+        snapshot_load_angle=out["snapshot_load_angle"],
+        contact_force=out["contact_force"],
     )
 
 

@@ -2,6 +2,7 @@
 
 use crate::error::{invalid, Result};
 use crate::ring::Ring;
+use crate::rolling::MovingLoad;
 use std::f64::consts::PI;
 
 /// What sets the ring in motion.
@@ -23,6 +24,8 @@ pub enum Excitation {
     },
     /// Start from the given displacement x (m) and velocity v (m/s) of every element.
     InitialState { x: Vec<f64>, v: Vec<f64> },
+    /// The road's contact moving round the still ring (PHYSICS.md §6), starting from rest.
+    MovingLoad(MovingLoad),
 }
 
 impl Excitation {
@@ -70,6 +73,7 @@ impl Excitation {
                     ));
                 }
             }
+            Excitation::MovingLoad(load) => load.validate(ring)?,
             Excitation::InitialState { x, v } => {
                 for (name, a) in [("x", x), ("v", v)] {
                     if a.len() != n {
@@ -95,10 +99,20 @@ impl Excitation {
         }
     }
 
-    /// Duration of a force pulse that the step must resolve, s.
-    pub fn pulse_duration(&self) -> Option<f64> {
+    /// The shortest time the step must resolve, s: a hammer pulse, or the time the moving load
+    /// takes to pass one element.
+    pub fn time_scale(&self, ring: &Ring) -> Option<f64> {
         match self {
             Excitation::Hammer { duration, .. } if *duration > 0.0 => Some(*duration),
+            Excitation::MovingLoad(load) => Some(ring.spacing() / load.speed),
+            _ => None,
+        }
+    }
+
+    /// The moving load, if this is one.
+    pub fn moving_load(&self) -> Option<&MovingLoad> {
+        match self {
+            Excitation::MovingLoad(load) => Some(load),
             _ => None,
         }
     }
@@ -132,11 +146,12 @@ impl Excitation {
                 x.copy_from_slice(x0);
                 v.copy_from_slice(v0);
             }
+            Excitation::MovingLoad(_) => {}
         }
     }
 
-    /// The external force at time t on the one element a hammer acts on: (element, N), if any.
-    pub fn force(&self, t: f64) -> Option<(usize, f64)> {
+    /// The hammer's force at time t on the one element it acts on: (element, N), if any.
+    pub fn hammer_force(&self, t: f64) -> Option<(usize, f64)> {
         match self {
             Excitation::Hammer {
                 element,
@@ -165,6 +180,24 @@ impl Excitation {
                 } else {
                     2.0 * impulse * impulse / m
                 }
+            }
+            Excitation::MovingLoad(load) => {
+                // the road holds the patch at most δ deep: the stiffest ring energy that allows,
+                // plus the road's work, stays within that of every element pushed δ in
+                let k_max: f64 = (0..ring.n())
+                    .map(|i| {
+                        ring.s_f[i] + 2.0 * (ring.s_n[i] + ring.s_n[(i + ring.n() - 1) % ring.n()])
+                    })
+                    .fold(0.0, f64::max)
+                    + 16.0 * ring.s_b;
+                let scale = match load.contact {
+                    crate::rolling::Contact::Penalty { stiffness, .. } => k_max + stiffness,
+                    crate::rolling::Contact::Prescribed | crate::rolling::Contact::Force { .. } => {
+                        k_max
+                    }
+                };
+                // a generous bound: every element at four times the depth
+                0.5 * scale * (4.0 * load.depth).powi(2) * ring.n() as f64
             }
             _ => {
                 let kinetic: f64 = v0

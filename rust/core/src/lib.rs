@@ -14,6 +14,7 @@ pub mod integrator;
 pub mod memory;
 pub mod modal;
 pub mod ring;
+pub mod rolling;
 pub mod simulate;
 pub mod stability;
 pub mod stepper;

@@ -7,6 +7,7 @@ use crate::excitation::Excitation;
 use crate::integrator::Integrator;
 use crate::memory::check_fits;
 use crate::ring::Ring;
+use crate::rolling::{Contact, MovingLoad};
 use crate::stability::{check_step, default_dt, stability_limit};
 use crate::stepper::Stepper;
 use rayon::prelude::*;
@@ -80,6 +81,13 @@ pub struct BatchOutput {
     pub half_delay: Vec<f64>,
     /// The integrator's stability limit for each ring, s.
     pub stability_limit: Vec<f64>,
+    /// Moving load: the contact angle φ at each record, rad (batch × n_records; NaN without one).
+    pub load_angle: Vec<f64>,
+    /// Moving load: the contact angle at each snapshot, rad (batch × n_snapshots).
+    pub snapshot_load_angle: Vec<f64>,
+    /// Penalty contact: the road's total normal force at each record, N (batch × n_records; NaN for
+    /// other excitations).
+    pub contact_force: Vec<f64>,
 }
 
 const MAX_STEPS: u64 = 1 << 40;
@@ -89,7 +97,7 @@ const CONTROL_EVERY: u64 = 1024;
 /// integrators inside their limit stay within a modest factor of it; a blow-up passes it fast.
 const BOUND_SLACK: f64 = 1e6;
 
-fn plan(rings: &[Ring], excitation: &Excitation, cfg: &RunConfig) -> Result<Plan> {
+fn plan(rings: &[Ring], excitations: &[Excitation], cfg: &RunConfig) -> Result<Plan> {
     let first = rings
         .first()
         .ok_or_else(|| Error::InvalidParameter("the batch holds no tyre".into()))?;
@@ -100,8 +108,15 @@ fn plan(rings: &[Ring], excitation: &Excitation, cfg: &RunConfig) -> Result<Plan
             r.n()
         ));
     }
+    if excitations.len() != 1 && excitations.len() != rings.len() {
+        return invalid(format!(
+            "give one excitation for the whole batch or one per tyre: {} excitations for {} tyres",
+            excitations.len(),
+            rings.len()
+        ));
+    }
     for (k, r) in rings.iter().enumerate() {
-        excitation
+        excitation_of(excitations, k)
             .validate(r)
             .map_err(|e| in_batch(e, k, rings.len()))?;
     }
@@ -120,7 +135,8 @@ fn plan(rings: &[Ring], excitation: &Excitation, cfg: &RunConfig) -> Result<Plan
         }
         None => rings
             .iter()
-            .map(|r| default_dt(r, cfg.integrator, excitation.pulse_duration()))
+            .enumerate()
+            .map(|(k, r)| default_dt(r, cfg.integrator, Some(excitation_of(excitations, k))))
             .fold(f64::INFINITY, f64::min),
     };
     if cfg.record_every == 0 {
@@ -167,6 +183,15 @@ fn plan(rings: &[Ring], excitation: &Excitation, cfg: &RunConfig) -> Result<Plan
         sensors,
         n_elements: n,
     })
+}
+
+/// The excitation of ring k: the shared one, or its own.
+fn excitation_of(excitations: &[Excitation], k: usize) -> &Excitation {
+    if excitations.len() == 1 {
+        &excitations[0]
+    } else {
+        &excitations[k]
+    }
 }
 
 fn in_batch(e: Error, k: usize, batch: usize) -> Error {
@@ -229,6 +254,9 @@ struct RingOut<'o> {
     velocity: &'o mut [f64],
     acceleration: &'o mut [f64],
     snapshots: &'o mut [f64],
+    load_angle: &'o mut [f64],
+    snapshot_load_angle: &'o mut [f64],
+    contact_force: &'o mut [f64],
 }
 
 /// Run one ring, writing its records into `out`.
@@ -262,7 +290,20 @@ fn run_ring(
         .hit_element()
         .map(|hit| FrontDetector::new(ring, hit, &plan.sensors, cfg.front_fraction));
     let mut force = vec![0.0; n];
-    let mut forced_element: Option<usize> = None;
+    let mut forced = false;
+    let load = excitation.moving_load();
+    let penalty = load.and_then(|l| match l.contact {
+        Contact::Penalty { stiffness, damping } => Some((stiffness, damping)),
+        _ => None,
+    });
+    let footprint = load.and_then(|l| match l.contact {
+        Contact::Force { force, half_angle } => Some((force, half_angle)),
+        _ => None,
+    });
+    let prescribed = load.filter(|l| l.contact == Contact::Prescribed);
+    if let Some(l) = prescribed {
+        constrain(&mut stepper, ring, l, 0.0);
+    }
     let (mut rec, mut snap) = (0usize, 0usize);
     let record_every = cfg.record_every as u64;
     let snapshot_every = cfg.snapshot_every.map(|s| s as u64);
@@ -270,15 +311,37 @@ fn run_ring(
 
     for k in 0..=plan.n_steps {
         let t = k as f64 * dt;
-        // the external force at t_k, kept as a full vector that is non-zero on one element at most
-        if let Some(i) = forced_element.take() {
-            force[i] = 0.0;
+        let road = load.map(|l| l.road(ring, t));
+        // the external force at t_k: a hammer pulse on one element, or the penalty contact
+        let mut normal_force = f64::NAN;
+        if let (Some(l), Some((stiffness, damping)), Some(road)) = (load, penalty, road.as_ref()) {
+            normal_force = 0.0;
+            forced = false;
+            for (i, fi) in force.iter_mut().enumerate() {
+                let state = (stepper.displacement(i), stepper.velocity(i));
+                let (radial, normal) = l.penalty_force(ring, i, state, road, (stiffness, damping));
+                *fi = radial;
+                forced |= radial != 0.0;
+                normal_force += normal;
+            }
+        } else if let (Some(l), Some((total, half)), Some(road)) = (load, footprint, road.as_ref())
+        {
+            forced = false;
+            for (i, fi) in force.iter_mut().enumerate() {
+                *fi = l.footprint_force(ring, i, road, total, half);
+                forced |= *fi != 0.0;
+            }
+        } else {
+            if forced {
+                force.iter_mut().for_each(|f| *f = 0.0);
+                forced = false;
+            }
+            if let Some((i, value)) = excitation.hammer_force(t) {
+                force[i] = value;
+                forced = true;
+            }
         }
-        if let Some((i, value)) = excitation.force(t) {
-            force[i] = value;
-            forced_element = Some(i);
-        }
-        let f = forced_element.map(|_| force.as_slice());
+        let f = forced.then_some(force.as_slice());
 
         if k % record_every == 0 {
             let row = rec * n_sens;
@@ -287,11 +350,14 @@ fn run_ring(
                 out.velocity[row + s] = stepper.velocity(e);
                 out.acceleration[row + s] = stepper.acceleration(e, f);
             }
+            out.load_angle[rec] = road.map_or(f64::NAN, |r| r.angle);
+            out.contact_force[rec] = normal_force;
             rec += 1;
         }
         if let Some(every) = snapshot_every {
             if k % every == 0 {
                 stepper.displacements(&mut out.snapshots[snap * n..(snap + 1) * n]);
+                out.snapshot_load_angle[snap] = road.map_or(f64::NAN, |r| r.angle);
                 snap += 1;
             }
         }
@@ -325,6 +391,9 @@ fn run_ring(
             break;
         }
         stepper.step(f);
+        if let Some(l) = prescribed {
+            constrain(&mut stepper, ring, l, (k + 1) as f64 * dt);
+        }
         since_control += 1;
         if since_control == CONTROL_EVERY {
             control.add_steps(since_control);
@@ -345,6 +414,19 @@ fn run_ring(
     })
 }
 
+/// Hold the elements inside the patch on the road line at time t (PHYSICS.md §4: after each step).
+fn constrain(stepper: &mut Stepper<'_>, ring: &Ring, load: &MovingLoad, t: f64) {
+    let road = load.road(ring, t);
+    stepper.constrain(|x, v| {
+        for i in 0..ring.n() {
+            if let Some((xr, vr)) = load.prescribed(ring, i, &road) {
+                x[i] = xr;
+                v[i] = vr;
+            }
+        }
+    });
+}
+
 fn describe_limit(limit: f64) -> String {
     if limit.is_infinite() {
         "none".into()
@@ -358,13 +440,14 @@ fn describe_limit(limit: f64) -> String {
 /// Check a run without running it: its plan and the stability limit of each ring.
 pub fn prepare(
     rings: &[Ring],
-    excitation: &Excitation,
+    excitations: &[Excitation],
     cfg: &RunConfig,
 ) -> Result<(Plan, Vec<f64>)> {
-    let plan = plan(rings, excitation, cfg)?;
+    let plan = plan(rings, excitations, cfg)?;
     let mut limits = Vec::with_capacity(rings.len());
     for (k, r) in rings.iter().enumerate() {
-        let limit = check_step(r, cfg.integrator, plan.dt, cfg.allow_unstable)
+        let e = excitation_of(excitations, k);
+        let limit = check_step(r, cfg.integrator, e, plan.dt, cfg.allow_unstable)
             .map_err(|e| in_batch(e, k, rings.len()))?;
         limits.push(limit);
     }
@@ -375,12 +458,12 @@ pub fn prepare(
 /// Results are bit-identical for any number of threads: each ring is stepped by one thread alone.
 pub fn simulate_batch(
     rings: &[Ring],
-    excitation: &Excitation,
+    excitations: &[Excitation],
     cfg: &RunConfig,
     threads: Option<usize>,
     control: &Control,
 ) -> Result<BatchOutput> {
-    let (plan, limits) = prepare(rings, excitation, cfg)?;
+    let (plan, limits) = prepare(rings, excitations, cfg)?;
     let batch = rings.len();
     let uniform = rings.iter().all(|r| r.as_uniform().is_some());
     check_fits(estimate_bytes(&plan, batch, cfg.integrator, uniform))?;
@@ -391,6 +474,9 @@ pub fn simulate_batch(
     let mut velocity = try_zeros(batch * rec_len)?;
     let mut acceleration = try_zeros(batch * rec_len)?;
     let mut snapshots = try_zeros(batch * snap_len)?;
+    let mut load_angle = try_zeros(batch * plan.n_records)?;
+    let mut snapshot_load_angle = try_zeros(batch * plan.n_snapshots)?;
+    let mut contact_force = try_zeros(batch * plan.n_records)?;
 
     let mut outs: Vec<RingOut<'_>> = Vec::with_capacity(batch);
     {
@@ -400,30 +486,48 @@ pub fn simulate_batch(
             acceleration.as_mut_slice(),
             snapshots.as_mut_slice(),
         );
+        let (mut la, mut sla, mut cf) = (
+            load_angle.as_mut_slice(),
+            snapshot_load_angle.as_mut_slice(),
+            contact_force.as_mut_slice(),
+        );
         for _ in 0..batch {
             let (d0, d1) = d.split_at_mut(rec_len);
             let (v0, v1) = v.split_at_mut(rec_len);
             let (a0, a1) = a.split_at_mut(rec_len);
             let (s0, s1) = s.split_at_mut(snap_len);
+            let (la0, la1) = la.split_at_mut(plan.n_records);
+            let (sla0, sla1) = sla.split_at_mut(plan.n_snapshots);
+            let (cf0, cf1) = cf.split_at_mut(plan.n_records);
             outs.push(RingOut {
                 displacement: d0,
                 velocity: v0,
                 acceleration: a0,
                 snapshots: s0,
+                load_angle: la0,
+                snapshot_load_angle: sla0,
+                contact_force: cf0,
             });
             (d, v, a, s) = (d1, v1, a1, s1);
+            (la, sla, cf) = (la1, sla1, cf1);
         }
     }
 
     let work = |jobs: Vec<(usize, RingOut<'_>)>| -> Vec<Result<FrontSummary>> {
         jobs.into_par_iter()
-            .map(|(k, out)| run_ring(&rings[k], excitation, cfg, &plan, limits[k], out, control))
+            .map(|(k, out)| {
+                let e = excitation_of(excitations, k);
+                run_ring(&rings[k], e, cfg, &plan, limits[k], out, control)
+            })
             .collect()
     };
     let jobs: Vec<_> = outs.into_iter().enumerate().collect();
     let results = if batch == 1 {
         jobs.into_iter()
-            .map(|(k, out)| run_ring(&rings[k], excitation, cfg, &plan, limits[k], out, control))
+            .map(|(k, out)| {
+                let e = excitation_of(excitations, k);
+                run_ring(&rings[k], e, cfg, &plan, limits[k], out, control)
+            })
             .collect()
     } else {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -463,6 +567,9 @@ pub fn simulate_batch(
         front_speed,
         half_delay,
         stability_limit: limits,
+        load_angle,
+        snapshot_load_angle,
+        contact_force,
     })
 }
 
@@ -475,7 +582,7 @@ pub fn simulate(
 ) -> Result<BatchOutput> {
     simulate_batch(
         std::slice::from_ref(ring),
-        excitation,
+        std::slice::from_ref(excitation),
         cfg,
         Some(1),
         control,

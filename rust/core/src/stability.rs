@@ -1,9 +1,11 @@
 //! Stability limits of the integrators (PHYSICS.md §4) and the default step.
 
 use crate::error::{Error, Result};
+use crate::excitation::Excitation;
 use crate::integrator::Integrator;
 use crate::modal::{max_omega, state_matrix, uniform_orders, OrderOscillator};
 use crate::ring::Ring;
+use crate::rolling::Contact;
 use nalgebra::DMatrix;
 
 /// Largest stable step of explicit Euler for one damped oscillator: |1 + λ dt| < 1 for both roots.
@@ -118,14 +120,43 @@ fn general_symplectic_limit(ring: &Ring) -> f64 {
     lo
 }
 
+/// The stability limit of a run: the ring's own, lowered by a penalty contact, whose spring the
+/// integrators treat explicitly (its force is evaluated at the start of each step).
+pub fn run_stability_limit(ring: &Ring, integrator: Integrator, excitation: &Excitation) -> f64 {
+    let own = stability_limit(ring, integrator);
+    let Some(Contact::Penalty { stiffness, damping }) = excitation.moving_load().map(|l| l.contact)
+    else {
+        return own;
+    };
+    let with_contact = match integrator {
+        Integrator::Exact => {
+            let m = ring.mass.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+            symplectic_limit(&OrderOscillator {
+                order: 0,
+                omega: (stiffness / m).sqrt(),
+                sigma: damping / (2.0 * m),
+            })
+        }
+        _ => {
+            // as if every element were in contact: the stiffest the ring can get
+            let mut stiff = ring.clone();
+            stiff.s_f.iter_mut().for_each(|k| *k += stiffness);
+            stiff.d_f.iter_mut().for_each(|c| *c += damping);
+            stability_limit(&stiff, integrator)
+        }
+    };
+    own.min(with_contact)
+}
+
 /// Refuse a step at or above the stability limit (unless the caller asked to watch it blow up).
 pub fn check_step(
     ring: &Ring,
     integrator: Integrator,
+    excitation: &Excitation,
     dt: f64,
     allow_unstable: bool,
 ) -> Result<f64> {
-    let limit = stability_limit(ring, integrator);
+    let limit = run_stability_limit(ring, integrator, excitation);
     if allow_unstable || dt < limit {
         return Ok(limit);
     }
@@ -172,16 +203,23 @@ fn round_down_125(x: f64) -> f64 {
 }
 
 /// A safe default step, s: a twentieth of the undamped symplectic limit (ω_max dt ≤ 0.1, accurate as
-/// well as stable), at most a quarter of the integrator's own limit, and `pulse`/20 for a pulse that
-/// must be resolved; rounded down to 1-2-5.
-pub fn default_dt(ring: &Ring, integrator: Integrator, pulse: Option<f64>) -> f64 {
+/// well as stable), at most a quarter of the run's stability limit, and a twentieth of the shortest
+/// time the excitation needs resolved (a hammer pulse, a load passing one element); rounded down to
+/// 1-2-5.
+pub fn default_dt(ring: &Ring, integrator: Integrator, excitation: Option<&Excitation>) -> f64 {
     let w = max_omega(ring);
     let mut dt = if w > 0.0 { 0.1 / w } else { 1e-4 };
-    let limit = stability_limit(ring, integrator);
+    let limit = match excitation {
+        Some(e) => run_stability_limit(ring, integrator, e),
+        None => stability_limit(ring, integrator),
+    };
     if limit > 0.0 {
         dt = dt.min(0.25 * limit);
     }
-    if let Some(tau) = pulse.filter(|&t| t > 0.0) {
+    if let Some(tau) = excitation
+        .and_then(|e| e.time_scale(ring))
+        .filter(|&t| t > 0.0)
+    {
         dt = dt.min(tau / 20.0);
     }
     round_down_125(dt)

@@ -129,6 +129,25 @@ impl<'a> Stepper<'a> {
         }
     }
 
+    /// Let `f` change the full state (x, v) of every element, e.g. to hold constrained elements.
+    pub fn constrain(&mut self, f: impl FnOnce(&mut [f64], &mut [f64])) {
+        let n = self.ring.n();
+        match &mut self.engine {
+            Engine::Explicit { x, v, .. } => f(x, v),
+            Engine::Modal(m) => {
+                let mut x = vec![0.0; n];
+                let mut v = vec![0.0; n];
+                m.state(&mut x, &mut v);
+                f(&mut x, &mut v);
+                m.set_state(&x, &v);
+            }
+            Engine::Dense(d) => {
+                let (x, v) = d.z.as_mut_slice().split_at_mut(n);
+                f(x, v);
+            }
+        }
+    }
+
     /// (largest |x_i| or an upper bound of it, whether every state value is finite).
     pub fn health(&self) -> (f64, bool) {
         match &self.engine {

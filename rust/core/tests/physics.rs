@@ -160,9 +160,27 @@ fn batch_equals_single_runs_and_threads_do_not_change_bits() {
     };
     let mut c = cfg(Integrator::SymplecticEuler, 0.01, 5e-6);
     c.snapshot_every = Some(100);
-    let one = simulate_batch(&rings, &exc, &c, Some(1), &Control::new()).unwrap();
-    let two = simulate_batch(&rings, &exc, &c, Some(2), &Control::new()).unwrap();
-    assert_eq!(one, two);
+    let one = simulate_batch(
+        &rings,
+        std::slice::from_ref(&exc),
+        &c,
+        Some(1),
+        &Control::new(),
+    )
+    .unwrap();
+    let two = simulate_batch(
+        &rings,
+        std::slice::from_ref(&exc),
+        &c,
+        Some(2),
+        &Control::new(),
+    )
+    .unwrap();
+    // Debug prints every float in its shortest round-trip form (NaN too): equal text, equal bits
+    assert!(
+        format!("{one:?}") == format!("{two:?}"),
+        "1 and 2 threads differ"
+    );
     let per = one.plan.n_records * 4;
     for (k, r) in rings.iter().enumerate() {
         let s = simulate(r, &exc, &c, &Control::new()).unwrap();
@@ -230,4 +248,121 @@ fn cancelled_runs_stop() {
     )
     .unwrap_err();
     assert_eq!(e, Error::Cancelled);
+}
+
+mod moving_load {
+    use super::*;
+    use tyre_ring_core::rolling::{Contact, MovingLoad};
+
+    fn load(speed: f64, contact: Contact) -> Excitation {
+        Excitation::MovingLoad(MovingLoad {
+            speed,
+            depth: 0.006,
+            start_angle: 0.0,
+            load_ramp: 0.02,
+            speed_ramp: 0.05,
+            contact,
+        })
+    }
+
+    #[test]
+    fn prescribed_patch_follows_the_road_and_the_angle_is_recorded() {
+        let ring = Ring::uniform(72, 0.6, preset()).unwrap();
+        let exc = load(30.0, Contact::Prescribed);
+        let mut c = cfg(Integrator::SymplecticEuler, 0.2, 1e-5);
+        c.snapshot_every = Some(1000);
+        let out = simulate(&ring, &exc, &c, &Control::new()).unwrap();
+        let Excitation::MovingLoad(l) = exc else {
+            unreachable!()
+        };
+        for (s, &t) in out.snapshot_t.iter().enumerate() {
+            let road = l.road(&ring, t);
+            assert_eq!(out.snapshot_load_angle[s], road.angle);
+            for i in 0..72 {
+                if let Some((x, _)) = l.prescribed(&ring, i, &road) {
+                    assert_eq!(out.snapshots[s * 72 + i], x, "snapshot {s} element {i}");
+                }
+            }
+        }
+        assert!(out.contact_force.iter().all(|f| f.is_nan()));
+    }
+
+    #[test]
+    fn penalty_contact_carries_a_load_and_never_pulls() {
+        let ring = Ring::uniform(72, 0.6, preset()).unwrap();
+        let exc = load(
+            20.0,
+            Contact::Penalty {
+                stiffness: 2e5,
+                damping: 5.0,
+            },
+        );
+        let out = simulate(
+            &ring,
+            &exc,
+            &cfg(Integrator::SymplecticEuler, 0.3, 1e-5),
+            &Control::new(),
+        )
+        .unwrap();
+        assert!(out.contact_force.iter().all(|&f| f >= 0.0));
+        let last = *out.contact_force.last().unwrap();
+        assert!(last > 10.0, "the road carries the deflected ring: {last} N");
+    }
+
+    #[test]
+    fn a_stiff_contact_lowers_the_stability_limit() {
+        let ring = Ring::uniform(72, 0.6, preset()).unwrap();
+        let soft = load(
+            20.0,
+            Contact::Penalty {
+                stiffness: 1e3,
+                damping: 0.0,
+            },
+        );
+        let stiff = load(
+            20.0,
+            Contact::Penalty {
+                stiffness: 1e9,
+                damping: 0.0,
+            },
+        );
+        let c = cfg(Integrator::SymplecticEuler, 0.01, 2e-5);
+        assert!(simulate(&ring, &soft, &c, &Control::new()).is_ok());
+        let e = simulate(&ring, &stiff, &c, &Control::new()).unwrap_err();
+        assert!(
+            matches!(e, Error::UnstableStep { limit, .. } if limit < 2e-5),
+            "{e}"
+        );
+        let e = simulate(
+            &ring,
+            &stiff,
+            &cfg(Integrator::Exact, 0.01, 2e-5),
+            &Control::new(),
+        )
+        .unwrap_err();
+        assert!(matches!(e, Error::UnstableStep { .. }), "{e}");
+    }
+
+    #[test]
+    fn each_tyre_of_a_batch_may_have_its_own_excitation() {
+        let ring = Ring::uniform(72, 0.6, preset()).unwrap();
+        let rings = vec![ring.clone(), ring.clone()];
+        let excs = vec![
+            load(20.0, Contact::Prescribed),
+            load(40.0, Contact::Prescribed),
+        ];
+        let c = cfg(Integrator::SymplecticEuler, 0.1, 1e-5);
+        let both = simulate_batch(&rings, &excs, &c, Some(2), &Control::new()).unwrap();
+        for (k, e) in excs.iter().enumerate() {
+            let one = simulate(&ring, e, &c, &Control::new()).unwrap();
+            let per = one.displacement.len();
+            assert_eq!(
+                one.displacement[..],
+                both.displacement[k * per..(k + 1) * per]
+            );
+        }
+        let three = vec![excs[0].clone(), excs[0].clone(), excs[1].clone()];
+        let bad = simulate_batch(&rings, &three, &c, None, &Control::new());
+        assert!(bad.is_err());
+    }
 }

@@ -103,17 +103,18 @@ impl Ring {
         Ok(py.detach(|| core::stability_limit(ring, i)))
     }
 
-    /// The step dt=None picks, s.
-    #[pyo3(signature = (integrator, pulse_duration=None))]
+    /// The step dt=None picks for this ring and excitation, s.
+    #[pyo3(signature = (integrator, excitation=None))]
     fn default_dt(
         &self,
         py: Python<'_>,
         integrator: &str,
-        pulse_duration: Option<f64>,
+        excitation: Option<PyRef<'_, Excitation>>,
     ) -> PyResult<f64> {
         let i = integrator_by_name(integrator)?;
         let ring = &self.inner;
-        Ok(py.detach(|| core::default_dt(ring, i, pulse_duration)))
+        let e = excitation.map(|e| e.inner.clone());
+        Ok(py.detach(|| core::default_dt(ring, i, e.as_ref())))
     }
 
     /// Modes: dict of order, omega (rad/s), damped_omega, damping_ratio, multiplicity, shapes (N, n_modes).
@@ -172,6 +173,47 @@ impl Excitation {
                 phase,
             },
         }
+    }
+
+    /// The road's contact moving round the ring at `speed` m/s, `depth` m deep; contact "prescribed"
+    /// (the patch follows the road), "penalty" (unilateral, `stiffness` N/m, `damping` N·s/m) or
+    /// "force" (a raised-cosine footprint of `force` N over `half_angle` rad).
+    #[staticmethod]
+    #[pyo3(signature = (speed, depth, start_angle, load_ramp, speed_ramp, contact, *,
+                        stiffness=0.0, damping=0.0, force=0.0, half_angle=0.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn moving_load(
+        speed: f64,
+        depth: f64,
+        start_angle: f64,
+        load_ramp: f64,
+        speed_ramp: f64,
+        contact: &str,
+        stiffness: f64,
+        damping: f64,
+        force: f64,
+        half_angle: f64,
+    ) -> PyResult<Excitation> {
+        let contact = match contact {
+            "prescribed" => core::rolling::Contact::Prescribed,
+            "penalty" => core::rolling::Contact::Penalty { stiffness, damping },
+            "force" => core::rolling::Contact::Force { force, half_angle },
+            other => {
+                return Err(InvalidParameterError::new_err(format!(
+                    "unknown contact {other:?}: choose 'prescribed', 'penalty' or 'force'"
+                )))
+            }
+        };
+        Ok(Excitation {
+            inner: core::Excitation::MovingLoad(core::rolling::MovingLoad {
+                speed,
+                depth,
+                start_angle,
+                load_ramp,
+                speed_ramp,
+                contact,
+            }),
+        })
     }
 
     /// Start from displacement x (m) and velocity v (m/s) of every element.
@@ -247,13 +289,13 @@ fn array<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize]) -> PyResult<Boun
 
 /// Run a batch of rings with one excitation. Returns a dict of arrays with a leading batch axis.
 #[pyfunction]
-#[pyo3(signature = (rings, excitation, *, duration, dt, integrator, sensors, record_every,
+#[pyo3(signature = (rings, excitations, *, duration, dt, integrator, sensors, record_every,
                     snapshot_every, front_fraction, allow_unstable, threads, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_batch<'py>(
     py: Python<'py>,
     rings: Vec<PyRef<'py, Ring>>,
-    excitation: PyRef<'py, Excitation>,
+    excitations: Vec<PyRef<'py, Excitation>>,
     duration: f64,
     dt: Option<f64>,
     integrator: &str,
@@ -296,15 +338,15 @@ fn simulate_batch<'py>(
         ));
     }
     let rings: Vec<core::Ring> = rings.iter().map(|r| r.inner.clone()).collect();
-    let excitation = excitation.inner.clone();
+    let excitations: Vec<core::Excitation> = excitations.iter().map(|e| e.inner.clone()).collect();
     let control = core::Control::new();
-    // check first (cheap, attached) so that the total for progress is known
+    // check first so that the total for progress is known
     let (plan, _) = py
-        .detach(|| core::simulate::prepare(&rings, &excitation, &cfg))
+        .detach(|| core::simulate::prepare(&rings, &excitations, &cfg))
         .map_err(to_py)?;
     let total = plan.n_steps * rings.len() as u64;
     let out = run_watched(py, &control, total, progress, || {
-        core::simulate_batch(&rings, &excitation, &cfg, threads, &control)
+        core::simulate_batch(&rings, &excitations, &cfg, threads, &control)
     })?;
     let b = out.batch;
     let (nr, ns, nn, nsnap) = (
@@ -324,6 +366,12 @@ fn simulate_batch<'py>(
     d.set_item("front_speed", array(py, out.front_speed, &[b])?)?;
     d.set_item("half_delay", array(py, out.half_delay, &[b])?)?;
     d.set_item("stability_limit", array(py, out.stability_limit, &[b])?)?;
+    d.set_item("load_angle", array(py, out.load_angle, &[b, nr])?)?;
+    d.set_item(
+        "snapshot_load_angle",
+        array(py, out.snapshot_load_angle, &[b, nsnap])?,
+    )?;
+    d.set_item("contact_force", array(py, out.contact_force, &[b, nr])?)?;
     d.set_item("sensors", out.plan.sensors)?;
     d.set_item("dt", out.plan.dt)?;
     d.set_item("n_steps", out.plan.n_steps)?;

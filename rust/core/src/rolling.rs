@@ -1,0 +1,328 @@
+//! The moving load (PHYSICS.md §6): the ring stands still while the road's contact moves round it at
+//! the rolling speed. The contact centre is at angle φ(t), the road a straight line at distance R − δ(t)
+//! from the centre, perpendicular to the contact direction. Both the depth δ and the speed ramp on
+//! smoothly, so a start transient is not mistaken for a standing wave.
+
+use crate::error::{invalid, Result};
+use crate::ring::Ring;
+use std::f64::consts::PI;
+
+/// How the road acts on the ring.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Contact {
+    /// The paper's: elements inside the patch follow the road line exactly; the rest move freely.
+    Prescribed,
+    /// Unilateral penalty contact: an element beyond the road line is pushed back by
+    /// stiffness·penetration + damping·penetration rate (N/m, N·s/m per element), never pulled.
+    Penalty { stiffness: f64, damping: f64 },
+    /// A moving force, the linear model's own load: `force` N in total, spread over the patch with
+    /// a raised-cosine footprint of half-angle `half_angle` rad, pushing inward. Smooth over several
+    /// elements, it moves round the lattice without hopping, and its steady state is the frequency
+    /// domain's exactly (up to the footprint's aliasing).
+    Force { force: f64, half_angle: f64 },
+}
+
+/// A load moving round the ring.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MovingLoad {
+    /// Rolling speed V, m/s (> 0): the contact moves at V/R rad/s toward increasing θ.
+    pub speed: f64,
+    /// Road indentation δ at the contact centre once ramped on, m (0 < δ < R).
+    pub depth: f64,
+    /// Contact angle at t = 0, rad.
+    pub start_angle: f64,
+    /// Time over which δ ramps from 0 to its value, s (0: at once).
+    pub load_ramp: f64,
+    /// Time over which the speed ramps from 0 to V, s (0: at once).
+    pub speed_ramp: f64,
+    pub contact: Contact,
+}
+
+/// A C¹ ramp from 0 to 1 on [0, 1]: r(u) = u − sin(2πu)/2π, with r' = 1 − cos 2πu.
+fn ramp(u: f64) -> (f64, f64) {
+    if u >= 1.0 {
+        (1.0, 0.0)
+    } else if u <= 0.0 {
+        (0.0, 0.0)
+    } else {
+        (
+            u - (2.0 * PI * u).sin() / (2.0 * PI),
+            1.0 - (2.0 * PI * u).cos(),
+        )
+    }
+}
+
+/// ∫₀ᵘ r(s) ds.
+fn ramp_integral(u: f64) -> f64 {
+    if u >= 1.0 {
+        0.5 + (u - 1.0)
+    } else if u <= 0.0 {
+        0.0
+    } else {
+        0.5 * u * u + ((2.0 * PI * u).cos() - 1.0) / (4.0 * PI * PI)
+    }
+}
+
+/// Where the road is at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RoadState {
+    /// Contact angle φ, rad.
+    pub angle: f64,
+    /// Angular speed dφ/dt, rad/s.
+    pub omega: f64,
+    /// Depth δ, m, and its rate, m/s.
+    pub depth: f64,
+    pub depth_rate: f64,
+}
+
+impl MovingLoad {
+    pub fn validate(&self, ring: &Ring) -> Result<()> {
+        let r = ring.radius();
+        if !(self.speed.is_finite() && self.speed > 0.0) {
+            return invalid(format!(
+                "rolling speed = {} m/s must be positive",
+                self.speed
+            ));
+        }
+        if !(self.depth.is_finite() && self.depth > 0.0 && self.depth < r) {
+            return invalid(format!(
+                "load depth = {} m must be positive and less than the radius {r} m",
+                self.depth
+            ));
+        }
+        for (name, v) in [
+            ("load ramp", self.load_ramp),
+            ("speed ramp", self.speed_ramp),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return invalid(format!("{name} = {v} s must be finite and not negative"));
+            }
+        }
+        if !self.start_angle.is_finite() {
+            return invalid("start angle must be finite");
+        }
+        if let Contact::Force { force, half_angle } = self.contact {
+            if !(force.is_finite() && force > 0.0) {
+                return invalid(format!("load force = {force} N must be positive"));
+            }
+            let min = ring.spacing() / ring.radius();
+            if !(half_angle.is_finite() && half_angle >= min && half_angle < 0.5 * PI) {
+                return invalid(format!(
+                    "footprint half-angle = {half_angle} rad must span at least one element ({min:.4} rad) \
+                     and less than a quarter turn"
+                ));
+            }
+        }
+        if let Contact::Penalty { stiffness, damping } = self.contact {
+            if !(stiffness.is_finite() && stiffness > 0.0) {
+                return invalid(format!(
+                    "contact stiffness = {stiffness} N/m must be positive"
+                ));
+            }
+            if !(damping.is_finite() && damping >= 0.0) {
+                return invalid(format!(
+                    "contact damping = {damping} N·s/m must not be negative"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The road at time t.
+    pub fn road(&self, ring: &Ring, t: f64) -> RoadState {
+        let omega_final = self.speed / ring.radius();
+        let (angle, omega) = if self.speed_ramp > 0.0 {
+            let u = t / self.speed_ramp;
+            (
+                self.start_angle + omega_final * self.speed_ramp * ramp_integral(u),
+                omega_final * ramp(u).0,
+            )
+        } else {
+            (self.start_angle + omega_final * t, omega_final)
+        };
+        let (depth, depth_rate) = if self.load_ramp > 0.0 {
+            let (r, dr) = ramp(t / self.load_ramp);
+            (self.depth * r, self.depth * dr / self.load_ramp)
+        } else {
+            (self.depth, 0.0)
+        };
+        RoadState {
+            angle,
+            omega,
+            depth,
+            depth_rate,
+        }
+    }
+
+    /// cos ψ and sin ψ of element i's angle from the contact centre.
+    fn offset(ring: &Ring, i: usize, road: &RoadState) -> (f64, f64) {
+        let (s, c) = (ring.angle(i) - road.angle).sin_cos();
+        (c, s)
+    }
+
+    /// The road's displacement and velocity for element i where it lies inside the patch (the road
+    /// line (R − δ)/cos ψ − R is negative there), else None.
+    pub fn prescribed(&self, ring: &Ring, i: usize, road: &RoadState) -> Option<(f64, f64)> {
+        if road.depth <= 0.0 {
+            return None;
+        }
+        let (c, s) = Self::offset(ring, i, road);
+        if c <= 0.0 {
+            return None;
+        }
+        let r = ring.radius();
+        let x = (r - road.depth) / c - r;
+        if x >= 0.0 {
+            return None;
+        }
+        // d/dt of (R − δ)/cos ψ with dψ/dt = −Ω
+        let v = -road.depth_rate / c - (r - road.depth) * s / (c * c) * road.omega;
+        Some((x, v))
+    }
+
+    /// The penalty contact force on element i in state (x, v): (radial force on the element, N;
+    /// normal force of the road, N). Zero outside contact.
+    pub fn penalty_force(
+        &self,
+        ring: &Ring,
+        i: usize,
+        (x, v): (f64, f64),
+        road: &RoadState,
+        (stiffness, damping): (f64, f64),
+    ) -> (f64, f64) {
+        let (c, s) = Self::offset(ring, i, road);
+        if c <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let r = ring.radius();
+        let penetration = (r + x) * c - (r - road.depth);
+        if penetration <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let rate = v * c + (r + x) * s * road.omega + road.depth_rate;
+        let normal = (stiffness * penetration + damping * rate).max(0.0);
+        (-normal * c, normal)
+    }
+
+    /// The footprint force on element i, N (radial, negative inward): F·w(ψ)·Δθ/h with
+    /// w(ψ) = (1 + cos(πψ/h))/2 for |ψ| < h, so that the forces add up to F as the load moves.
+    pub fn footprint_force(
+        &self,
+        ring: &Ring,
+        i: usize,
+        road: &RoadState,
+        force: f64,
+        half_angle: f64,
+    ) -> f64 {
+        let psi = wrap_angle(ring.angle(i) - road.angle);
+        if psi.abs() >= half_angle {
+            return 0.0;
+        }
+        let scale = if self.depth > 0.0 {
+            road.depth / self.depth
+        } else {
+            1.0
+        };
+        let dtheta = 2.0 * PI / ring.n() as f64;
+        -force * scale * 0.5 * (1.0 + (PI * psi / half_angle).cos()) * dtheta / half_angle
+    }
+
+    /// The largest displacement the road can impose, m: its depth (with a wide margin for the ring
+    /// around the patch, which the divergence bound multiplies anyway).
+    pub fn displacement_scale(&self) -> f64 {
+        self.depth
+    }
+}
+
+/// The angle in (−π, π].
+fn wrap_angle(a: f64) -> f64 {
+    let t = a.rem_euclid(2.0 * PI);
+    if t > PI {
+        t - 2.0 * PI
+    } else {
+        t
+    }
+}
+
+/// On a flat road a patch of length L and a depth δ fix each other: L = 2√(2Rδ − δ²).
+pub fn depth_for_patch(radius: f64, patch_length: f64) -> f64 {
+    let half = 0.5 * patch_length;
+    radius - (radius * radius - half * half).max(0.0).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ring::Uniform;
+
+    fn ring() -> Ring {
+        Ring::uniform(
+            72,
+            0.6,
+            Uniform {
+                mass: 0.05,
+                s_f: 1e4,
+                d_f: 0.0,
+                s_n: 2e5,
+                d_n: 0.0,
+                s_b: 0.0,
+            },
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn ramps_are_smooth_and_reach_their_values() {
+        let load = MovingLoad {
+            speed: 50.0,
+            depth: 0.01,
+            start_angle: 0.3,
+            load_ramp: 0.02,
+            speed_ramp: 0.05,
+            contact: Contact::Prescribed,
+        };
+        let r = ring();
+        let a = load.road(&r, 0.0);
+        assert_eq!((a.angle, a.omega, a.depth), (0.3, 0.0, 0.0));
+        let b = load.road(&r, 0.2);
+        assert!((b.omega - 50.0 / 0.3).abs() < 1e-12);
+        assert!((b.depth - 0.01).abs() < 1e-15);
+        // the angle is the integral of the angular speed: compare with a fine trapezoid sum
+        let n = 20000;
+        let mut phi = 0.3;
+        for k in 0..n {
+            let t0 = 0.2 * k as f64 / n as f64;
+            let t1 = 0.2 * (k + 1) as f64 / n as f64;
+            phi += 0.5 * (load.road(&r, t0).omega + load.road(&r, t1).omega) * (t1 - t0);
+        }
+        assert!((phi - b.angle).abs() < 1e-8);
+    }
+
+    #[test]
+    fn the_patch_follows_the_flat_road() {
+        let r = ring();
+        let load = MovingLoad {
+            speed: 10.0,
+            depth: 0.006,
+            start_angle: 0.0,
+            load_ramp: 0.0,
+            speed_ramp: 0.0,
+            contact: Contact::Prescribed,
+        };
+        let road = load.road(&r, 0.0);
+        let (x0, _) = load.prescribed(&r, 0, &road).unwrap();
+        assert!((x0 + 0.006).abs() < 1e-15);
+        // elements outside the half-angle acos((R − δ)/R) are free
+        let half = ((0.3 - 0.006) / 0.3f64).acos();
+        for i in 0..72 {
+            let psi = r.angle(i).min(2.0 * PI - r.angle(i));
+            assert_eq!(
+                load.prescribed(&r, i, &road).is_some(),
+                psi < half,
+                "element {i}"
+            );
+        }
+        let patch = 2.0 * 0.3 * half.sin();
+        assert!((depth_for_patch(0.3, patch) - 0.006).abs() < 1e-15);
+    }
+}
