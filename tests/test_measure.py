@@ -1,7 +1,8 @@
-"""Tests of tyre_ring.measure (virtual measurement) against an analytic stand-in for a Run.
+"""Tests of tyre_ring.measure: the virtual measurement against an analytic stand-in for a Run, then
+the virtual hammer test of the preset tyre in the real kernel (spectra, arrivals, delays, files) and
+hammer_frequencies against the model's eigenfrequencies.
 
-The stand-in is a sum of damped ring modes cos(n θ) hit at element 0 (exact x, v, a); the real
-kernel's Run has the same attributes, so these tests hold for it too.
+The stand-in is a sum of damped ring modes cos(n θ) hit at element 0 (exact x, v, a).
 """
 
 from __future__ import annotations
@@ -13,10 +14,11 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+import tyre_ring as tr
 from tyre_ring.errors import InvalidParameterError
 from tyre_ring.io import read_records, write_records
-from tyre_ring.measure import hammer_force, virtual_measurement
-from tyre_ring.signal import analyze_records, arrival_times, spectrum
+from tyre_ring.measure import hammer_force, hammer_frequencies, virtual_measurement
+from tyre_ring.signal import analyze_records, arrival_times, cross_correlation_delay, spectrum
 
 N_ELEMENTS = 72
 SENSORS = (0, 18, 36, 54)
@@ -200,3 +202,169 @@ def test_bad_arguments() -> None:
     uneven.t = uneven.t**1.01
     with pytest.raises(InvalidParameterError, match="uniformly"):
         virtual_measurement(uneven, 2048.0)
+
+
+# ----------------------------------------------------------------------------------------------
+# the real kernel: a virtual hammer test of the preset tyre
+# ----------------------------------------------------------------------------------------------
+FS = 4096.0  # the analyser's rate: the ring's modes reach ~650 Hz, the anti-alias band 1600 Hz
+
+
+@pytest.fixture(scope="module")
+def kernel_run() -> tr.Run:
+    """0.5 s (the paper's longest record) after an ideal hammer hit on element 0; sensors at
+    elements 0, 18, 36, 54 (0°, 90°, 180°, 270°); dt from dt=None (2e-5 s, 25,000 steps)."""
+    return tr.simulate(tr.Tyre.preset("pirelli-175-70-r13"), tr.Hammer(0, 1e-2), duration=0.5)
+
+
+def _max_group_delay(tyre: tr.Tyre) -> float:
+    """Half-circumference over the lattice's largest group velocity (PHYSICS.md §2 and §5):
+    ω(k)² = (S_f + 4 S_n sin²(kΔ/2)) / m, v_g = S_n Δ sin(kΔ) / (m ω)."""
+    delta = np.pi * tyre.diameter / tyre.n_elements
+    k = np.linspace(1e-6, np.pi / delta, 200_001)
+    m, s_f, s_n = float(tyre.mass), float(tyre.s_f), float(tyre.s_n)
+    omega = np.sqrt((s_f + 4.0 * s_n * np.sin(k * delta / 2) ** 2) / m)
+    v_g = s_n * delta * np.sin(k * delta) / (m * omega)
+    return float(np.pi * tyre.diameter / 2.0 / v_g.max())
+
+
+def test_kernel_spectra_show_the_damped_eigenfrequencies_where_no_node_hides_them(
+    kernel_run: tr.Run,
+) -> None:
+    rec = virtual_measurement(kernel_run, FS, noise=0.01, seed=3)
+    x = rec.select(names=[f"element {s}" for s in SENSORS]).stack()
+    spec = spectrum(x, FS)  # the whole record, rectangular window
+    assert spec.method == "transient" and spec.resolution_hz == pytest.approx(2.0, rel=1e-3)
+    m = tr.modes(kernel_run.tyre)
+    for c, sensor in enumerate(SENSORS):
+        # below the lowest mode (77 Hz) the record holds noise only: no peak there means anything
+        found = spec.peaks(c, prominence_db=6.0, fmin_hz=60.0, fmax_hz=300.0).frequency_hz
+        for order in range(1, 10):
+            i = m.index_of(order)
+            shape = abs(m.shapes[sensor, i])
+            gap = np.min(np.abs(found - m.damped_frequency_hz[i]))
+            if shape > 0.5 and order <= 8:  # cos(n θ) = ±1: the peak shows, within 1 Hz of the model
+                assert gap < 1.0, (sensor, order, found)
+            elif shape < 1e-9:  # a node (odd orders at 90° and 270°): the peak disappears
+                assert gap > 3.0, (sensor, order, found)
+        # no spurious peaks: every peak below 300 Hz is a mode of the model (orders 0 and 1,
+        # 5 Hz apart, merge into one peak between them)
+        for f in found:
+            assert np.min(np.abs(m.damped_frequency_hz - f)) < 1.0, (sensor, f)
+
+
+def test_the_hit_sensor_feels_the_ideal_impulse(kernel_run: tr.Run) -> None:
+    rec = virtual_measurement(kernel_run, FS)
+    hit = rec["element 0"].values
+    impulse_over_mass = 1e-2 / float(kernel_run.tyre.mass)
+    assert hit[0] == pytest.approx(impulse_over_mass * FS, rel=0.2)  # the delta dominates t = 0
+    # from rest before the hit to the end: the record integrates to the velocity change
+    change = float(kernel_run.velocity[-1, 0])
+    assert abs(hit.sum() / FS - change) < 0.02 * impulse_over_mass
+    # nothing else changes: without the tyre's mass the delta is not added
+    massless = SimpleNamespace(**{k: getattr(kernel_run, k) for k in ("t", "acceleration", "sensors")})
+    massless.excitation = kernel_run.excitation
+    plain = virtual_measurement(massless, FS)
+    np.testing.assert_array_equal(plain.stack()[1:], rec.stack()[1:])
+    np.testing.assert_array_equal(plain.stack()[0, 1:], rec.stack()[0, 1:])
+    assert hit[0] - plain["element 0"].values[0] == pytest.approx(impulse_over_mass * FS, rel=1e-12)
+
+
+def test_arrivals_from_the_records_match_the_kernels_detector(kernel_run: tr.Run) -> None:
+    # the kernel's front detector works on displacement (PHYSICS.md §5): so does the record's
+    rec = virtual_measurement(kernel_run, FS, quantity="displacement", include_force=False)
+    arr = arrival_times(rec.stack(), FS, t0=float(rec.abscissa[0]))
+    assert np.max(np.abs(arr.time_s - kernel_run.arrival_time)) < 1.0 / FS  # within a sample
+    assert abs(arr.delay_s[2] - kernel_run.half_delay) < 1.0 / FS
+    assert arr.delay_s[1] == pytest.approx(arr.delay_s[3], abs=1e-9)  # the two fronts, symmetric
+
+
+def test_cross_correlation_delay_is_the_group_delay_of_the_fastest_waves(kernel_run: tr.Run) -> None:
+    """The extreme of the cross-correlation of the hit point and the opposite point is the delay of
+    the wave packet, which travels at the largest group velocity: 19.9 ms for the preset. The
+    kernel's half delay (16.9 ms) is earlier: its 5 % threshold is reached by the dispersive
+    precursor ahead of the packet."""
+    rec = virtual_measurement(kernel_run, FS, noise=0.01, seed=4)
+    d = cross_correlation_delay(rec["element 0"].values, rec["element 36"].values, FS)
+    t_group = _max_group_delay(kernel_run.tyre)
+    assert t_group - 1.0 / FS < d.delay_s < 1.1 * t_group
+    assert d.delay_s > kernel_run.half_delay
+    # the two quarter points see the same delay, and analyze reports the same figures
+    out = analyze_records(rec)
+    assert out["delays_ms"][1] == pytest.approx(1e3 * d.delay_s, abs=1e-6)
+    assert out["delays_ms"][0] == pytest.approx(out["delays_ms"][2], abs=1.0 / FS * 1e3)
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".npz", ".uff"])
+def test_write_a_kernel_run_and_read_it_back(kernel_run: tr.Run, tmp_path: Path, suffix: str) -> None:
+    path = tmp_path / f"run{suffix}"
+    write_records(path, kernel_run)
+    back = read_records(path)
+    assert back.names == tuple(f"element {s}" for s in SENSORS)
+    assert back.units == ("m/s^2",) * 4 and back.kinds == ("time",) * 4
+    if suffix == ".uff":  # abscissa start and step with six significant digits, values with 12
+        np.testing.assert_allclose(back.abscissa, kernel_run.t, rtol=1e-5, atol=1e-9)
+        np.testing.assert_allclose(back.stack(), kernel_run.acceleration, rtol=1e-10, atol=0.0)
+        write_records(path, kernel_run, binary=True)  # binary 58b: the values exactly
+        np.testing.assert_array_equal(read_records(path).stack(), kernel_run.acceleration)
+    else:
+        np.testing.assert_array_equal(back.abscissa, kernel_run.t)
+        np.testing.assert_array_equal(back.stack(), kernel_run.acceleration)
+    assert back.fs_hz == pytest.approx(1.0 / kernel_run.dt, rel=1e-5)
+
+
+def test_hammer_frequencies_are_the_models_damped_eigenfrequencies() -> None:
+    tyre = tr.Tyre.preset("pirelli-175-70-r13")
+    m = tr.modes(tyre)
+    measured = hammer_frequencies(tyre)
+    assert measured.fs_hz == 4096.0 and measured.resolution_hz == pytest.approx(2.0, rel=1e-3)
+    assert len(measured) == len(measured.damping_ratio) == len(measured.sensors)
+    # the paper's orders 1-9 and order 10 show, within 1 Hz of the model (order 11 sinks between
+    # its neighbours at the two sensors that can see an odd order)
+    for order in range(1, 11):
+        i = m.index_of(order)
+        k = int(np.argmin(np.abs(measured.frequency_hz - m.damped_frequency_hz[i])))
+        assert abs(measured.frequency_hz[k] - m.damped_frequency_hz[i]) < 1.0, order
+        if order >= 2:  # half-power damping, through the exponential window, within 20 %
+            assert measured.damping_ratio[k] == pytest.approx(m.damping_ratio[i], rel=0.2), order
+        if order % 2 == 1:  # the 90° and 270° sensors sit on nodes of the odd orders
+            assert 18 not in measured.sensors[k] and 54 not in measured.sensors[k], order
+    # every peak of the modal band is a mode (not leakage, not noise)
+    band = measured.frequency_hz < m.damped_frequency_hz[m.index_of(14)]
+    for f in measured.frequency_hz[band]:
+        assert np.min(np.abs(m.damped_frequency_hz - f)) < 1.0, f
+    assert measured.records.names[-1] == "hammer force"
+
+
+def test_hammer_frequencies_with_noise_and_other_sensors() -> None:
+    tyre = tr.Tyre.preset("pirelli-175-70-r13")
+    m = tr.modes(tyre)
+    quiet = hammer_frequencies(tyre, sensors=[0, 36])
+    noisy = hammer_frequencies(tyre, sensors=[0, 36], noise=0.1, seed=5)
+    assert len(noisy) == len(quiet)  # the noise adds no peaks: they must stand above it
+    np.testing.assert_allclose(noisy.frequency_hz, quiet.frequency_hz, atol=0.5)
+    for f in noisy.frequency_hz[noisy.frequency_hz < 300.0]:
+        assert np.min(np.abs(m.damped_frequency_hz - f)) < 1.0
+
+
+def test_hammer_frequencies_rejects_bad_input() -> None:
+    tyre = tr.Tyre.preset("pirelli-175-70-r13")
+    with pytest.raises(InvalidParameterError, match="Tyre"):
+        hammer_frequencies("pirelli")  # type: ignore[arg-type]
+    with pytest.raises(InvalidParameterError, match="prominence"):
+        hammer_frequencies(tyre, prominence_db=0.0)
+    with pytest.raises(InvalidParameterError, match="exceeds"):
+        hammer_frequencies(tyre, duration=0.01, fs_hz=1e6)
+
+
+def test_leakage_of_a_record_that_has_not_rung_out_gives_no_peaks(kernel_run: tr.Run) -> None:
+    """At the opposite point the modes alternate in sign and cancel below the lowest one (77 Hz):
+    there the spectrum is the leakage of the truncated record, a ripple one resolution cell (2 Hz)
+    long that the zero padding resolves into deep nulls. It must not count as peaks."""
+    rec = virtual_measurement(kernel_run, FS)
+    spec = spectrum(rec["element 36"].values, FS)
+    assert spec.method == "transient" and spec.n_fft >= 2 * len(rec["element 36"])
+    lowest = float(tr.modes(kernel_run.tyre).damped_frequency_hz.min())
+    assert np.all(spec.peaks(min_height_db=-80.0).frequency_hz > lowest - 1.0)
+    out = analyze_records(rec)
+    assert min(out["peaks_hz"][2]) > lowest - 1.0

@@ -10,12 +10,18 @@ part, giving :class:`tyre_ring.io.Records` that every function of :mod:`tyre_rin
 
 The run is duck-typed: ``.t`` (n_times,) [s] uniformly spaced, ``.acceleration``, ``.velocity``,
 ``.displacement`` (n_times, n_sensors) SI, ``.sensors`` (element indices), optionally
-``.excitation`` (a Hammer with ``.element``, ``.impulse`` [N·s], ``.duration`` [s]).
+``.excitation`` (a Hammer with ``.element``, ``.impulse`` [N·s], ``.duration`` [s]) and ``.tyre``
+(``.mass`` [kg], for the hit element's impulse).
+
+:func:`hammer_frequencies` is the paper's whole route to the eigenfrequencies: a simulated hammer
+hit, measured like the real tyre, and the peaks of the spectra (with their half-power damping).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -25,13 +31,28 @@ from numpy.typing import NDArray
 
 from tyre_ring.errors import InvalidParameterError
 from tyre_ring.io import Record, Records
+from tyre_ring.modal import modes
+from tyre_ring.model import Tyre
+from tyre_ring.simulate import Hammer, simulate
 
-__all__ = ["ANTI_ALIAS_ORDER", "ANTI_ALIAS_RATIO", "hammer_force", "virtual_measurement"]
+__all__ = [
+    "ANTI_ALIAS_ORDER",
+    "ANTI_ALIAS_RATIO",
+    "NOISE_MARGIN",
+    "HammerFrequencies",
+    "hammer_force",
+    "hammer_frequencies",
+    "virtual_measurement",
+]
 
 #: The anti-alias low-pass cut-off is fs / ANTI_ALIAS_RATIO (2.56: the analysers' usable bandwidth).
 ANTI_ALIAS_RATIO = 2.56
 #: Butterworth order of the anti-alias filter (applied forward and backward: zero phase).
 ANTI_ALIAS_ORDER = 8
+
+#: :func:`hammer_frequencies` counts a peak only if it stands this factor (15 dB) above the mean
+#: amplitude spectrum of the sensor noise.
+NOISE_MARGIN = 10.0 ** (15.0 / 20.0)
 
 _UNITS = {"acceleration": "m/s^2", "velocity": "m/s", "displacement": "m"}
 
@@ -57,6 +78,16 @@ def _hammer_of(run: Any) -> tuple[int, float, float] | None:
     if exc is None or not all(hasattr(exc, a) for a in ("element", "impulse")):
         return None
     return int(exc.element), float(exc.impulse), float(getattr(exc, "duration", 0.0) or 0.0)
+
+
+def _hit_mass(run: Any, element: int) -> float | None:
+    """Mass [kg] of the hit element from ``run.tyre.mass`` (scalar or per element), None if unknown."""
+    mass = getattr(getattr(run, "tyre", None), "mass", None)
+    if mass is None:
+        return None
+    m = np.atleast_1d(np.asarray(mass, dtype=np.float64))
+    value = float(m[element % m.size]) if m.size > 1 else float(m[0])
+    return value if math.isfinite(value) and value > 0.0 else None
 
 
 def _resample(
@@ -131,7 +162,11 @@ def virtual_measurement(
     The force record (when the run's excitation is a Hammer and ``include_force``) is named
     ``"hammer force"``, unit N, node = the hit element, and comes after the sensor records. An ideal
     impulse (duration 0) is a single-sample pulse of area = impulse (J · fs at t = 0, unfiltered);
-    a half-sine pulse goes through the same filter and sampling as the responses.
+    a half-sine pulse goes through the same filter and sampling as the responses. The kernel applies
+    an ideal impulse as a velocity jump J/m at t = 0, which its acceleration record does not hold;
+    an accelerometer on the hit element feels it, so that record gets the same single-sample delta
+    of area J/m (m from ``run.tyre.mass``): its spectrum then has the driving point's mass line and
+    it integrates to the velocity.
 
     Args:
         run: a simulated Run (duck-typed, see the module docstring).
@@ -216,6 +251,16 @@ def virtual_measurement(
     if noise > 0.0:
         sampled = sampled + rng.normal(0.0, noise, size=sampled.shape)
     unit = _UNITS[quantity]
+    if hammer is not None and quantity == "acceleration" and hammer[2] == 0.0 and hammer[0] in sensors:
+        # An ideal impulse is applied as a velocity jump J/m_j at t = 0, which the simulated
+        # acceleration record cannot hold; an accelerometer at the hit element feels it as a delta
+        # of area J/m_j: one sample of J·fs/m_j at t = 0 (like the force record, unfiltered).
+        # Without it the hit sensor's spectrum lacks the driving point's mass line (its peaks sink
+        # into the background and shift) and its record does not integrate to the velocity.
+        mass = _hit_mass(run, hammer[0])
+        if mass is not None:
+            k_hit = int(np.argmin(np.abs(t_out)))
+            sampled[k_hit, sensors.index(hammer[0])] += hammer[1] * fs / mass
     records = [Record(f"element {s}", t_out, sampled[:, j], unit=unit, node=s) for j, s in enumerate(sensors)]
     if hammer is not None and include_force:
         element, impulse, duration = hammer
@@ -233,3 +278,151 @@ def virtual_measurement(
             force = force + rng.normal(0.0, force_noise, size=force.shape)
         records.append(Record("hammer force", t_out, force, unit="N", node=element))
     return Records(records, source="virtual measurement")
+
+
+@dataclass(frozen=True, eq=False)
+class HammerFrequencies:
+    """Eigenfrequencies measured from the spectra of a (simulated) hammer test, see
+    :func:`hammer_frequencies`.
+
+    Attributes:
+        frequency_hz: (n_peaks,) peak frequencies [Hz], increasing: the damped eigenfrequencies of
+            the modes that show.
+        damping_ratio: (n_peaks,) half-power damping ratio ζ [-] (NaN where not measurable).
+        prominence_db: (n_peaks,) prominence of each peak in the sensor where it is clearest [dB].
+        sensors: for each peak, the sensor elements whose spectrum shows it (a sensor near a node
+            of the mode does not).
+        fs_hz: sample rate of the virtual measurement [Hz].
+        resolution_hz: frequency resolution of the spectra, 1 / record length [Hz].
+        records: the virtual measurement (:class:`tyre_ring.io.Records`), e.g. to write to a file.
+    """
+
+    frequency_hz: NDArray[np.float64]
+    damping_ratio: NDArray[np.float64]
+    prominence_db: NDArray[np.float64]
+    sensors: tuple[tuple[int, ...], ...]
+    fs_hz: float
+    resolution_hz: float
+    records: Records
+
+    def __len__(self) -> int:
+        return int(self.frequency_hz.size)
+
+
+def _default_fs(tyre: Tyre, fs_sim: float) -> float:
+    """The smallest power of two whose anti-alias band (fs / 2.56) holds every mode of the ring in
+    its lower half (away from the filter's edge), at most the simulation rate."""
+    top = float(np.max(modes(tyre).frequency_hz))
+    fs = 2.0 ** math.ceil(math.log2(max(2.0 * ANTI_ALIAS_RATIO * top, 1.0)))
+    return min(fs, fs_sim)
+
+
+def hammer_frequencies(
+    tyre: Tyre,
+    *,
+    duration: float = 0.5,
+    sensors: Sequence[int] | None = None,
+    fs_hz: float | None = None,
+    element: int = 0,
+    impulse: float = 1e-2,
+    pulse_s: float = 0.0,
+    noise: float = 0.0,
+    seed: int | np.random.Generator | None = None,
+    exp_window_end: float | None = 0.1,
+    prominence_db: float = 6.0,
+    dt: float | None = None,
+    integrator: str = "symplectic_euler",
+) -> HammerFrequencies:
+    """The eigenfrequencies of a tyre measured as the paper did: a hammer hit, four accelerometers,
+    the spectrum of each record and its peaks (Semsey 1992, §4-5, with the LMS software).
+
+    Steps: :func:`tyre_ring.simulate.simulate` a hammer hit on ``element`` (``duration`` s, the
+    paper's records were at most half a second); :func:`virtual_measurement` of the sensors'
+    accelerations at ``fs_hz`` (default: the smallest power of two whose anti-alias band fs/2.56
+    holds every mode of the ring in its lower half: 4096 Hz for the preset) with optional
+    ``noise`` (RMS, m/s²); the whole-record spectrum of each sensor
+    (:func:`tyre_ring.signal.spectrum`, ``method="transient"``) with the exponential window of
+    impact testing falling to ``exp_window_end`` at the record's end (less leakage from a record
+    that has not rung out; its added damping is taken out of the damping ratios again; None:
+    rectangular window); the peaks of each spectrum up to the anti-alias cut-off with
+    ``prominence_db`` that stand 15 dB (:data:`NOISE_MARGIN`) above the noise's mean spectrum;
+    and the peaks of all sensors merged (peaks within 1.5 resolution cells are one mode; its
+    frequency and damping come from the sensor where it is most prominent).
+
+    A sensor near a node of a mode does not show it: with the sensors at 0°, 90°, 180°, 270° from
+    the hit, the odd orders vanish at 90° and 270°. Orders closer together than about the
+    half-power bandwidth (e.g. orders 0 and 1 of the preset, 5 Hz apart) show as one peak.
+
+    Args:
+        tyre: the ring.
+        duration: record length [s]; the resolution is 1/duration.
+        sensors: sensor elements (default: [0, N/4, N/2, 3N/4], the paper's four accelerometers).
+        fs_hz: sample rate of the measurement [Hz].
+        element: the element hit.
+        impulse: hammer impulse [N·s].
+        pulse_s: hammer pulse duration [s] (0: an ideal impulse).
+        noise: sensor noise RMS [m/s²].
+        seed: seed or Generator for the noise.
+        exp_window_end: exponential window value at the end of the record (None: no window).
+        prominence_db: minimum peak prominence [dB].
+        dt: simulation step [s] (None: a safe one).
+        integrator: simulation integrator.
+
+    Returns:
+        :class:`HammerFrequencies`.
+
+    Example:
+        >>> import tyre_ring as tr
+        >>> tyre = tr.Tyre.preset("pirelli-175-70-r13")
+        >>> measured = hammer_frequencies(tyre)
+        >>> [round(f) for f in measured.frequency_hz[:6]]   # orders 0+1 (merged), 2, 3, 4, 5, 6
+        [82, 95, 114, 136, 160, 185]
+    """
+    from tyre_ring.signal import spectrum
+
+    if not isinstance(tyre, Tyre):
+        raise InvalidParameterError(f"tyre must be a Tyre, got {type(tyre).__name__}")
+    prom = float(prominence_db)
+    if not math.isfinite(prom) or prom <= 0.0:
+        raise InvalidParameterError(f"prominence_db must be positive, got {prominence_db!r}")
+    run = simulate(
+        tyre,
+        Hammer(element=element, impulse=impulse, duration=pulse_s),
+        duration=duration,
+        dt=dt,
+        integrator=integrator,
+        sensors=sensors,
+    )
+    fs = _default_fs(tyre, 1.0 / run.dt) if fs_hz is None else float(fs_hz)
+    rec = virtual_measurement(run, fs, noise=noise, seed=seed)
+    names = [f"element {int(s)}" for s in run.sensors]
+    x = rec.select(names=names).stack()
+    spec = spectrum(x, fs, method="transient", exp_window_end=exp_window_end)
+    # White noise of RMS σ has the mean amplitude σ·sqrt(2·ENBW/fs) in this spectrum; a peak of the
+    # noise alone seldom stands more than ~10 dB above it, so peaks count 15 dB above it.
+    floor = NOISE_MARGIN * float(noise) * math.sqrt(2.0 * spec.enbw_hz / fs)
+    found: list[tuple[float, float, float, int]] = []  # (frequency, damping, prominence, sensor)
+    for c, s in enumerate(run.sensors):
+        p = spec.peaks(c, prominence_db=prom, fmax_hz=fs / ANTI_ALIAS_RATIO)
+        found += [
+            (float(f), float(z), float(pr), int(s))
+            for f, z, pr, a in zip(p.frequency_hz, p.damping_ratio, p.prominence_db, p.amplitude, strict=True)
+            if a > floor
+        ]
+    found.sort()
+    clusters: list[list[tuple[float, float, float, int]]] = []
+    for item in found:
+        if clusters and item[0] - clusters[-1][0][0] <= 1.5 * spec.resolution_hz:
+            clusters[-1].append(item)
+        else:
+            clusters.append([item])
+    best = [max(cl, key=lambda it: it[2]) for cl in clusters]
+    return HammerFrequencies(
+        frequency_hz=np.array([b[0] for b in best], dtype=np.float64),
+        damping_ratio=np.array([b[1] for b in best], dtype=np.float64),
+        prominence_db=np.array([b[2] for b in best], dtype=np.float64),
+        sensors=tuple(tuple(sorted({it[3] for it in cl})) for cl in clusters),
+        fs_hz=fs,
+        resolution_hz=spec.resolution_hz,
+        records=rec,
+    )

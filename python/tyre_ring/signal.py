@@ -31,6 +31,7 @@ from typing import Any, Literal, NamedTuple, TypeAlias
 
 import numpy as np
 import scipy.fft
+import scipy.ndimage
 import scipy.optimize
 import scipy.signal
 from numpy.typing import ArrayLike, NDArray
@@ -758,8 +759,24 @@ def peaks(
     }
     if min_distance_hz is not None:
         kwargs["distance"] = max(1, round(_positive(min_distance_hz, "min_distance_hz") / spacing))
-    idx, props = scipy.signal.find_peaks(level, **kwargs)
+    # A zero-padded spectrum (bins finer than the resolution) resolves the window's sidelobes, e.g.
+    # the leakage of a hammer record that has not rung out, and the ripple of noise as narrow peaks
+    # one resolution cell apart with deep nulls between them: structure finer than the resolution.
+    # Peaks are found on the upper envelope over ±1/2 cell (which fills those nulls), then placed on
+    # the highest bin of the curve itself under each envelope peak.
+    cell = math.floor(resolution / spacing + 1e-9)
+    half = cell // 2
+    search = scipy.ndimage.maximum_filter1d(level, size=2 * half + 1, mode="nearest") if half else level
+    idx, props = scipy.signal.find_peaks(search, **kwargs)
     prom = np.asarray(props["prominences"], dtype=np.float64)
+    if half and idx.size:
+        starts = np.maximum(idx - half, 0)
+        idx = np.array(
+            [a + int(np.argmax(level[a : k + half + 1])) for a, k in zip(starts, idx, strict=True)]
+        )
+        idx = np.clip(idx, 1, v.size - 2)
+        idx, first = np.unique(idx, return_index=True)
+        prom = prom[first]
     keep = np.ones(idx.size, dtype=bool)
     if fmin_hz is not None:
         keep &= f[idx] >= float(fmin_hz)

@@ -1,0 +1,175 @@
+"""`tyre-ring analyze`: real measured files (shared data), a simulated hammer test written to CSV,
+the JSON keys, the table, and bad files as one clear line with exit code 2."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import tyre_ring as tr
+from tyre_ring.cli import main
+from tyre_ring.io import write_records
+from tyre_ring.measure import virtual_measurement
+
+DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+STEEL = DATA / "steel-frame-ambient" / "measurement_1.npy"
+UFF = DATA / "uff-samples"
+needs_data = pytest.mark.skipif(not DATA.is_dir(), reason=f"the shared data is not at {DATA}")
+
+#: peaks of the hammer-test FRFs meas_point_{1,2,3}.txt (docs/measurement.md), Hz
+FRF_PEAKS_HZ = [51.6, 142.0, 278.8, 460.3, 687.0, 958.6]
+#: the steel frame's modes seen in every channel's Welch spectrum (docs/measurement.md), Hz
+STEEL_MODES_HZ = [2.10, 4.02, 4.77, 6.68, 7.62, 9.67, 12.16, 12.60]
+
+
+def analyze(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = main(["analyze", *argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def analyze_json(capsys: pytest.CaptureFixture[str], *argv: str) -> dict[str, Any]:
+    code, out, err = analyze(capsys, *argv, "--json")
+    assert code == 0 and err == ""
+    data: dict[str, Any] = json.loads(out)
+    return data
+
+
+def assert_one_line_error(code: int, out: str, err: str, *fragments: str) -> None:
+    assert code == 2 and out == ""
+    assert err.startswith("tyre-ring: error: ") and err.count("\n") == 1, err
+    assert "Traceback" not in err
+    for fragment in fragments:
+        assert fragment in err, (fragment, err)
+
+
+def test_help_names_the_formats_and_the_sample_rate(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["analyze", "--help"])
+    assert info.value.code == 0
+    text = capsys.readouterr().out
+    for word in ("FILE", "--fs-hz", "--json", "UFF", "CSV", "NPY", "FRF"):
+        assert word in text
+
+
+@needs_data
+def test_steel_frame_record_needs_and_takes_the_sample_rate(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, err = analyze(capsys, str(STEEL))  # a bare .npy has no time axis
+    assert_one_line_error(code, out, err, str(STEEL), "--fs-hz")
+    data = analyze_json(capsys, str(STEEL), "--fs-hz", "256")
+    assert data["fs_hz"] == 256.0 and data["kind"] == "time" and data["n_samples"] == 61440
+    assert data["channels"] == [f"channel {i}" for i in range(6)]
+    assert data["spectrum_method"] == "welch" and data["resolution_hz"] == pytest.approx(0.0625)
+    assert len(data["peaks_hz"]) == 6 and len(data["delays_ms"]) == 5
+    for f in STEEL_MODES_HZ:  # every mode in the pooled spectrum, within a resolution cell
+        assert min(abs(p - f) for p in data["mode_peaks_hz"]) < 0.0625, f
+    for channel_peaks in data["peaks_hz"][:3]:  # the vibrometer channels see the strong modes
+        for f in (2.10, 6.68, 7.62, 9.67):
+            assert min(abs(p - f) for p in channel_peaks) < 0.0625
+    nodes = {(round(d["frequency_hz"], 1), d["channel"]) for d in data["near_nodes"]}
+    assert (4.0, "channel 4") in nodes and (4.8, "channel 3") in nodes
+    assert data["arrival_ms"] is None  # ambient, not a hammer record
+
+
+@needs_data
+@pytest.mark.parametrize("point", [1, 2, 3])
+def test_hammer_test_frfs(capsys: pytest.CaptureFixture[str], point: int) -> None:
+    path = UFF / f"meas_point_{point}.txt"
+    data = analyze_json(capsys, str(path))
+    assert data["kind"] == "frf" and data["channels"] == [f"meas_point_{point}"]
+    np.testing.assert_allclose(data["peaks_hz"][0], FRF_PEAKS_HZ, atol=0.5)
+    assert data["delays_ms"] is None and data["fs_hz"] is None
+    assert data["damping_ratios"][0] == [None] * 6  # bands narrower than two 1 Hz bins
+    code, out, _ = analyze(capsys, str(path))
+    assert code == 0 and "meas_point" in out and "51.6" in out
+
+
+@needs_data
+def test_uff_files(capsys: pytest.CaptureFixture[str]) -> None:
+    data = analyze_json(capsys, str(UFF / "Sample_UFF58b_bin.uff"))
+    assert data["kind"] == "time" and data["channels"] == ["Mic 01"] and data["units"] == ["Pa"]
+    assert data["fs_hz"] == pytest.approx(65536.0, rel=1e-5) and data["n_samples"] == 79292
+    assert data["delays_ms"] == [] and data["peaks_hz"][0]
+    psd = analyze_json(capsys, str(UFF / "sample_dataset58_psd.uff"))
+    assert psd["kind"] == "psd" and psd["delays_ms"] is None and psd["peaks_hz"][0]
+    path = UFF / "testlab-geometry-only.uff"
+    assert_one_line_error(*analyze(capsys, str(path)), str(path), "no function records")
+
+
+@pytest.fixture(scope="module")
+def hammer_csv(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A virtual hammer test of the preset tyre (0.5 s, 4096 Hz, four accelerometers and the
+    force) written to CSV."""
+    run = tr.simulate(tr.Tyre.preset("pirelli-175-70-r13"), tr.Hammer(0, 1e-2), duration=0.5)
+    path = tmp_path_factory.mktemp("analyze") / "hammer.csv"
+    write_records(path, virtual_measurement(run, 4096.0, noise=0.01, seed=7))
+    return path
+
+
+def test_simulated_hammer_test_from_csv(capsys: pytest.CaptureFixture[str], hammer_csv: Path) -> None:
+    data = analyze_json(capsys, str(hammer_csv))
+    assert data["channels"] == ["element 0", "element 18", "element 36", "element 54"]
+    assert data["force_channel"] == "hammer force" and data["fs_hz"] == 4096.0
+    assert data["spectrum_method"] == "transient" and len(data["delays_ms"]) == 3
+    m = tr.modes(tr.Tyre.preset("pirelli-175-70-r13"))
+    for order in range(2, 9):  # the hit point sees every order
+        f = m.damped_frequency_hz[m.index_of(order)]
+        assert min(abs(p - f) for p in data["peaks_hz"][0]) < 1.0, order
+        assert min(abs(p - f) for p in data["frf_peaks_hz"][0]) < 1.0, order
+    # the two quarter points are symmetric; the opposite point is later
+    d18, d36, d54 = data["delays_ms"]
+    assert d18 == pytest.approx(d54, abs=0.25) and d36 > d18 > 0.0
+    a = data["arrival_ms"]
+    assert a[0] == 0.0 and a[1] == pytest.approx(a[3], abs=0.25) and a[2] > a[1]
+    code, out, _ = analyze(capsys, str(hammer_csv))  # the table
+    assert code == 0 and "peaks Hz" in out and "cross-correlation delay" in out
+    assert "force channel" in out and "first arrival" in out
+
+
+def test_fs_hz_overrides_the_file(capsys: pytest.CaptureFixture[str], hammer_csv: Path) -> None:
+    data = analyze_json(capsys, str(hammer_csv), "--fs-hz", "8192")
+    assert data["fs_hz"] == 8192.0 and any("overrides" in n for n in data["notes"])
+
+
+@pytest.mark.parametrize(
+    ("name", "content", "fragment"),
+    [
+        ("empty.csv", b"", "empty"),
+        ("ragged.csv", b"time [s],a [m]\n0.0,1.0\n0.1\n", "ragged"),
+        ("words.csv", b"time [s],a [m]\n0.0,abc\n", "not a number"),
+        ("noise.bin", bytes(range(256)) * 8, "not a text file"),
+        ("fake.uff", b"    -1\n  151\ngarbage\n    -1\n", "no function records"),
+    ],
+)
+def test_bad_files_give_one_line_and_exit_2(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, name: str, content: bytes, fragment: str
+) -> None:
+    path = tmp_path / name
+    path.write_bytes(content)
+    assert_one_line_error(*analyze(capsys, str(path)), str(path), fragment)
+
+
+def test_missing_file_directory_and_bad_rate(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    missing = tmp_path / "missing.uff"
+    assert_one_line_error(*analyze(capsys, str(missing)), str(missing), "no such file")
+    assert_one_line_error(*analyze(capsys, str(tmp_path)), str(tmp_path), "not a regular file")
+    path = tmp_path / "x.npy"
+    np.save(path, np.zeros((16, 2)))
+    assert_one_line_error(*analyze(capsys, str(path), "--fs-hz", "-5"), "--fs-hz")
+    assert_one_line_error(*analyze(capsys, str(path), "--fs-hz", "nan"), "--fs-hz")
+
+
+def test_the_installed_command_prints_no_traceback(tmp_path: Path) -> None:
+    path = tmp_path / "bad.csv"
+    path.write_text("time [s],a [m]\n0.0,1.0\n0.1\n")
+    proc = subprocess.run(
+        [sys.executable, "-m", "tyre_ring", "analyze", str(path)], capture_output=True, text=True, check=False
+    )
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.startswith("tyre-ring: error: ") and proc.stderr.count("\n") == 1
