@@ -145,3 +145,13 @@ def test_any_valid_uniform_ring_is_accepted_and_round_trips_through_dict(
     t = tr.Tyre(n_elements=n, mass=mass, s_f=s_f, s_n=s_n)
     assert tr.Tyre.from_dict(t.to_dict()) == t
     assert t.stability_limit("symplectic_euler") > 0
+
+
+def test_tyres_pickle_with_their_kernel_ring(preset: tr.Tyre) -> None:
+    import pickle
+
+    bumpy = preset.replace(s_f=np.linspace(1e4, 1.3e4, 72))
+    for tyre in (preset, bumpy):
+        back = pickle.loads(pickle.dumps(tyre))
+        assert back == tyre and back.name == tyre.name
+        assert back.stability_limit() == tyre.stability_limit()

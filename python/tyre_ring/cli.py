@@ -302,7 +302,60 @@ def cmd_roll(args: argparse.Namespace) -> int:
     return 0
 
 
+def _config_sweep(args: argparse.Namespace) -> int:
+    from .sweep import load_config, run_sweep
+
+    if args.out is None:
+        raise InvalidParameterError("--config needs --out RESULTS.zarr")
+    spec = load_config(args.config)
+    client = None
+    cluster = None
+    if args.scheduler and args.local_cluster:
+        raise InvalidParameterError("give --scheduler or --local-cluster, not both")
+    if args.local_cluster:
+        from dask.distributed import Client, LocalCluster
+
+        cluster = LocalCluster(
+            n_workers=args.local_cluster, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
+        )
+        client = Client(cluster)
+    elif args.scheduler:
+        client = args.scheduler
+    if not args.quiet:
+        print(
+            f"sweep: {spec.analysis} over {' × '.join(f'{n} ({v.size})' for n, v in spec.grid.items())}: "
+            f"{spec.n_runs} runs in {spec.n_chunks} chunks -> {args.out}",
+            file=sys.stderr,
+        )
+    try:
+        report = run_sweep(
+            spec, args.out, client=client, threads=args.threads, progress=not args.quiet and None
+        )
+    finally:
+        if client is not None and not isinstance(client, str):
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    if report.interrupted:
+        done = report.skipped + report.computed
+        print(
+            f"tyre-ring: interrupted: {done} of {report.n_chunks} chunks are saved in {args.out}; "
+            "run the same command again to resume",
+            file=sys.stderr,
+        )
+        return 130
+    if not args.quiet:
+        print(
+            f"sweep: {report.computed} chunks computed, {report.skipped} already done, "
+            f"{report.seconds:.1f} s; results in {args.out}",
+            file=sys.stderr,
+        )
+    return 0
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
+    if args.config is not None:
+        return _config_sweep(args)
     tyre = _tyre(args.tyre)
     speeds = _speeds_kmh(args.speeds_kmh)
     if min(speeds) <= 0:
@@ -460,6 +513,17 @@ def parser() -> argparse.ArgumentParser:
         "--depth-m", type=float, default=None, help="static deflection of the load, m (default 0.005)"
     )
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    p.add_argument(
+        "--config",
+        type=Path,
+        default=None,
+        help="a large sweep from a TOML file (see examples/): chunked, resumable, written to --out",
+    )
+    p.add_argument("--out", type=Path, default=None, help="results folder (Zarr) of a --config sweep")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run chunks on a Dask scheduler")
+    p.add_argument("--local-cluster", type=int, default=None, metavar="N", help="start N local Dask workers")
+    p.add_argument("--threads", type=int, default=None, help="kernel threads per chunk (default: every core)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or messages")
     p.set_defaults(func=cmd_sweep)
     return top
 

@@ -137,6 +137,10 @@ class Tyre:
             parts.insert(0, f"name={self.name!r}")
         return f"Tyre({', '.join(parts)})"
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # the kernel ring is rebuilt (and re-checked) on unpickling, e.g. on a Dask worker
+        return (_rebuild, (type(self), {f.name: getattr(self, f.name) for f in fields(self)}))
+
     # ---- derived --------------------------------------------------------------------------
     @property
     def ring(self) -> _core.Ring:
@@ -433,6 +437,10 @@ PRESETS: dict[str, dict[str, Any]] = {
         },
     },
 }
+
+
+def _rebuild(cls: type[Tyre], values: dict[str, Any]) -> Tyre:
+    return cls(**values)
 
 
 def presets() -> dict[str, str]:

@@ -1,0 +1,215 @@
+"""Large sweeps: chunks, Zarr results, resume after SIGKILL, Ctrl-C, Dask equals local, bad configs."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import tyre_ring as tr
+from tyre_ring import sweep
+
+HAMMER = {
+    "sweep": {"analysis": "hammer", "chunk_size": 3},
+    "tyre": {"preset": "pirelli-175-70-r13"},
+    "grid": {
+        "s_n_per_mass": {"start": 3.0e6, "stop": 5.0e6, "num": 8},
+        "s_f_per_mass": [1.5e5, 2.5e5, 3.5e5],
+    },
+    "options": {"duration_s": 0.03},
+}
+
+
+def write_toml(path: Path, config: dict) -> Path:
+    import tomli_w
+
+    path.write_text(tomli_w.dumps(config))
+    return path
+
+
+def values(path: Path) -> dict[str, np.ndarray]:
+    ds = sweep.open_results(path)
+    assert ds.attrs["complete"]
+    return {name: ds[name].values for name in ds.data_vars if name != "chunk_done"}
+
+
+def test_a_hammer_sweep_equals_direct_runs(tmp_path: Path) -> None:
+    spec = sweep.parse_config(HAMMER)
+    assert spec.shape == (8, 3) and spec.n_chunks == 8 and spec.block == 1
+    report = sweep.run_sweep(spec, tmp_path / "out.zarr", progress=False)
+    assert report.computed == 8 and not report.interrupted
+    ds = sweep.open_results(tmp_path / "out.zarr")
+    assert ds["half_delay_ms"].dims == ("s_n_per_mass", "s_f_per_mass")
+    assert ds["half_delay_ms"].attrs["units"] == "ms"
+    assert ds["s_n_per_mass"].attrs["units"] == "1/s^2"
+    base = tr.Tyre.preset("pirelli-175-70-r13")
+    i, j = 5, 2
+    tyre = base.replace(
+        s_n=float(ds["s_n_per_mass"][i]) * base.mass, s_f=float(ds["s_f_per_mass"][j]) * base.mass
+    )
+    direct = tr.simulate(tyre, tr.Hammer(), duration=0.03, record_every=10**9)
+    assert float(ds["half_delay_ms"][i, j]) == 1e3 * direct.half_delay
+    # stiffer belts carry the front faster
+    assert np.all(np.diff(ds["half_delay_ms"].values, axis=0) < 0)
+
+
+def test_modes_and_critical_speed_analyses(tmp_path: Path, preset: tr.Tyre) -> None:
+    config = {
+        "sweep": {"analysis": "modes"},
+        "grid": {"pressure_mpa": [0.15, 0.2, 0.25]},
+        "options": {"orders": [1, 4]},
+    }
+    sweep.run_sweep(sweep.parse_config(config), tmp_path / "m.zarr", progress=False)
+    got = values(tmp_path / "m.zarr")
+    m = tr.modes(preset)
+    assert got["frequency_hz"][1, 1] == pytest.approx(m.frequency_hz[m.index_of(4)])
+    config = {"sweep": {"analysis": "critical_speed"}, "grid": {"pressure_mpa": [0.15, 0.2, 0.25]}}
+    sweep.run_sweep(sweep.parse_config(config), tmp_path / "c.zarr", progress=False)
+    vcr = values(tmp_path / "c.zarr")["critical_speed_kmh"]
+    assert vcr[1] == pytest.approx(3.6 * tr.critical_speed(preset))
+    assert vcr[0] < vcr[1] < vcr[2]
+
+
+def test_the_example_pressure_speed_map(tmp_path: Path) -> None:
+    example = Path(__file__).resolve().parents[1] / "examples" / "pressure-speed-map.toml"
+    spec = sweep.load_config(example)
+    sweep.run_sweep(spec, tmp_path / "ps.zarr", progress=False)
+    ds = sweep.open_results(tmp_path / "ps.zarr")
+    onset = ds["speed_kmh"].where(ds["standing_wave"]).min("speed_kmh").values
+    assert np.all(np.diff(onset) >= 0)  # lower pressure: standing waves from a lower speed
+    assert np.all(onset >= ds["critical_speed_kmh"].isel(speed_kmh=0).values - 1e-9)
+
+
+def test_resume_recomputes_nothing_and_a_changed_config_is_refused(tmp_path: Path) -> None:
+    spec = sweep.parse_config(HAMMER)
+    out = tmp_path / "out.zarr"
+    first = sweep.run_sweep(spec, out, progress=False)
+    again = sweep.run_sweep(spec, out, progress=False)
+    assert first.computed == 8 and again.computed == 0 and again.skipped == 8
+    changed = {**HAMMER, "options": {"duration_s": 0.05}}
+    with pytest.raises(tr.InvalidParameterError, match="different sweep"):
+        sweep.run_sweep(sweep.parse_config(changed), out, progress=False)
+
+
+def run_cli_sweep(config: Path, out: Path) -> subprocess.Popen[bytes]:
+    return subprocess.Popen(
+        [sys.executable, "-m", "tyre_ring", "sweep", "--config", str(config), "--out", str(out), "--quiet"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+
+
+def chunks_done(out: Path) -> int:
+    try:
+        return int(sweep.open_results(out)["chunk_done"].values.sum())
+    except tr.InvalidParameterError:
+        return 0
+
+
+SLOW = {
+    "sweep": {"analysis": "hammer", "chunk_size": 4},
+    "grid": {"s_n_per_mass": {"start": 3.0e6, "stop": 5.0e6, "num": 120}},
+    "options": {"duration_s": 0.4},
+}
+
+
+@pytest.mark.parametrize("how", ["SIGKILL", "SIGINT"])
+def test_an_interrupted_sweep_resumes_to_the_uninterrupted_result(tmp_path: Path, how: str) -> None:
+    config = write_toml(tmp_path / "slow.toml", SLOW)
+    reference = tmp_path / "reference.zarr"
+    sweep.run_sweep(sweep.load_config(config), reference, progress=False)
+    out = tmp_path / "out.zarr"
+    proc = run_cli_sweep(config, out)
+    deadline = time.monotonic() + 60
+    while chunks_done(out) < 3 and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGKILL if how == "SIGKILL" else signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    done = chunks_done(out)
+    assert 0 < done < 30, "the sweep should have been stopped midway"
+    if how == "SIGINT":
+        assert proc.returncode == 130
+        assert b"resume" in err and b"Traceback" not in err
+    else:
+        assert proc.returncode == -signal.SIGKILL
+    report = sweep.run_sweep(sweep.load_config(config), out, progress=False)
+    assert report.skipped == done and report.computed == 30 - done
+    for name, ref in values(reference).items():
+        np.testing.assert_array_equal(values(out)[name], ref)
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")
+@pytest.mark.filterwarnings("ignore::ResourceWarning")
+@pytest.mark.filterwarnings("ignore::UserWarning")
+def test_dask_local_cluster_gives_the_bits_of_the_local_run(tmp_path: Path) -> None:
+    from dask.distributed import Client, LocalCluster
+
+    spec = sweep.parse_config(HAMMER)
+    sweep.run_sweep(spec, tmp_path / "local.zarr", progress=False)
+    with (
+        LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None) as cluster,
+        Client(cluster) as client,
+    ):
+        report = sweep.run_sweep(spec, tmp_path / "dask.zarr", client=client, progress=False)
+    assert report.computed == 8
+    local, remote = values(tmp_path / "local.zarr"), values(tmp_path / "dask.zarr")
+    for name in local:
+        np.testing.assert_array_equal(local[name], remote[name])
+
+
+@pytest.mark.parametrize(
+    ("config", "match"),
+    [
+        ({"grid": {"s_n": [1e5]}}, "analysis is missing"),
+        ({"sweep": {"analysis": "fourier"}, "grid": {"s_n": [1e5]}}, "unknown sweep.analysis"),
+        ({"sweep": {"analysis": "hammer"}, "grid": {"colour": [1]}}, "unknown grid variable 'colour'"),
+        ({"sweep": {"analysis": "hammer"}, "grid": {}}, "grid"),
+        ({"sweep": {"analysis": "hammer"}, "grid": {"s_n": []}}, "empty"),
+        ({"sweep": {"analysis": "hammer"}, "grid": {"s_n": {"start": 2, "stop": 1, "step": 1}}}, "step"),
+        ({"sweep": {"analysis": "hammer"}, "grid": {"s_n": {"start": 1, "stop": 2}}}, "exactly one"),
+        ({"sweep": {"analysis": "hammer"}, "grid": {"s_n": ["a"]}}, "numbers"),
+        ({"sweep": {"analysis": "hammer"}, "grid": {"s_n": "lots"}}, "list of values"),
+        ({"sweep": {"analysis": "hammer"}, "grid": {"s_n": [-1.0]}}, "s_n"),
+        ({"sweep": {"analysis": "hammer", "chunk_size": 0}, "grid": {"s_n": [1e5]}}, "chunk_size"),
+        (
+            {"sweep": {"analysis": "hammer"}, "grid": {"s_n": [1e5]}, "options": {"depth_m": 1.0}},
+            "unknown option",
+        ),
+        (
+            {"sweep": {"analysis": "hammer"}, "grid": {"s_n": [1e5]}, "options": {"duration_s": "x"}},
+            "must be a",
+        ),
+        ({"sweep": {"analysis": "steady_wave"}, "grid": {"s_n": [1e5]}}, "needs grid.speed_kmh"),
+        ({"sweep": {"analysis": "hammer"}, "grid": {"speed_kmh": [100.0]}}, "steady_wave"),
+        (
+            {"sweep": {"analysis": "hammer"}, "grid": {"s_n": [1e5]}, "tyre": {"preset": "x"}},
+            "unknown preset",
+        ),
+        ({"sweep": {"analysis": "hammer"}, "grid": {"s_n": [1e5]}, "extra": {}}, "unknown section"),
+    ],
+)
+def test_bad_configs_are_refused_clearly(config: dict, match: str) -> None:
+    with pytest.raises(tr.InvalidParameterError, match=match):
+        sweep.parse_config(config)
+
+
+def test_bad_config_files_and_the_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from tyre_ring.cli import main
+
+    (tmp_path / "bad.toml").write_text("[sweep\n")
+    with pytest.raises(tr.InvalidParameterError, match=r"bad\.toml: not valid TOML"):
+        sweep.load_config(tmp_path / "bad.toml")
+    assert main(["sweep", "--config", str(tmp_path / "bad.toml"), "--out", str(tmp_path / "o.zarr")]) == 2
+    config = write_toml(tmp_path / "ok.toml", HAMMER)
+    assert main(["sweep", "--config", str(config)]) == 2
+    assert "--out" in capsys.readouterr().err
+    not_a_sweep = tmp_path / "plain"
+    not_a_sweep.mkdir()
+    assert main(["sweep", "--config", str(config), "--out", str(not_a_sweep), "--quiet"]) == 2
+    assert os.listdir(not_a_sweep) == []
