@@ -36,6 +36,24 @@ FloatArray: TypeAlias = npt.NDArray[np.float64]
 Progress: TypeAlias = Callable[[int, int], object]
 
 INTEGRATORS = tuple(_core.integrators())
+RECORDABLE = ("displacement", "velocity", "acceleration")
+
+
+def _record(record: object) -> list[str] | None:
+    """The quantities to record, checked (None: all three)."""
+    if record is None:
+        return None
+    names = [record] if isinstance(record, str) else record
+    try:
+        items = list(names)  # type: ignore[call-overload]
+    except TypeError:
+        raise InvalidParameterError(f"record must be a sequence of quantity names, got {record!r}") from None
+    for name in items:
+        if name not in RECORDABLE:
+            raise InvalidParameterError(
+                f"cannot record {name!r}: choose among {', '.join(map(repr, RECORDABLE))}"
+            )
+    return [str(name) for name in items]
 
 
 def _index(name: str, value: object) -> int:
@@ -528,6 +546,7 @@ def simulate_batch(
     allow_unstable: bool = False,
     threads: int | None = None,
     progress: Progress | None = None,
+    record: Sequence[str] | None = None,
 ) -> BatchRun:
     """Run many tyres with one excitation, in parallel in the Rust kernel.
 
@@ -535,6 +554,7 @@ def simulate_batch(
     All tyres need the same number of elements; one ``dt`` serves them all (dt=None: the smallest safe
     default among them). ``excitation`` is one for all, or a sequence of one per tyre (e.g. moving
     loads at different speeds). Results are bit-identical for any number of threads.
+    ``record`` (as in :func:`simulate`) keeps the memory of a large batch to what it needs.
 
     Example:
         >>> import numpy as np, tyre_ring as tr
@@ -569,6 +589,7 @@ def simulate_batch(
         allow_unstable=bool(allow_unstable),
         threads=threads,
         progress=progress,
+        record=_record(record),
         **opts,
     )
     return BatchRun(
@@ -588,10 +609,17 @@ def simulate_batch(
         front_speed=out["front_speed"],
         half_delay=out["half_delay"],
         stability_limit=out["stability_limit"],
-        load_angle=out["load_angle"],
+        load_angle=_road(out["load_angle"], out["t"]),
         snapshot_load_angle=out["snapshot_load_angle"],
-        contact_force=out["contact_force"],
+        contact_force=_road(out["contact_force"], out["t"]),
     )
+
+
+def _road(values: FloatArray, t: FloatArray) -> FloatArray:
+    """A road quantity of the batch; without a road the kernel keeps none: NaN, without memory."""
+    if values.shape[1] == t.shape[0]:
+        return values
+    return np.broadcast_to(np.float64(np.nan), (values.shape[0], t.shape[0]))
 
 
 def simulate(
@@ -607,6 +635,7 @@ def simulate(
     front_fraction: float = 0.05,
     allow_unstable: bool = False,
     progress: Progress | None = None,
+    record: Sequence[str] | None = None,
 ) -> Run:
     """Step one tyre through time in the Rust kernel.
 
@@ -624,6 +653,9 @@ def simulate(
         front_fraction: wave-front threshold as a fraction of the hit element's peak so far.
         allow_unstable: run even at a step the integrator cannot take stably (to watch it blow up).
         progress: optional ``progress(done_steps, total_steps)``, called about every 50 ms.
+        record: the sensor quantities to record, e.g. ``("displacement",)``; None records all three
+            (displacement, velocity, acceleration). A quantity left out is not computed and comes
+            back as an empty array of shape (0, n_sensors).
 
     Raises:
         InvalidParameterError: bad input. UnstableStepError: dt at or above the stability limit.
@@ -650,5 +682,6 @@ def simulate(
         allow_unstable=allow_unstable,
         threads=1,
         progress=progress,
+        record=record,
     )
     return batch[0]

@@ -33,7 +33,7 @@ impl FrontDetector {
     pub fn new(ring: &Ring, hit: usize, sensors: &[usize], fraction: f64) -> FrontDetector {
         let n = ring.n();
         let mut tracked = sensors.to_vec();
-        if n % 2 == 0 {
+        if n.is_multiple_of(2) {
             tracked.push((hit + n / 2) % n);
         } else {
             tracked.push((hit + n / 2) % n);

@@ -236,6 +236,7 @@ impl<'a> ForceLaw<'a> {
     }
 
     /// Acceleration of every element from the springs and dampers, plus f/m when a force is given.
+    #[inline(always)]
     pub fn acceleration(
         &self,
         ring: &Ring,
@@ -277,30 +278,118 @@ impl<'a> ForceLaw<'a> {
     }
 }
 
+/// The uniform ring's acceleration of one element from its neighbours: the one formula that every
+/// path of the kernel evaluates (the scalar element loop, its vectorised interior and the lane kernel
+/// of [`crate::lanes`]), so that they agree to the bit. `xmm`, `xpp` (second neighbours) only enter
+/// when `BENDING` is true and `s_b` is not zero. Rust never contracts `a * b + c` into a fused
+/// multiply-add, so vectorised copies of this code round exactly like the scalar one.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn uniform_formula<const BENDING: bool>(
+    c: &Coefficients,
+    xmm: f64,
+    xm: f64,
+    xi: f64,
+    xp: f64,
+    xpp: f64,
+    vm: f64,
+    vi: f64,
+    vp: f64,
+) -> f64 {
+    let f =
+        -c.s_f * xi - c.d_f * vi - c.s_n * (2.0 * xi - (xm + xp)) - c.d_n * (2.0 * vi - (vm + vp));
+    let a = f * c.inv_m;
+    if BENDING && c.s_b != 0.0 {
+        let near = xm + xp;
+        let far = xmm + xpp;
+        a - c.s_b * (far - 4.0 * near + 6.0 * xi) * c.inv_m
+    } else {
+        a
+    }
+}
+
+/// The coefficients of [`uniform_formula`]: those of a [`Uniform`] ring with 1/m computed once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Coefficients {
+    pub s_f: f64,
+    pub d_f: f64,
+    pub s_n: f64,
+    pub d_n: f64,
+    pub s_b: f64,
+    pub inv_m: f64,
+}
+
+impl Coefficients {
+    pub fn of(u: &Uniform) -> Coefficients {
+        Coefficients {
+            s_f: u.s_f,
+            d_f: u.d_f,
+            s_n: u.s_n,
+            d_n: u.d_n,
+            s_b: u.s_b,
+            inv_m: 1.0 / u.mass,
+        }
+    }
+}
+
 /// One element of [`uniform_acceleration`].
 fn uniform_element_acceleration(u: &Uniform, i: usize, x: &[f64], v: &[f64]) -> f64 {
     let n = x.len();
-    let inv_m = 1.0 / u.mass;
-    let im = if i == 0 { n - 1 } else { i - 1 };
-    let ip = if i + 1 == n { 0 } else { i + 1 };
-    let f = -u.s_f * x[i]
-        - u.d_f * v[i]
-        - u.s_n * (2.0 * x[i] - (x[im] + x[ip]))
-        - u.d_n * (2.0 * v[i] - (v[im] + v[ip]));
-    let mut a = f * inv_m;
-    if u.s_b != 0.0 {
-        let near = x[(i + n - 1) % n] + x[(i + 1) % n];
-        let far = x[(i + n - 2) % n] + x[(i + 2) % n];
-        a -= u.s_b * (far - 4.0 * near + 6.0 * x[i]) * inv_m;
-    }
-    a
+    let c = Coefficients::of(u);
+    // the neighbours with wrap-around, without integer division (this runs for every record)
+    let wrap = |j: usize| if j >= n { j - n } else { j };
+    let im = wrap(i + n - 1);
+    let ip = wrap(i + 1);
+    let imm = wrap(i + n - 2);
+    let ipp = wrap(i + 2);
+    uniform_formula::<true>(&c, x[imm], x[im], x[i], x[ip], x[ipp], v[im], v[i], v[ip])
 }
 
 /// The uniform ring's acceleration: scalar coefficients, neighbours by explicit wrap at the ends.
 /// Neighbours enter as sums (x_{i−1} + x_{i+1}), so mirror-symmetric states stay symmetric to the bit.
+/// The interior (no wrap) is a straight loop that the compiler vectorises along the ring.
+#[inline(always)]
 pub fn uniform_acceleration(u: &Uniform, x: &[f64], v: &[f64], a: &mut [f64]) {
-    for (i, ai) in a.iter_mut().enumerate() {
-        *ai = uniform_element_acceleration(u, i, x, v);
+    let n = x.len();
+    assert!(v.len() == n && a.len() == n);
+    if n < 5 {
+        for (i, ai) in a.iter_mut().enumerate() {
+            *ai = uniform_element_acceleration(u, i, x, v);
+        }
+        return;
+    }
+    let c = Coefficients::of(u);
+    for i in [0, 1, n - 2, n - 1] {
+        a[i] = uniform_element_acceleration(u, i, x, v);
+    }
+    if u.s_b != 0.0 {
+        for i in 2..n - 2 {
+            a[i] = uniform_formula::<true>(
+                &c,
+                x[i - 2],
+                x[i - 1],
+                x[i],
+                x[i + 1],
+                x[i + 2],
+                v[i - 1],
+                v[i],
+                v[i + 1],
+            );
+        }
+    } else {
+        for i in 2..n - 2 {
+            a[i] = uniform_formula::<false>(
+                &c,
+                0.0,
+                x[i - 1],
+                x[i],
+                x[i + 1],
+                0.0,
+                v[i - 1],
+                v[i],
+                v[i + 1],
+            );
+        }
     }
 }
 

@@ -5,8 +5,9 @@ use crate::detector::{FrontDetector, FrontSummary};
 use crate::error::{invalid, Error, Result};
 use crate::excitation::Excitation;
 use crate::integrator::Integrator;
+use crate::lanes::{Isa, LaneCoefficients, LaneState, LANES};
 use crate::memory::check_fits;
-use crate::ring::Ring;
+use crate::ring::{Ring, Uniform};
 use crate::rolling::{Contact, MovingLoad};
 use crate::stability::{check_step, default_dt, stability_limit};
 use crate::stepper::Stepper;
@@ -31,6 +32,65 @@ pub struct RunConfig {
     pub front_fraction: f64,
     /// Run even above the stability limit (to watch an unstable integrator blow up).
     pub allow_unstable: bool,
+    /// Which quantities of the sensors are recorded (the others come back empty).
+    pub record: Record,
+    /// Which stepping code runs (every choice gives the same bits).
+    pub kernel: Kernel,
+}
+
+/// The quantities recorded at the sensors. A quantity left out is not allocated: its output is empty.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Record {
+    pub displacement: bool,
+    pub velocity: bool,
+    pub acceleration: bool,
+}
+
+impl Default for Record {
+    fn default() -> Record {
+        Record {
+            displacement: true,
+            velocity: true,
+            acceleration: true,
+        }
+    }
+}
+
+impl Record {
+    /// How many quantities are recorded.
+    pub fn count(&self) -> usize {
+        [self.displacement, self.velocity, self.acceleration]
+            .iter()
+            .filter(|&&q| q)
+            .count()
+    }
+}
+
+/// The stepping code of a batch. Every choice gives bit-identical results; they differ in speed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Kernel {
+    /// The lane kernel where a run allows it (explicit integrators, uniform rings, no moving load,
+    /// four rings or more), else each ring alone.
+    #[default]
+    Auto,
+    /// Each ring stepped alone: the straightforward path, the reference of the others.
+    Scalar,
+    /// [`LANES`] rings stepped together (structure-of-arrays over the batch) where the run allows
+    /// it, else each ring alone.
+    Lanes,
+}
+
+impl Kernel {
+    pub fn from_name(name: &str) -> Result<Kernel> {
+        match name {
+            "auto" => Ok(Kernel::Auto),
+            "scalar" => Ok(Kernel::Scalar),
+            "lanes" => Ok(Kernel::Lanes),
+            other => invalid(format!(
+                "unknown kernel '{other}': choose 'auto', 'scalar' or 'lanes'"
+            )),
+        }
+    }
 }
 
 impl Default for RunConfig {
@@ -44,6 +104,8 @@ impl Default for RunConfig {
             snapshot_every: None,
             front_fraction: 0.05,
             allow_unstable: false,
+            record: Record::default(),
+            kernel: Kernel::default(),
         }
     }
 }
@@ -81,12 +143,13 @@ pub struct BatchOutput {
     pub half_delay: Vec<f64>,
     /// The integrator's stability limit for each ring, s.
     pub stability_limit: Vec<f64>,
-    /// Moving load: the contact angle φ at each record, rad (batch × n_records; NaN without one).
+    /// Moving load: the contact angle φ at each record, rad (batch × n_records; empty when no
+    /// excitation of the batch is a moving load, NaN for the rings of a batch that have none).
     pub load_angle: Vec<f64>,
     /// Moving load: the contact angle at each snapshot, rad (batch × n_snapshots).
     pub snapshot_load_angle: Vec<f64>,
-    /// Penalty contact: the road's total normal force at each record, N (batch × n_records; NaN for
-    /// other excitations).
+    /// Penalty contact: the road's total normal force at each record, N (batch × n_records; empty
+    /// when no excitation of the batch is a penalty contact, NaN for the other rings).
     pub contact_force: Vec<f64>,
 }
 
@@ -222,10 +285,16 @@ fn in_batch(e: Error, k: usize, batch: usize) -> Error {
     }
 }
 
-/// Bytes a batch run will allocate, from its plan.
-pub fn estimate_bytes(plan: &Plan, batch: usize, integrator: Integrator, uniform: bool) -> u128 {
+/// Bytes a batch run will allocate, from its plan: the records and snapshots, and little more.
+pub fn estimate_bytes(
+    plan: &Plan,
+    batch: usize,
+    integrator: Integrator,
+    uniform: bool,
+    record: Record,
+) -> u128 {
     let f = 8u128;
-    let per_ring = 3 * plan.n_records as u128 * plan.sensors.len() as u128
+    let per_ring = record.count() as u128 * plan.n_records as u128 * plan.sensors.len() as u128
         + plan.n_snapshots as u128 * plan.n_elements as u128
         + plan.sensors.len() as u128
         + 3;
@@ -259,6 +328,15 @@ struct RingOut<'o> {
     contact_force: &'o mut [f64],
 }
 
+/// The largest displacement a passive ring can reach from this excitation, with slack, m.
+fn growth_bound(ring: &Ring, excitation: &Excitation, x0: &[f64], v0: &[f64], plan: &Plan) -> f64 {
+    let energy = excitation.energy_bound(ring, x0, v0);
+    let m_min = ring.mass.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+    let v_max = (2.0 * energy / m_min).sqrt();
+    let x_start = x0.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    BOUND_SLACK * (x_start + v_max * plan.n_steps as f64 * plan.dt)
+}
+
 /// Run one ring, writing its records into `out`.
 fn run_ring(
     ring: &Ring,
@@ -266,7 +344,7 @@ fn run_ring(
     cfg: &RunConfig,
     plan: &Plan,
     limit: f64,
-    out: RingOut<'_>,
+    out: &mut RingOut<'_>,
     control: &Control,
 ) -> Result<FrontSummary> {
     let n = ring.n();
@@ -278,12 +356,8 @@ fn run_ring(
     let mut stepper = Stepper::new(ring, cfg.integrator, dt);
     stepper.set_state(&x0, &v0);
 
-    // the largest displacement a passive ring can reach from this excitation, m
-    let energy = excitation.energy_bound(ring, &x0, &v0);
-    let m_min = ring.mass.iter().fold(f64::INFINITY, |a, &b| a.min(b));
-    let v_max = (2.0 * energy / m_min).sqrt();
-    let x_start = x0.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-    let bound = BOUND_SLACK * (x_start + v_max * plan.n_steps as f64 * dt);
+    let bound = growth_bound(ring, excitation, &x0, &v0, plan);
+    let record = cfg.record;
     let check_growth = !cfg.allow_unstable;
 
     let mut detector = excitation
@@ -327,9 +401,12 @@ fn run_ring(
         } else if let (Some(l), Some((total, half)), Some(road)) = (load, footprint, road.as_ref())
         {
             forced = false;
-            for (i, fi) in force.iter_mut().enumerate() {
-                *fi = l.footprint_force(ring, i, road, total, half);
-                forced |= *fi != 0.0;
+            // the footprint is exactly zero outside its half-angle: evaluate only near the contact
+            force.iter_mut().for_each(|f| *f = 0.0);
+            for i in near_contact(ring, road.angle, half) {
+                let i = i % n;
+                force[i] = l.footprint_force(ring, i, road, total, half);
+                forced |= force[i] != 0.0;
             }
         } else {
             if forced {
@@ -346,12 +423,22 @@ fn run_ring(
         if k % record_every == 0 {
             let row = rec * n_sens;
             for (s, &e) in plan.sensors.iter().enumerate() {
-                out.displacement[row + s] = stepper.displacement(e);
-                out.velocity[row + s] = stepper.velocity(e);
-                out.acceleration[row + s] = stepper.acceleration(e, f);
+                if record.displacement {
+                    out.displacement[row + s] = stepper.displacement(e);
+                }
+                if record.velocity {
+                    out.velocity[row + s] = stepper.velocity(e);
+                }
+                if record.acceleration {
+                    out.acceleration[row + s] = stepper.acceleration(e, f);
+                }
             }
-            out.load_angle[rec] = road.map_or(f64::NAN, |r| r.angle);
-            out.contact_force[rec] = normal_force;
+            if let Some(angle) = out.load_angle.get_mut(rec) {
+                *angle = road.map_or(f64::NAN, |r| r.angle);
+            }
+            if let Some(force) = out.contact_force.get_mut(rec) {
+                *force = normal_force;
+            }
             rec += 1;
         }
         if let Some(every) = snapshot_every {
@@ -414,11 +501,39 @@ fn run_ring(
     })
 }
 
+/// The elements within `half` rad of the contact angle and a wide margin (0.01 rad and two
+/// elements more): every element farther away is certainly outside a patch or footprint of that
+/// half-angle, so the others need not be evaluated (their answer is "outside" anyway).
+fn near_contact(ring: &Ring, angle: f64, half: f64) -> std::ops::Range<usize> {
+    let n = ring.n();
+    let spacing = 2.0 * std::f64::consts::PI / n as f64;
+    let reach = ((half + 0.01) / spacing).ceil() + 1.0;
+    let centre = (angle / spacing).floor();
+    if !(reach.is_finite() && centre.is_finite()) || 2.0 * reach + 2.0 >= n as f64 {
+        return 0..n;
+    }
+    // start of the window, as an element index; the caller wraps i % n
+    let start = (centre - reach).rem_euclid(n as f64) as usize;
+    start..start + 2 * reach as usize + 2
+}
+
 /// Hold the elements inside the patch on the road line at time t (PHYSICS.md §4: after each step).
 fn constrain(stepper: &mut Stepper<'_>, ring: &Ring, load: &MovingLoad, t: f64) {
     let road = load.road(ring, t);
+    let r = ring.radius();
+    // the patch: cos ψ > (R − δ)/R; none before the load comes on (the state still goes through
+    // element coordinates, as it always has, so that no integrator's bits change)
+    let window = if road.depth > 0.0 {
+        near_contact(
+            ring,
+            road.angle,
+            ((r - road.depth) / r).clamp(-1.0, 1.0).acos(),
+        )
+    } else {
+        0..0
+    };
     stepper.constrain(|x, v| {
-        for i in 0..ring.n() {
+        for i in window.map(|i| i % ring.n()) {
             if let Some((xr, vr)) = load.prescribed(ring, i, &road) {
                 x[i] = xr;
                 v[i] = vr;
@@ -466,17 +581,37 @@ pub fn simulate_batch(
     let (plan, limits) = prepare(rings, excitations, cfg)?;
     let batch = rings.len();
     let uniform = rings.iter().all(|r| r.as_uniform().is_some());
-    check_fits(estimate_bytes(&plan, batch, cfg.integrator, uniform))?;
+    check_fits(estimate_bytes(
+        &plan,
+        batch,
+        cfg.integrator,
+        uniform,
+        cfg.record,
+    ))?;
     let n_sens = plan.sensors.len();
     let rec_len = plan.n_records * n_sens;
+    let recorded = |q: bool| if q { rec_len } else { 0 };
+    let (d_len, v_len, a_len) = (
+        recorded(cfg.record.displacement),
+        recorded(cfg.record.velocity),
+        recorded(cfg.record.acceleration),
+    );
     let snap_len = plan.n_snapshots * plan.n_elements;
-    let mut displacement = try_zeros(batch * rec_len)?;
-    let mut velocity = try_zeros(batch * rec_len)?;
-    let mut acceleration = try_zeros(batch * rec_len)?;
+    let mut displacement = try_zeros(batch * d_len)?;
+    let mut velocity = try_zeros(batch * v_len)?;
+    let mut acceleration = try_zeros(batch * a_len)?;
     let mut snapshots = try_zeros(batch * snap_len)?;
-    let mut load_angle = try_zeros(batch * plan.n_records)?;
+    // the road's angle and force exist only with a moving load (penalty contact for the force)
+    let moving = excitations.iter().any(|e| e.moving_load().is_some());
+    let penalty = excitations.iter().any(|e| {
+        e.moving_load()
+            .is_some_and(|l| matches!(l.contact, Contact::Penalty { .. }))
+    });
+    let la_len = if moving { plan.n_records } else { 0 };
+    let cf_len = if penalty { plan.n_records } else { 0 };
+    let mut load_angle = try_zeros(batch * la_len)?;
     let mut snapshot_load_angle = try_zeros(batch * plan.n_snapshots)?;
-    let mut contact_force = try_zeros(batch * plan.n_records)?;
+    let mut contact_force = try_zeros(batch * cf_len)?;
 
     let mut outs: Vec<RingOut<'_>> = Vec::with_capacity(batch);
     {
@@ -492,13 +627,13 @@ pub fn simulate_batch(
             contact_force.as_mut_slice(),
         );
         for _ in 0..batch {
-            let (d0, d1) = d.split_at_mut(rec_len);
-            let (v0, v1) = v.split_at_mut(rec_len);
-            let (a0, a1) = a.split_at_mut(rec_len);
+            let (d0, d1) = d.split_at_mut(d_len);
+            let (v0, v1) = v.split_at_mut(v_len);
+            let (a0, a1) = a.split_at_mut(a_len);
             let (s0, s1) = s.split_at_mut(snap_len);
-            let (la0, la1) = la.split_at_mut(plan.n_records);
+            let (la0, la1) = la.split_at_mut(la_len);
             let (sla0, sla1) = sla.split_at_mut(plan.n_snapshots);
-            let (cf0, cf1) = cf.split_at_mut(plan.n_records);
+            let (cf0, cf1) = cf.split_at_mut(cf_len);
             outs.push(RingOut {
                 displacement: d0,
                 velocity: v0,
@@ -513,30 +648,62 @@ pub fn simulate_batch(
         }
     }
 
-    let work = |jobs: Vec<(usize, RingOut<'_>)>| -> Vec<Result<FrontSummary>> {
-        jobs.into_par_iter()
-            .map(|(k, out)| {
-                let e = excitation_of(excitations, k);
-                run_ring(&rings[k], e, cfg, &plan, limits[k], out, control)
-            })
-            .collect()
+    let lanes = match cfg.kernel {
+        Kernel::Scalar => false,
+        Kernel::Lanes => lanes_apply(rings, excitations, cfg),
+        Kernel::Auto => batch >= LANES / 2 && lanes_apply(rings, excitations, cfg),
+    };
+    let scalar = |(k, mut out): (usize, RingOut<'_>)| {
+        let e = excitation_of(excitations, k);
+        run_ring(&rings[k], e, cfg, &plan, limits[k], &mut out, control)
     };
     let jobs: Vec<_> = outs.into_iter().enumerate().collect();
-    let results = if batch == 1 {
-        jobs.into_iter()
-            .map(|(k, out)| {
-                let e = excitation_of(excitations, k);
-                run_ring(&rings[k], e, cfg, &plan, limits[k], out, control)
-            })
-            .collect()
+    let results: Vec<Result<FrontSummary>> = if lanes {
+        let isa = Isa::detect();
+        // groups of LANES rings in batch order, rings with bending stiffness apart from the others
+        let mut groups: Vec<Vec<(usize, RingOut<'_>)>> = Vec::new();
+        let (bent, flat): (Vec<_>, Vec<_>) =
+            jobs.into_iter().partition(|(k, _)| rings[*k].s_b != 0.0);
+        for mut kind in [flat, bent] {
+            while !kind.is_empty() {
+                let rest = kind.split_off(kind.len().min(LANES));
+                groups.push(std::mem::replace(&mut kind, rest));
+            }
+        }
+        let group = |mut members: Vec<(usize, RingOut<'_>)>| -> Vec<(usize, Result<FrontSummary>)> {
+            let keys: Vec<usize> = members.iter().map(|(k, _)| *k).collect();
+            let run = GroupRun {
+                rings,
+                excitations,
+                cfg,
+                plan: &plan,
+                control,
+                isa,
+            };
+            let results: Vec<Result<FrontSummary>> = match run.run(&mut members) {
+                Ok(summaries) => summaries.into_iter().map(Ok).collect(),
+                Err(GroupStop::Cancelled) => {
+                    members.iter().map(|_| Err(Error::Cancelled)).collect()
+                }
+                // a lane blew up: step each ring alone, which reports it as the scalar path does
+                Err(GroupStop::Diverged) => members.into_iter().map(scalar).collect(),
+            };
+            keys.into_iter().zip(results).collect()
+        };
+        let pool = worker_pool(threads)?;
+        let mut keyed = pool.install(|| {
+            groups
+                .into_par_iter()
+                .flat_map_iter(group)
+                .collect::<Vec<_>>()
+        });
+        keyed.sort_by_key(|(k, _)| *k);
+        keyed.into_iter().map(|(_, r)| r).collect()
+    } else if batch == 1 {
+        jobs.into_iter().map(scalar).collect()
     } else {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads.unwrap_or(0))
-            .build()
-            .map_err(|e| {
-                Error::InvalidParameter(format!("cannot start the worker threads: {e}"))
-            })?;
-        pool.install(|| work(jobs))
+        let pool = worker_pool(threads)?;
+        pool.install(|| jobs.into_par_iter().map(scalar).collect())
     };
 
     let mut arrival_time = Vec::with_capacity(batch * n_sens);
@@ -571,6 +738,186 @@ pub fn simulate_batch(
         snapshot_load_angle,
         contact_force,
     })
+}
+
+fn worker_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::InvalidParameter(format!("cannot start the worker threads: {e}")))
+}
+
+/// Whether the lane kernel can run this batch: an explicit integrator, uniform rings and no
+/// moving load.
+fn lanes_apply(rings: &[Ring], excitations: &[Excitation], cfg: &RunConfig) -> bool {
+    matches!(
+        cfg.integrator,
+        Integrator::Euler | Integrator::SymplecticEuler
+    ) && rings.iter().all(|r| r.as_uniform().is_some())
+        && excitations.iter().all(|e| e.moving_load().is_none())
+}
+
+/// Why a group of the lane kernel stopped early.
+enum GroupStop {
+    Cancelled,
+    /// Some lane blew up: its ring is rerun alone for the error the scalar path gives.
+    Diverged,
+}
+
+/// What every group of a lane-kernel batch shares.
+struct GroupRun<'r> {
+    rings: &'r [Ring],
+    excitations: &'r [Excitation],
+    cfg: &'r RunConfig,
+    plan: &'r Plan,
+    control: &'r Control,
+    isa: Isa,
+}
+
+impl GroupRun<'_> {
+    /// Step up to [`LANES`] rings together, doing for each what [`run_ring`] does for one (same
+    /// records, detector, health checks and progress), with the same arithmetic.
+    fn run(
+        &self,
+        members: &mut [(usize, RingOut<'_>)],
+    ) -> std::result::Result<Vec<FrontSummary>, GroupStop> {
+        let (cfg, plan) = (self.cfg, self.plan);
+        let m = members.len();
+        let n = plan.n_elements;
+        let dt = plan.dt;
+        // short groups repeat their last ring in the spare lanes, which record nothing
+        let index: [usize; LANES] = std::array::from_fn(|l| members[l.min(m - 1)].0);
+        let ring = |l: usize| &self.rings[index[l]];
+        let excitation = |l: usize| excitation_of(self.excitations, index[l]);
+        let uniform: [Uniform; LANES] = std::array::from_fn(|l| {
+            ring(l)
+                .as_uniform()
+                .expect("the lane kernel runs uniform rings")
+        });
+        let coefficients = LaneCoefficients::new(&uniform);
+        let mut state = LaneState::new(n);
+        let mut bound = [0.0; LANES];
+        let mut detectors: Vec<Option<FrontDetector>> = Vec::with_capacity(m);
+        let (mut x0, mut v0) = (vec![0.0; n], vec![0.0; n]);
+        for (l, bound_l) in bound.iter_mut().enumerate() {
+            excitation(l).initial_state(ring(l), &mut x0, &mut v0);
+            state.set_lane(l, &x0, &v0);
+            *bound_l = growth_bound(ring(l), excitation(l), &x0, &v0, plan);
+            if l < m {
+                detectors.push(excitation(l).hit_element().map(|hit| {
+                    FrontDetector::new(ring(l), hit, &plan.sensors, cfg.front_fraction)
+                }));
+            }
+        }
+        state.wrap();
+        let symplectic = cfg.integrator == Integrator::SymplecticEuler;
+        let shared = self.excitations.len() == 1;
+        let record = cfg.record;
+        let check_growth = !cfg.allow_unstable;
+        let n_sens = plan.sensors.len();
+        let record_every = cfg.record_every as u64;
+        let snapshot_every = cfg.snapshot_every.map(|s| s as u64);
+        let mut force = vec![vec![0.0; n]; LANES];
+        let (mut rec, mut snap) = (0usize, 0usize);
+        let mut since_control = 0u64;
+
+        for k in 0..=plan.n_steps {
+            let t = k as f64 * dt;
+            let hammer: [Option<(usize, f64)>; LANES] = if shared {
+                [excitation(0).hammer_force(t); LANES]
+            } else {
+                std::array::from_fn(|l| excitation(l).hammer_force(t))
+            };
+            let recording = k % record_every == 0;
+            if k < plan.n_steps || (recording && record.acceleration) {
+                state.evaluate(&coefficients, self.isa);
+            }
+            if recording {
+                let row = rec * n_sens;
+                for (l, (_, out)) in members.iter_mut().enumerate() {
+                    for (s, &e) in plan.sensors.iter().enumerate() {
+                        if record.displacement {
+                            out.displacement[row + s] = state.x(e)[l];
+                        }
+                        if record.velocity {
+                            out.velocity[row + s] = state.v(e)[l];
+                        }
+                        if record.acceleration {
+                            let f_e = match hammer[l] {
+                                Some((i, value)) if i == e => value,
+                                _ => 0.0,
+                            };
+                            out.acceleration[row + s] =
+                                state.recorded_acceleration(&coefficients, l, e, f_e);
+                        }
+                    }
+                }
+                rec += 1;
+            }
+            if let Some(every) = snapshot_every {
+                if k % every == 0 {
+                    for (l, (_, out)) in members.iter_mut().enumerate() {
+                        for (i, s) in out.snapshots[snap * n..(snap + 1) * n]
+                            .iter_mut()
+                            .enumerate()
+                        {
+                            *s = state.x(i)[l];
+                        }
+                        out.snapshot_load_angle[snap] = f64::NAN;
+                    }
+                    snap += 1;
+                }
+            }
+            for (l, d) in detectors.iter_mut().enumerate() {
+                if let Some(d) = d {
+                    d.update(t, dt, |i| state.x(i)[l]);
+                }
+            }
+            if k % HEALTH_EVERY == 0 || k == plan.n_steps {
+                let (big, finite) = state.health();
+                if (0..m).any(|l| !finite[l] || (check_growth && big[l] > bound[l])) {
+                    return Err(GroupStop::Diverged);
+                }
+            }
+            if k == plan.n_steps {
+                break;
+            }
+            for (l, h) in hammer.iter().enumerate() {
+                if let Some((i, value)) = *h {
+                    force[l][i] = value;
+                }
+            }
+            let forces: [Option<&[f64]>; LANES] =
+                std::array::from_fn(|l| hammer[l].map(|_| force[l].as_slice()));
+            state.step(&coefficients, symplectic, dt, self.isa, &forces);
+            for (l, h) in hammer.iter().enumerate() {
+                if let Some((i, _)) = *h {
+                    force[l][i] = 0.0;
+                }
+            }
+            since_control += 1;
+            if since_control == CONTROL_EVERY {
+                self.control.add_steps(since_control * m as u64);
+                since_control = 0;
+                if self.control.is_cancelled() {
+                    return Err(GroupStop::Cancelled);
+                }
+            }
+        }
+        self.control.add_steps(since_control * m as u64);
+        Ok(detectors
+            .into_iter()
+            .enumerate()
+            .map(|(l, d)| match d {
+                Some(d) => d.finish(ring(l)),
+                None => FrontSummary {
+                    arrival_time: vec![f64::NAN; n_sens],
+                    front_speed: f64::NAN,
+                    half_delay: f64::NAN,
+                },
+            })
+            .collect())
+    }
 }
 
 /// Run one ring.

@@ -2,6 +2,7 @@
 
 use crate::exact::{DensePropagator, ModalPropagator};
 use crate::integrator::Integrator;
+use crate::lanes::Isa;
 use crate::ring::{ForceLaw, Ring};
 
 enum Engine<'a> {
@@ -12,6 +13,7 @@ enum Engine<'a> {
         x: Vec<f64>,
         v: Vec<f64>,
         a: Vec<f64>,
+        isa: Isa,
     },
     Modal(Box<ModalPropagator>),
     Dense(Box<DensePropagator>),
@@ -34,6 +36,7 @@ impl<'a> Stepper<'a> {
                 x: vec![0.0; n],
                 v: vec![0.0; n],
                 a: vec![0.0; n],
+                isa: Isa::detect(),
             },
             Integrator::Exact => match ring.as_uniform() {
                 Some(u) => Engine::Modal(Box::new(ModalPropagator::new(&u, n, dt))),
@@ -68,18 +71,21 @@ impl<'a> Stepper<'a> {
                 x,
                 v,
                 a,
+                isa,
             } => {
-                law.acceleration(self.ring, x, v, f, a);
-                if *symplectic {
-                    for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(a.iter()) {
-                        *vi += dt * ai;
-                        *xi += dt * *vi;
-                    }
-                } else {
-                    for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(a.iter()) {
-                        *xi += dt * *vi;
-                        *vi += dt * ai;
-                    }
+                let s = Explicit {
+                    symplectic: *symplectic,
+                    law,
+                    ring: self.ring,
+                    dt,
+                };
+                match isa {
+                    // SAFETY: Isa::detect chose these only where the CPU has the feature
+                    #[cfg(target_arch = "x86_64")]
+                    Isa::Avx512 => unsafe { explicit_step_avx512(&s, x, v, f, a) },
+                    #[cfg(target_arch = "x86_64")]
+                    Isa::Avx2 => unsafe { explicit_step_avx2(&s, x, v, f, a) },
+                    _ => explicit_step(&s, x, v, f, a),
                 }
             }
             Engine::Modal(m) => m.step(f),
@@ -164,4 +170,71 @@ impl<'a> Stepper<'a> {
             }
         }
     }
+}
+
+/// What one explicit step needs besides the state.
+struct Explicit<'s, 'a> {
+    symplectic: bool,
+    law: &'s ForceLaw<'a>,
+    ring: &'a Ring,
+    dt: f64,
+}
+
+/// One explicit step; compiled for the baseline target and, on x86-64, for AVX2 and AVX-512F (the
+/// same operations in the same order, no fused multiply-add: every variant gives the same bits).
+#[inline(always)]
+fn explicit_step_body(
+    s: &Explicit<'_, '_>,
+    x: &mut [f64],
+    v: &mut [f64],
+    f: Option<&[f64]>,
+    a: &mut [f64],
+) {
+    let dt = s.dt;
+    s.law.acceleration(s.ring, x, v, f, a);
+    if s.symplectic {
+        for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(a.iter()) {
+            *vi += dt * ai;
+            *xi += dt * *vi;
+        }
+    } else {
+        for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(a.iter()) {
+            *xi += dt * *vi;
+            *vi += dt * ai;
+        }
+    }
+}
+
+fn explicit_step(
+    s: &Explicit<'_, '_>,
+    x: &mut [f64],
+    v: &mut [f64],
+    f: Option<&[f64]>,
+    a: &mut [f64],
+) {
+    explicit_step_body(s, x, v, f, a)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn explicit_step_avx2(
+    s: &Explicit<'_, '_>,
+    x: &mut [f64],
+    v: &mut [f64],
+    f: Option<&[f64]>,
+    a: &mut [f64],
+) {
+    explicit_step_body(s, x, v, f, a)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn explicit_step_avx512(
+    s: &Explicit<'_, '_>,
+    x: &mut [f64],
+    v: &mut [f64],
+    f: Option<&[f64]>,
+    a: &mut [f64],
+) {
+    explicit_step_body(s, x, v, f, a)
 }

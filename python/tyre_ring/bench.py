@@ -1,0 +1,590 @@
+"""``tyre-ring bench``: throughput of the kernel, each figure next to references run in the same process.
+
+Throughput is counted in element-steps per second: one element of one ring advanced by one time
+step. Each figure is measured next to
+
+- ``numpy``: the same equations written in NumPy, vectorised over the batch (and over the ring), and
+- ``rust_scalar``: the straightforward path of the kernel, each ring stepped alone by a plain loop
+  (``kernel="scalar"``); where the figure *is* that path (one ring, ``exact``, moving loads) the
+  ratio is 1 by construction and says so.
+
+Speeds are reported as ratios to those references because the machine may be shared and noisy:
+both sides of a ratio see the same machine at nearly the same time. Each timing is the best of a
+few repeats; wall time and the process's CPU time are both kept (CPU time is what a loaded machine
+distorts least for single-thread figures; scaling over threads needs wall time).
+
+Example:
+    >>> result = run_bench(quick=True)
+    >>> sorted(result["ratios"])[:2]
+    ['batch_vs_numpy', 'batch_vs_rust_scalar']
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import platform
+import resource
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _core
+from .model import Tyre
+from .simulate import Hammer, MovingLoad, TyreBatch, simulate
+
+__all__ = ["SIZES", "run_bench", "table"]
+
+FloatArray = npt.NDArray[np.float64]
+
+PRESET = "pirelli-175-70-r13"
+DT = 2e-5
+
+# (full, quick): sizes of each figure and of its references
+SIZES: dict[str, tuple[dict[str, int], dict[str, int]]] = {
+    "batch": (
+        {"tyres": 1024, "steps": 20_000, "numpy_steps": 300, "scalar_steps": 2_000, "repeats": 3},
+        {"tyres": 16, "steps": 200, "numpy_steps": 20, "scalar_steps": 50, "repeats": 1},
+    ),
+    "ring": (
+        {"steps": 25_000, "numpy_steps": 2_000, "repeats": 5},
+        {"steps": 200, "numpy_steps": 20, "repeats": 1},
+    ),
+    "exact": (
+        {"tyres": 64, "steps": 5_000, "numpy_steps": 500, "repeats": 3},
+        {"tyres": 4, "steps": 100, "numpy_steps": 10, "repeats": 1},
+    ),
+    "moving_load": (
+        {"tyres": 64, "steps": 5_000, "numpy_steps": 500, "repeats": 3},
+        {"tyres": 4, "steps": 100, "numpy_steps": 10, "repeats": 1},
+    ),
+}
+
+
+@dataclass(frozen=True)
+class Timing:
+    wall: float
+    cpu: float
+
+
+def _time(run: Callable[[], object], repeats: int) -> tuple[Timing, object]:
+    """Best wall and best CPU time of `repeats` runs, and the last result."""
+    best_wall = best_cpu = math.inf
+    out: object = None
+    for _ in range(max(1, repeats)):
+        out = None  # free the last result first: memory figures count one run
+        w0, c0 = time.perf_counter(), time.process_time()
+        out = run()
+        best_cpu = min(best_cpu, time.process_time() - c0)
+        best_wall = min(best_wall, time.perf_counter() - w0)
+    return Timing(best_wall, best_cpu), out
+
+
+def _rate(element_steps: float, t: Timing) -> dict[str, float]:
+    return {
+        "wall_s": t.wall,
+        "cpu_s": t.cpu,
+        "rate": element_steps / t.wall,
+        "cpu_rate": element_steps / max(t.cpu, 1e-9),
+    }
+
+
+def _batch(tyre: Tyre, size: int) -> TyreBatch:
+    return TyreBatch.from_tyre(tyre, s_n=tyre.s_n * np.linspace(0.9, 1.1, size))
+
+
+def _core_run(
+    rings: list[_core.Ring],
+    excitations: list[_core.Excitation],
+    steps: int,
+    *,
+    integrator: str = "symplectic_euler",
+    sensors: list[int] | None = None,
+    record: list[str] | None = None,
+    threads: int | None = 1,
+    kernel: str = "auto",
+) -> dict[str, Any]:
+    return _core.simulate_batch(
+        rings,
+        excitations,
+        duration=steps * DT,
+        dt=DT,
+        integrator=integrator,
+        sensors=sensors,
+        record_every=1,
+        snapshot_every=None,
+        front_fraction=0.05,
+        allow_unstable=False,
+        threads=threads,
+        record=record,
+        kernel=kernel,
+    )
+
+
+def _coefficients(batch: TyreBatch) -> dict[str, FloatArray]:
+    """Per-tyre scalar coefficients as (B, 1) columns (uniform tyres)."""
+    tyres = [batch[k] for k in range(len(batch))]
+
+    def column(name: str) -> FloatArray:
+        return np.array([float(np.ravel(getattr(t, name))[0]) for t in tyres]).reshape(-1, 1)
+
+    return {name: column(name) for name in ("mass", "s_f", "d_f", "s_n", "d_n")}
+
+
+# ---------------------------------------------------------------- NumPy references of the same equations
+
+
+def numpy_symplectic(
+    c: dict[str, FloatArray], x: FloatArray, v: FloatArray, steps: int, dt: float, sensors: list[int]
+) -> FloatArray:
+    """Symplectic Euler of uniform rings (B, N) with NumPy; the displacement of the sensors at every step.
+
+    The kernel's equations (PHYSICS.md §1, §4) in the kernel's order of operations, so on uniform
+    rings without bending the result is the kernel's to the bit.
+    """
+    neg_s_f, d_f, s_n, d_n = -c["s_f"], c["d_f"], c["s_n"], c["d_n"]
+    inv_m = 1.0 / c["mass"]
+    out = np.empty((steps + 1, x.shape[0], len(sensors)))
+    for k in range(steps + 1):
+        out[k] = x[:, sensors]
+        if k == steps:
+            break
+        near_x = np.roll(x, 1, axis=1) + np.roll(x, -1, axis=1)
+        near_v = np.roll(v, 1, axis=1) + np.roll(v, -1, axis=1)
+        f = neg_s_f * x - d_f * v - s_n * (2.0 * x - near_x) - d_n * (2.0 * v - near_v)
+        a = f * inv_m
+        v += dt * a
+        x += dt * v
+    return out
+
+
+def numpy_single_ring(
+    c: dict[str, FloatArray], x: FloatArray, v: FloatArray, steps: int, dt: float, sensors: list[int]
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """One ring as the kernel runs it from :func:`simulate`: x, v and a of every sensor at every step."""
+    neg_s_f, d_f, s_n, d_n = -c["s_f"][0, 0], c["d_f"][0, 0], c["s_n"][0, 0], c["d_n"][0, 0]
+    inv_m = 1.0 / c["mass"][0, 0]
+    shape = (steps + 1, len(sensors))
+    xs, vs, acc = np.empty(shape), np.empty(shape), np.empty(shape)
+    for k in range(steps + 1):
+        near_x = np.roll(x, 1) + np.roll(x, -1)
+        near_v = np.roll(v, 1) + np.roll(v, -1)
+        a = (neg_s_f * x - d_f * v - s_n * (2.0 * x - near_x) - d_n * (2.0 * v - near_v)) * inv_m
+        xs[k], vs[k], acc[k] = x[sensors], v[sensors], a[sensors]
+        if k == steps:
+            break
+        v += dt * a
+        x += dt * v
+    return xs, vs, acc
+
+
+def _fourier_basis(n: int) -> tuple[FloatArray, npt.NDArray[np.int64]]:
+    """Orthonormal real Fourier basis (N, N) and the order of each column."""
+    theta = 2.0 * np.pi * np.arange(n) / n
+    cols: list[FloatArray] = [np.full(n, 1.0 / math.sqrt(n))]
+    orders = [0]
+    for k in range(1, (n - 1) // 2 + 1):
+        cols += [math.sqrt(2.0 / n) * np.cos(k * theta), math.sqrt(2.0 / n) * np.sin(k * theta)]
+        orders += [k, k]
+    if n % 2 == 0:
+        cols.append(np.cos(np.pi * np.arange(n)) / math.sqrt(n))
+        orders.append(n // 2)
+    return np.stack(cols, axis=1), np.array(orders)
+
+
+def numpy_exact(
+    c: dict[str, FloatArray], v0: FloatArray, steps: int, dt: float, sensors: list[int]
+) -> FloatArray:
+    """The exact integrator with NumPy: modal coordinates, one 2×2 propagator per order and tyre."""
+    n = v0.shape[1]
+    basis, orders = _fourier_basis(n)
+    lam = 4.0 * np.sin(np.pi * orders / n) ** 2  # (N,)
+    m = c["mass"]
+    w2 = (c["s_f"] + c["s_n"] * lam) / m  # (B, N)
+    sigma = (c["d_f"] + c["d_n"] * lam) / (2.0 * m)
+    wd = np.sqrt(np.maximum(w2 - sigma**2, 1e-300))
+    e = np.exp(-sigma * dt)
+    cs, sn = e * np.cos(wd * dt), e * np.sin(wd * dt) / wd
+    p00, p01, p10, p11 = cs + sigma * sn, sn, -w2 * sn, cs - sigma * sn
+    q = np.zeros_like(v0)
+    p = v0 @ basis
+    rows = basis[sensors].T  # (N, n_sensors)
+    out = np.empty((steps + 1, v0.shape[0], len(sensors)))
+    for k in range(steps + 1):
+        out[k] = q @ rows
+        if k == steps:
+            break
+        q, p = p00 * q + p01 * p, p10 * q + p11 * p
+    return out
+
+
+def numpy_moving_load(
+    c: dict[str, FloatArray],
+    radius: float,
+    speeds: FloatArray,
+    depth: float,
+    ramps: tuple[float, float],
+    steps: int,
+    dt: float,
+    sensors: list[int],
+) -> FloatArray:
+    """Symplectic Euler with the prescribed moving load (PHYSICS.md §6) of the kernel, with NumPy."""
+    b = speeds.shape[0]
+    n = int(c["n"][0, 0])
+    load_ramp, speed_ramp = ramps
+    theta = 2.0 * np.pi * np.arange(n) / n
+    omega_final = (speeds / radius).reshape(-1, 1)
+    x = np.zeros((b, n))
+    v = np.zeros((b, n))
+    neg_s_f, d_f, s_n, d_n = -c["s_f"], c["d_f"], c["s_n"], c["d_n"]
+    inv_m = 1.0 / c["mass"]
+    out = np.empty((steps + 1, b, len(sensors)))
+
+    def constrain(t: float) -> None:
+        u = t / speed_ramp
+        if u >= 1.0:
+            ri, r1 = 0.5 + (u - 1.0), 1.0
+        else:
+            ri = 0.5 * u * u + (math.cos(2 * math.pi * u) - 1.0) / (4 * math.pi**2)
+            r1 = u - math.sin(2 * math.pi * u) / (2 * math.pi)
+        angle, omega = omega_final * speed_ramp * ri, omega_final * r1
+        w = min(t / load_ramp, 1.0)
+        d = depth * (w - math.sin(2 * math.pi * w) / (2 * math.pi))
+        rate = depth * (1.0 - math.cos(2 * math.pi * w)) / load_ramp if w < 1.0 else 0.0
+        if d <= 0.0:
+            return
+        psi = theta - angle
+        cos, sin = np.cos(psi), np.sin(psi)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xr = (radius - d) / cos - radius
+            vr = -rate / cos - (radius - d) * sin / (cos * cos) * omega
+        inside = (cos > 0.0) & (xr < 0.0)
+        x[inside] = xr[inside]
+        v[inside] = vr[inside]
+
+    for k in range(steps + 1):
+        out[k] = x[:, sensors]
+        if k == steps:
+            break
+        near_x = np.roll(x, 1, axis=1) + np.roll(x, -1, axis=1)
+        near_v = np.roll(v, 1, axis=1) + np.roll(v, -1, axis=1)
+        a = (neg_s_f * x - d_f * v - s_n * (2.0 * x - near_x) - d_n * (2.0 * v - near_v)) * inv_m
+        v += dt * a
+        x += dt * v
+        constrain((k + 1) * dt)
+    return out
+
+
+def _max_rel(a: FloatArray, b: FloatArray) -> float:
+    scale = float(np.max(np.abs(b))) or 1.0
+    return float(np.max(np.abs(a - b))) / scale
+
+
+# ---------------------------------------------------------------- the figures
+
+
+def _figure_batch(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
+    b, steps, n = s["tyres"], s["steps"], tyre.n_elements
+    batch = _batch(tyre, b)
+    rings = batch.rings()
+    exc = [Hammer()._to_core(tyre)]
+    rec = ["displacement"]
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    one, out = _time(lambda: _core_run(rings, exc, steps, sensors=[0], record=rec), s["repeats"])
+    rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    assert isinstance(out, dict)
+    recorded = sum(int(out[q].nbytes) for q in ("displacement", "velocity", "acceleration"))
+    others = sum(
+        int(out[q].nbytes) for q in ("t", "load_angle", "contact_force", "arrival_time", "snapshots")
+    )
+    two, _ = _time(lambda: _core_run(rings, exc, steps, sensors=[0], record=rec, threads=2), s["repeats"])
+    all_three, out3 = _time(lambda: _core_run(rings, exc, steps, sensors=[0]), 1)
+    assert isinstance(out3, dict)
+    np.testing.assert_array_equal(out3["displacement"], out["displacement"])
+    del out3
+    ss = s["scalar_steps"]
+    scalar, outs = _time(
+        lambda: _core_run(rings, exc, ss, sensors=[0], record=rec, kernel="scalar"), s["repeats"]
+    )
+    assert isinstance(outs, dict)
+    same = bool(np.array_equal(outs["displacement"], out["displacement"][:, : ss + 1]))
+    c = _coefficients(batch)
+    ns = s["numpy_steps"]
+    x0 = np.zeros((b, n))
+    v0 = np.zeros((b, n))
+    v0[:, 0] = Hammer().impulse / c["mass"][:, 0]
+    ref, x_np = _time(lambda: numpy_symplectic(c, x0.copy(), v0.copy(), ns, DT, [0]), 1)
+    assert isinstance(x_np, np.ndarray)
+    numpy_diff = _max_rel(x_np[:, :, 0].T, out["displacement"][:, : ns + 1, 0])
+    work = b * n * steps
+    fig = {
+        "what": (
+            f"simulate_batch: {b} tyres, N = {n}, {steps} steps of symplectic_euler (dt = {DT} s, "
+            f"hammer), sensor 0, record=('displacement',), 1 thread, kernel 'auto' "
+            f"(lanes, {_core.kernel_isa()})"
+        ),
+        "element_steps": work,
+        **_rate(work, one),
+        "references": {
+            "numpy": {"element_steps": b * n * ns, **_rate(b * n * ns, ref), "max_rel_diff": numpy_diff},
+            "rust_scalar": {"element_steps": b * n * ss, **_rate(b * n * ss, scalar), "bit_identical": same},
+        },
+        "two_threads": {"element_steps": work, **_rate(work, two)},
+        "record_all_three": {"element_steps": work, **_rate(work, all_three)},
+        "memory": {
+            "recorded_bytes": recorded,
+            "other_output_bytes": others,
+            "peak_rss_growth_bytes": max(0, rss1 - rss0),
+            "state_bytes_per_thread": 3 * (n + 4) * 8 * 8,
+        },
+    }
+    return fig
+
+
+def _figure_ring(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
+    steps, n = s["steps"], tyre.n_elements
+    hammer = Hammer()
+    end, _ = _time(lambda: simulate(tyre, hammer, duration=steps * DT, dt=DT), s["repeats"])
+    # Python's share: the CPU time of the calling thread (Python, argument conversion, wrapping the
+    # results) over the wall time of the call; the kernel runs on a worker thread meanwhile
+    share = math.inf
+    for _ in range(max(1, s["repeats"])):
+        w0, c0 = time.perf_counter(), time.thread_time()
+        simulate(tyre, hammer, duration=steps * DT, dt=DT)
+        share = min(share, (time.thread_time() - c0) / (time.perf_counter() - w0))
+    rings, exc = [tyre.ring], [hammer._to_core(tyre)]
+    kernel, out = _time(lambda: _core_run(rings, exc, steps), s["repeats"])
+    assert isinstance(out, dict)
+    c = _coefficients(TyreBatch.from_tyres([tyre]))
+    ns = s["numpy_steps"]
+    sensors = [0, n // 4, n // 2, 3 * n // 4]
+    v0 = np.zeros(n)
+    v0[0] = hammer.impulse / float(c["mass"][0, 0])
+    ref, ref_out = _time(lambda: numpy_single_ring(c, np.zeros(n), v0.copy(), ns, DT, sensors), 1)
+    assert isinstance(ref_out, tuple)
+    diff = _max_rel(ref_out[2], out["acceleration"][0, : ns + 1])
+    work = n * steps
+    return {
+        "what": (
+            f"simulate(): the preset, N = {n}, {steps} steps of symplectic_euler, ideal hammer, "
+            "the four default sensors, x, v and a recorded every step, from Python end to end"
+        ),
+        "element_steps": work,
+        **_rate(work, end),
+        "kernel": {"element_steps": work, **_rate(work, kernel)},
+        "python_share": share,
+        "python_share_how": "CPU time of the calling thread / wall time of simulate()",
+        "references": {
+            "numpy": {"element_steps": n * ns, **_rate(n * ns, ref), "max_rel_diff": diff},
+            "rust_scalar": {"note": "one ring runs the scalar path itself: ratio 1 by construction"},
+        },
+    }
+
+
+def _figure_exact(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
+    b, steps, n = s["tyres"], s["steps"], tyre.n_elements
+    batch = _batch(tyre, b)
+    rings, exc = batch.rings(), [Hammer()._to_core(tyre)]
+    t, out = _time(lambda: _core_run(rings, exc, steps, integrator="exact", sensors=[0]), s["repeats"])
+    assert isinstance(out, dict)
+    c = _coefficients(batch)
+    ns = s["numpy_steps"]
+    v0 = np.zeros((b, n))
+    v0[:, 0] = Hammer().impulse / c["mass"][:, 0]
+    ref, x_np = _time(lambda: numpy_exact(c, v0, ns, DT, [0]), 1)
+    assert isinstance(x_np, np.ndarray)
+    diff = _max_rel(x_np[:, :, 0].T, out["displacement"][:, : ns + 1, 0])
+    work = b * n * steps
+    return {
+        "what": f"simulate_batch: {b} tyres, N = {n}, {steps} steps of exact, sensor 0, 1 thread",
+        "element_steps": work,
+        **_rate(work, t),
+        "references": {
+            "numpy": {"element_steps": b * n * ns, **_rate(b * n * ns, ref), "max_rel_diff": diff},
+            "rust_scalar": {"note": "exact runs each ring alone: ratio 1 by construction"},
+        },
+    }
+
+
+def _figure_moving_load(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
+    b, steps, n = s["tyres"], s["steps"], tyre.n_elements
+    speeds = np.linspace(100.0, 300.0, b) / 3.6
+    ramps = (0.01, 0.05)
+    loads = [MovingLoad(speed=float(sp), load_ramp=ramps[0], speed_ramp=ramps[1]) for sp in speeds]
+    rings = [tyre.ring] * b
+    exc = [m._to_core(tyre) for m in loads]
+    t, out = _time(lambda: _core_run(rings, exc, steps, sensors=[0], threads=1), s["repeats"])
+    assert isinstance(out, dict)
+    c = _coefficients(TyreBatch.from_tyres([tyre] * b))
+    c["n"] = np.array([[n]], dtype=np.float64)
+    ns = s["numpy_steps"]
+    depth = loads[0].depth_for(tyre.radius)
+    ref, x_np = _time(lambda: numpy_moving_load(c, tyre.radius, speeds, depth, ramps, ns, DT, [0]), 1)
+    assert isinstance(x_np, np.ndarray)
+    diff = _max_rel(x_np[:, :, 0].T, out["displacement"][:, : ns + 1, 0])
+    work = b * n * steps
+    return {
+        "what": (
+            f"simulate_batch: {b} tyres under prescribed moving loads of 100-300 km/h, N = {n}, "
+            f"{steps} steps of symplectic_euler, sensor 0, 1 thread"
+        ),
+        "element_steps": work,
+        **_rate(work, t),
+        "references": {
+            "numpy": {"element_steps": b * n * ns, **_rate(b * n * ns, ref), "max_rel_diff": diff},
+            "rust_scalar": {"note": "moving loads run each ring alone: ratio 1 by construction"},
+        },
+    }
+
+
+TARGETS = {
+    "batch_rate_g": 1.0,
+    "threads_speedup": 1.7,
+    "batch_vs_numpy": 20.0,
+    "ring_vs_numpy": 300.0,
+    "python_share_max": 0.10,
+}
+
+
+def run_bench(quick: bool = False) -> dict[str, Any]:
+    """Run every figure (``quick``: tiny sizes, for tests) and return the JSON-ready result."""
+    tyre = Tyre.preset(PRESET)
+    pick = 1 if quick else 0
+    figures = {
+        "batch_symplectic_euler": _figure_batch(tyre, SIZES["batch"][pick]),
+        "ring_end_to_end": _figure_ring(tyre, SIZES["ring"][pick]),
+        "exact": _figure_exact(tyre, SIZES["exact"][pick]),
+        "moving_load": _figure_moving_load(tyre, SIZES["moving_load"][pick]),
+    }
+    batch = figures["batch_symplectic_euler"]
+    ring = figures["ring_end_to_end"]
+
+    def vs(fig: dict[str, Any], ref: str, key: str = "cpu_rate") -> float:
+        return float(fig[key] / fig["references"][ref][key])
+
+    ratios = {
+        "batch_vs_numpy": vs(batch, "numpy"),
+        "batch_vs_rust_scalar": vs(batch, "rust_scalar"),
+        "threads_2_vs_1": float(batch["two_threads"]["rate"] / batch["rate"]),
+        "record_all_three_vs_displacement": float(batch["record_all_three"]["rate"] / batch["rate"]),
+        "ring_vs_numpy": vs(ring, "numpy"),
+        "ring_kernel_vs_numpy": float(ring["kernel"]["cpu_rate"] / ring["references"]["numpy"]["cpu_rate"]),
+        "exact_vs_numpy": vs(figures["exact"], "numpy"),
+        "moving_load_vs_numpy": vs(figures["moving_load"], "numpy"),
+    }
+    targets = {
+        "batch_rate_g_per_s": {
+            "target": TARGETS["batch_rate_g"],
+            "measured": batch["cpu_rate"] / 1e9,
+            "met": batch["cpu_rate"] / 1e9 >= TARGETS["batch_rate_g"],
+        },
+        "threads_2_vs_1": {
+            "target": TARGETS["threads_speedup"],
+            "measured": ratios["threads_2_vs_1"],
+            "met": ratios["threads_2_vs_1"] >= TARGETS["threads_speedup"],
+        },
+        "batch_vs_numpy": {
+            "target": TARGETS["batch_vs_numpy"],
+            "measured": ratios["batch_vs_numpy"],
+            "met": ratios["batch_vs_numpy"] >= TARGETS["batch_vs_numpy"],
+        },
+        "ring_vs_numpy": {
+            "target": TARGETS["ring_vs_numpy"],
+            "measured": ratios["ring_vs_numpy"],
+            "met": ratios["ring_vs_numpy"] >= TARGETS["ring_vs_numpy"],
+        },
+        "python_share": {
+            "target": TARGETS["python_share_max"],
+            "measured": ring["python_share"],
+            "met": ring["python_share"] < TARGETS["python_share_max"],
+        },
+    }
+    return {
+        "unit": "element-steps per second (one element of one ring advanced one time step)",
+        "quick": quick,
+        "machine": {
+            "cpus": os.cpu_count(),
+            "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
+            "kernel_isa": _core.kernel_isa(),
+            "processor": platform.processor() or platform.machine(),
+            "python": platform.python_version(),
+            "numpy": np.__version__,
+        },
+        "method": (
+            "best of repeats; 'rate' from wall time, 'cpu_rate' from the process's CPU time; ratios "
+            "use CPU time except thread scaling and the Python share (wall time); references run "
+            "in the same process just before or after their figure"
+        ),
+        "figures": figures,
+        "ratios": ratios,
+        "targets": targets,
+    }
+
+
+def _g(rate: float) -> str:
+    return f"{rate / 1e9:8.3f}"
+
+
+def table(result: dict[str, Any]) -> str:
+    """The result as a table for people."""
+    f = result["figures"]
+    lines = [
+        f"tyre-ring bench ({result['unit']}; G = 1e9/s)",
+        f"machine: {result['machine']['cpus']} CPUs, kernel ISA {result['machine']['kernel_isa']}, "
+        f"load average {result['machine']['load_average']}",
+        "",
+        f"{'figure':<34} {'G/s wall':>8} {'G/s cpu':>8} {'NumPy G/s':>9} {'ratio':>8} "
+        f"{'scalar G/s':>10} {'ratio':>7}",
+    ]
+    for name, fig in f.items():
+        refs = fig["references"]
+        np_rate = refs["numpy"]["cpu_rate"]
+        sc = refs["rust_scalar"]
+        sc_rate = sc.get("cpu_rate")
+        lines.append(
+            f"{name:<34} {_g(fig['rate'])} {_g(fig['cpu_rate'])} {_g(np_rate):>9} "
+            f"{fig['cpu_rate'] / np_rate:8.1f} "
+            + (
+                f"{_g(sc_rate):>10} {fig['cpu_rate'] / sc_rate:7.2f}"
+                if sc_rate
+                else f"{'(itself)':>10} {'1':>7}"
+            )
+        )
+    b = f["batch_symplectic_euler"]
+    lines.append(
+        f"{'  batch on 2 threads':<34} {_g(b['two_threads']['rate'])} {'':>8} "
+        f"{'':>9} {result['ratios']['threads_2_vs_1']:8.2f}x vs 1 thread (wall)"
+    )
+    lines.append(
+        f"{'  batch recording x, v and a':<34} {_g(b['record_all_three']['rate'])} {'':>8} "
+        f"{'':>9} {result['ratios']['record_all_three_vs_displacement']:8.2f}x vs x only (wall)"
+    )
+    r = f["ring_end_to_end"]
+    lines.append(
+        f"{'  ring: kernel call alone':<34} {_g(r['kernel']['rate'])} {_g(r['kernel']['cpu_rate'])}"
+        f"   Python's share of simulate(): {100 * r['python_share']:.1f} %"
+    )
+    m = b["memory"]
+    lines += [
+        "",
+        f"memory of the batch: records {m['recorded_bytes'] / 1e6:.1f} MB, other outputs "
+        f"{m['other_output_bytes'] / 1e6:.2f} MB, kernel state {m['state_bytes_per_thread'] / 1e3:.1f} kB "
+        f"per thread; peak RSS grew {m['peak_rss_growth_bytes'] / 1e6:.1f} MB",
+        f"bit-identical to the scalar path: {b['references']['rust_scalar']['bit_identical']}; NumPy "
+        f"references agree to {max(fig['references']['numpy']['max_rel_diff'] for fig in f.values()):.1e} "
+        "(relative)",
+        "",
+        "targets:",
+    ]
+    for name, t in result["targets"].items():
+        lines.append(
+            f"  {name:<20} target {t['target']:<6g} measured {t['measured']:<10.4g} "
+            f"{'met' if t['met'] else 'NOT met'}"
+        )
+    lines += ["", "what was measured:"]
+    lines += [f"  {name}: {fig['what']}" for name, fig in f.items()]
+    return "\n".join(lines)

@@ -1,0 +1,663 @@
+//! The batch kernel of the explicit integrators: [`LANES`] uniform rings stepped together.
+//!
+//! State is laid out structure-of-arrays over the batch: row i holds element i of every ring of the
+//! group (`[f64; LANES]`), so one vector instruction advances the same element of several rings and
+//! the neighbours i±1, i±2 are whole rows, never a gather. Two ghost rows at each end carry the
+//! wrap-around, so the element loop has no branch. Each lane evaluates
+//! [`crate::ring::uniform_formula`] with its own ring's coefficients, exactly the arithmetic of the
+//! scalar path: the results are bit-identical to stepping each ring alone (and so independent of how
+//! rings are grouped or how many threads run the groups).
+//!
+//! The loops are plain Rust that the compiler vectorises for the baseline target (SSE2 on x86-64);
+//! on x86-64 the same code is also compiled for AVX2 and AVX-512F and picked at run time
+//! ([`Isa::detect`]). Rust never fuses multiply and add on its own, so every variant rounds alike.
+
+use crate::ring::{Coefficients, Uniform};
+
+/// Rings per group: one AVX-512 vector, two AVX2 vectors, four SSE2 vectors of f64.
+pub const LANES: usize = 8;
+
+/// One element of every ring of a group.
+pub type Row = [f64; LANES];
+
+/// The instruction set the kernel runs with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Isa {
+    /// Whatever the crate was compiled for (SSE2 on baseline x86-64).
+    Baseline,
+    Avx2,
+    Avx512,
+}
+
+impl Isa {
+    /// The best variant this CPU runs (`TYRE_RING_ISA=baseline|avx2|avx512` may ask for a lower one).
+    pub fn detect() -> Isa {
+        let best = Isa::best();
+        match std::env::var("TYRE_RING_ISA").as_deref() {
+            Ok("baseline") => Isa::Baseline,
+            Ok("avx2") if best != Isa::Baseline => Isa::Avx2,
+            _ => best,
+        }
+    }
+
+    fn best() -> Isa {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return Isa::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return Isa::Avx2;
+            }
+        }
+        Isa::Baseline
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            Isa::Baseline => "baseline",
+            Isa::Avx2 => "avx2",
+            Isa::Avx512 => "avx512f",
+        }
+    }
+}
+
+/// The coefficients of each lane.
+#[derive(Debug, Clone)]
+pub struct LaneCoefficients {
+    /// −s_f (negation is exact: (−s_f)·x is the scalar path's −s_f * x to the bit).
+    neg_s_f: Row,
+    d_f: Row,
+    s_n: Row,
+    d_n: Row,
+    s_b: Row,
+    inv_m: Row,
+    /// Mass of each lane's elements, kg (forces are added as f/m, as the scalar path does).
+    pub mass: Row,
+    bending: bool,
+}
+
+impl LaneCoefficients {
+    /// From one uniform ring per lane (pad a short group by repeating a ring). Either every ring has
+    /// bending stiffness or none has: the bending term of a ring with s_b = 0 would still change the
+    /// sign of a zero, so such rings go in groups of their own.
+    pub fn new(rings: &[Uniform; LANES]) -> LaneCoefficients {
+        let bending = rings[0].s_b != 0.0;
+        assert!(
+            rings.iter().all(|u| (u.s_b != 0.0) == bending),
+            "a lane group mixes rings with and without bending stiffness"
+        );
+        let pick = |f: fn(&Coefficients) -> f64| -> Row {
+            std::array::from_fn(|l| f(&Coefficients::of(&rings[l])))
+        };
+        LaneCoefficients {
+            neg_s_f: pick(|c| -c.s_f),
+            d_f: pick(|c| c.d_f),
+            s_n: pick(|c| c.s_n),
+            d_n: pick(|c| c.d_n),
+            s_b: pick(|c| c.s_b),
+            inv_m: pick(|c| c.inv_m),
+            mass: std::array::from_fn(|l| rings[l].mass),
+            bending,
+        }
+    }
+}
+
+/// The state of a group of rings: x and v with two ghost rows at each end (row j + 2 is element j),
+/// and the accelerations of the last evaluation (row j is element j).
+#[derive(Debug, Clone)]
+pub struct LaneState {
+    n: usize,
+    x: Vec<Row>,
+    v: Vec<Row>,
+    /// Springs and dampers only: the external force is added by [`LaneState::step`].
+    a: Vec<Row>,
+}
+
+impl LaneState {
+    pub fn new(n: usize) -> LaneState {
+        assert!(n >= 3);
+        LaneState {
+            n,
+            x: vec![[0.0; LANES]; n + 4],
+            v: vec![[0.0; LANES]; n + 4],
+            a: vec![[0.0; LANES]; n],
+        }
+    }
+
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Set lane l's state; call [`LaneState::wrap`] after the last lane.
+    pub fn set_lane(&mut self, l: usize, x0: &[f64], v0: &[f64]) {
+        for (j, (&xj, &vj)) in x0.iter().zip(v0).enumerate() {
+            self.x[j + 2][l] = xj;
+            self.v[j + 2][l] = vj;
+        }
+    }
+
+    /// Refresh the ghost rows from the ring's ends.
+    pub fn wrap(&mut self) {
+        wrap(self.n, &mut self.x);
+        wrap(self.n, &mut self.v);
+    }
+
+    /// Displacement of element i of every lane.
+    #[inline]
+    pub fn x(&self, i: usize) -> &Row {
+        &self.x[i + 2]
+    }
+
+    /// Velocity of element i of every lane.
+    #[inline]
+    pub fn v(&self, i: usize) -> &Row {
+        &self.v[i + 2]
+    }
+
+    /// Acceleration (springs and dampers) of element i of every lane at the last evaluation.
+    #[inline]
+    pub fn a(&self, i: usize) -> &Row {
+        &self.a[i]
+    }
+
+    /// Evaluate the accelerations of the current state (springs and dampers only).
+    pub fn evaluate(&mut self, c: &LaneCoefficients, isa: Isa) {
+        let (x, v, a) = (&self.x, &self.v, &mut self.a);
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: Isa::Avx512 is only chosen when the CPU has AVX-512F
+            Isa::Avx512 => unsafe { accelerations_avx512(c, x, v, a) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: Isa::Avx2 is only chosen when the CPU has AVX2
+            Isa::Avx2 => unsafe { accelerations_avx2(c, x, v, a) },
+            _ => accelerations(c, x, v, a),
+        }
+    }
+
+    /// Advance one step from the accelerations of the last [`LaneState::evaluate`] plus f/m of the
+    /// lanes that are forced: `force(l)` is None for a lane without external force, else the
+    /// force on every element of that lane (added to every element, as the scalar path does).
+    pub fn step(
+        &mut self,
+        c: &LaneCoefficients,
+        symplectic: bool,
+        dt: f64,
+        isa: Isa,
+        force: &[Option<&[f64]>; LANES],
+    ) {
+        for (l, f) in force.iter().enumerate() {
+            if let Some(f) = f {
+                for (ai, fi) in self.a.iter_mut().zip(f.iter()) {
+                    ai[l] += fi / c.mass[l];
+                }
+            }
+        }
+        let (x, v, a) = (&mut self.x, &mut self.v, &self.a);
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as in evaluate
+            Isa::Avx512 => unsafe { update_avx512(symplectic, dt, x, v, a) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as in evaluate
+            Isa::Avx2 => unsafe { update_avx2(symplectic, dt, x, v, a) },
+            _ => update(symplectic, dt, x, v, a),
+        }
+        self.wrap();
+    }
+
+    /// Acceleration of element i of lane l under force f_i, recomputed with the scalar arithmetic
+    /// of [`crate::ring::ForceLaw::element_acceleration`] (bit-equal to it).
+    pub fn recorded_acceleration(&self, c: &LaneCoefficients, l: usize, i: usize, f_i: f64) -> f64 {
+        self.a[i][l] + f_i / c.mass[l]
+    }
+
+    /// Per lane: (largest |x|, whether every x and v is finite).
+    pub fn health(&self) -> ([f64; LANES], [bool; LANES]) {
+        let mut big = [0.0f64; LANES];
+        let mut finite = [true; LANES];
+        let rows = 2..self.n + 2;
+        for (xr, vr) in self.x[rows.clone()].iter().zip(&self.v[rows]) {
+            for l in 0..LANES {
+                big[l] = big[l].max(xr[l].abs());
+                finite[l] &= xr[l].is_finite() & vr[l].is_finite();
+            }
+        }
+        (big, finite)
+    }
+}
+
+fn wrap(n: usize, s: &mut [Row]) {
+    s[0] = s[n];
+    s[1] = s[n + 1];
+    s[n + 2] = s[2];
+    s[n + 3] = s[3];
+}
+
+/// Eight f64 lanes in the registers of one instruction set; only the operations the ring needs.
+/// Each operation rounds like its scalar counterpart (IEEE add, sub, mul; no fused multiply-add).
+trait Vector: Copy {
+    fn load(r: &Row) -> Self;
+    fn store(self, r: &mut Row);
+    fn splat(x: f64) -> Self;
+    fn add(self, o: Self) -> Self;
+    fn sub(self, o: Self) -> Self;
+    fn mul(self, o: Self) -> Self;
+}
+
+/// Any target: plain arrays (what the compiler makes of them).
+#[derive(Clone, Copy)]
+struct Portable(Row);
+
+impl Vector for Portable {
+    #[inline(always)]
+    fn load(r: &Row) -> Self {
+        Portable(*r)
+    }
+    #[inline(always)]
+    fn store(self, r: &mut Row) {
+        *r = self.0;
+    }
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Portable([x; LANES])
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Portable(std::array::from_fn(|l| self.0[l] + o.0[l]))
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Portable(std::array::from_fn(|l| self.0[l] - o.0[l]))
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        Portable(std::array::from_fn(|l| self.0[l] * o.0[l]))
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::{Row, Vector};
+    use std::arch::x86_64::*;
+
+    /// SSE2 (every x86-64): four registers of two lanes.
+    #[derive(Clone, Copy)]
+    pub struct Sse2([__m128d; 4]);
+
+    impl Vector for Sse2 {
+        #[inline(always)]
+        fn load(r: &Row) -> Self {
+            let p = r.as_ptr();
+            // SAFETY: SSE2 is part of x86-64; `r` holds 8 f64, read unaligned in four pairs
+            unsafe {
+                Sse2([
+                    _mm_loadu_pd(p),
+                    _mm_loadu_pd(p.add(2)),
+                    _mm_loadu_pd(p.add(4)),
+                    _mm_loadu_pd(p.add(6)),
+                ])
+            }
+        }
+        #[inline(always)]
+        fn store(self, r: &mut Row) {
+            let p = r.as_mut_ptr();
+            // SAFETY: as in load
+            unsafe {
+                for (k, v) in self.0.iter().enumerate() {
+                    _mm_storeu_pd(p.add(2 * k), *v);
+                }
+            }
+        }
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            // SAFETY: SSE2 is part of x86-64
+            unsafe { Sse2([_mm_set1_pd(x); 4]) }
+        }
+        #[inline(always)]
+        fn add(self, o: Self) -> Self {
+            // SAFETY: SSE2 is part of x86-64
+            Sse2(std::array::from_fn(|k| unsafe {
+                _mm_add_pd(self.0[k], o.0[k])
+            }))
+        }
+        #[inline(always)]
+        fn sub(self, o: Self) -> Self {
+            // SAFETY: SSE2 is part of x86-64
+            Sse2(std::array::from_fn(|k| unsafe {
+                _mm_sub_pd(self.0[k], o.0[k])
+            }))
+        }
+        #[inline(always)]
+        fn mul(self, o: Self) -> Self {
+            // SAFETY: SSE2 is part of x86-64
+            Sse2(std::array::from_fn(|k| unsafe {
+                _mm_mul_pd(self.0[k], o.0[k])
+            }))
+        }
+    }
+
+    /// AVX2: two registers of four lanes. Only inlined into `#[target_feature(enable = "avx2")]`
+    /// functions, which run after the CPU was seen to have AVX2.
+    #[derive(Clone, Copy)]
+    pub struct Avx2([__m256d; 2]);
+
+    impl Vector for Avx2 {
+        #[inline(always)]
+        fn load(r: &Row) -> Self {
+            let p = r.as_ptr();
+            // SAFETY: AVX2 was detected (see the type); `r` holds 8 f64, read unaligned
+            unsafe { Avx2([_mm256_loadu_pd(p), _mm256_loadu_pd(p.add(4))]) }
+        }
+        #[inline(always)]
+        fn store(self, r: &mut Row) {
+            let p = r.as_mut_ptr();
+            // SAFETY: as in load
+            unsafe {
+                _mm256_storeu_pd(p, self.0[0]);
+                _mm256_storeu_pd(p.add(4), self.0[1]);
+            }
+        }
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            // SAFETY: AVX2 was detected
+            unsafe { Avx2([_mm256_set1_pd(x); 2]) }
+        }
+        #[inline(always)]
+        fn add(self, o: Self) -> Self {
+            // SAFETY: AVX2 was detected
+            unsafe {
+                Avx2([
+                    _mm256_add_pd(self.0[0], o.0[0]),
+                    _mm256_add_pd(self.0[1], o.0[1]),
+                ])
+            }
+        }
+        #[inline(always)]
+        fn sub(self, o: Self) -> Self {
+            // SAFETY: AVX2 was detected
+            unsafe {
+                Avx2([
+                    _mm256_sub_pd(self.0[0], o.0[0]),
+                    _mm256_sub_pd(self.0[1], o.0[1]),
+                ])
+            }
+        }
+        #[inline(always)]
+        fn mul(self, o: Self) -> Self {
+            // SAFETY: AVX2 was detected
+            unsafe {
+                Avx2([
+                    _mm256_mul_pd(self.0[0], o.0[0]),
+                    _mm256_mul_pd(self.0[1], o.0[1]),
+                ])
+            }
+        }
+    }
+
+    /// AVX-512F: one register of eight lanes; inlined only where AVX-512F was detected.
+    #[derive(Clone, Copy)]
+    pub struct Avx512(__m512d);
+
+    impl Vector for Avx512 {
+        #[inline(always)]
+        fn load(r: &Row) -> Self {
+            // SAFETY: AVX-512F was detected (see the type); `r` holds 8 f64, read unaligned
+            unsafe { Avx512(_mm512_loadu_pd(r.as_ptr())) }
+        }
+        #[inline(always)]
+        fn store(self, r: &mut Row) {
+            // SAFETY: as in load
+            unsafe { _mm512_storeu_pd(r.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            // SAFETY: AVX-512F was detected
+            unsafe { Avx512(_mm512_set1_pd(x)) }
+        }
+        #[inline(always)]
+        fn add(self, o: Self) -> Self {
+            // SAFETY: AVX-512F was detected
+            unsafe { Avx512(_mm512_add_pd(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn sub(self, o: Self) -> Self {
+            // SAFETY: AVX-512F was detected
+            unsafe { Avx512(_mm512_sub_pd(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn mul(self, o: Self) -> Self {
+            // SAFETY: AVX-512F was detected
+            unsafe { Avx512(_mm512_mul_pd(self.0, o.0)) }
+        }
+    }
+}
+
+/// [`crate::ring::uniform_formula`] on eight lanes, operation by operation in the same order.
+#[inline(always)]
+fn accelerations_body<V: Vector, const BENDING: bool>(
+    c: &LaneCoefficients,
+    x: &[Row],
+    v: &[Row],
+    a: &mut [Row],
+) {
+    let n = a.len();
+    assert!(x.len() == n + 4 && v.len() == n + 4);
+    let neg_s_f = V::load(&c.neg_s_f);
+    let d_f = V::load(&c.d_f);
+    let s_n = V::load(&c.s_n);
+    let d_n = V::load(&c.d_n);
+    let s_b = V::load(&c.s_b);
+    let inv_m = V::load(&c.inv_m);
+    let (two, four, six) = (V::splat(2.0), V::splat(4.0), V::splat(6.0));
+    for i in 0..n {
+        let xm = V::load(&x[i + 1]);
+        let xi = V::load(&x[i + 2]);
+        let xp = V::load(&x[i + 3]);
+        let vm = V::load(&v[i + 1]);
+        let vi = V::load(&v[i + 2]);
+        let vp = V::load(&v[i + 3]);
+        // f = −s_f x − d_f v − s_n (2x − (x₋ + x₊)) − d_n (2v − (v₋ + v₊))
+        let f = neg_s_f
+            .mul(xi)
+            .sub(d_f.mul(vi))
+            .sub(s_n.mul(two.mul(xi).sub(xm.add(xp))))
+            .sub(d_n.mul(two.mul(vi).sub(vm.add(vp))));
+        let mut acc = f.mul(inv_m);
+        if BENDING {
+            // a − s_b (x₋₋ + x₊₊ − 4 (x₋ + x₊) + 6x) / m
+            let near = xm.add(xp);
+            let far = V::load(&x[i]).add(V::load(&x[i + 4]));
+            acc = acc.sub(s_b.mul(far.sub(four.mul(near)).add(six.mul(xi))).mul(inv_m));
+        }
+        acc.store(&mut a[i]);
+    }
+}
+
+#[inline(always)]
+fn accelerations_inline<V: Vector>(c: &LaneCoefficients, x: &[Row], v: &[Row], a: &mut [Row]) {
+    if c.bending {
+        accelerations_body::<V, true>(c, x, v, a)
+    } else {
+        accelerations_body::<V, false>(c, x, v, a)
+    }
+}
+
+#[inline(always)]
+fn update_inline<V: Vector>(symplectic: bool, dt: f64, x: &mut [Row], v: &mut [Row], a: &[Row]) {
+    let n = a.len();
+    let (x, v) = (&mut x[2..n + 2], &mut v[2..n + 2]);
+    let dt = V::splat(dt);
+    for ((xr, vr), ar) in x.iter_mut().zip(v.iter_mut()).zip(a) {
+        let (xo, vo, ao) = (V::load(xr), V::load(vr), V::load(ar));
+        if symplectic {
+            let vn = vo.add(dt.mul(ao));
+            vn.store(vr);
+            xo.add(dt.mul(vn)).store(xr);
+        } else {
+            xo.add(dt.mul(vo)).store(xr);
+            vo.add(dt.mul(ao)).store(vr);
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+type Baseline = x86::Sse2;
+#[cfg(not(target_arch = "x86_64"))]
+type Baseline = Portable;
+
+fn accelerations(c: &LaneCoefficients, x: &[Row], v: &[Row], a: &mut [Row]) {
+    accelerations_inline::<Baseline>(c, x, v, a)
+}
+
+fn update(symplectic: bool, dt: f64, x: &mut [Row], v: &mut [Row], a: &[Row]) {
+    update_inline::<Baseline>(symplectic, dt, x, v, a)
+}
+
+/// The portable variant (arrays only), kept to test the others against.
+#[cfg_attr(not(test), allow(dead_code))]
+fn accelerations_portable(c: &LaneCoefficients, x: &[Row], v: &[Row], a: &mut [Row]) {
+    accelerations_inline::<Portable>(c, x, v, a)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn accelerations_avx2(c: &LaneCoefficients, x: &[Row], v: &[Row], a: &mut [Row]) {
+    accelerations_inline::<x86::Avx2>(c, x, v, a)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn update_avx2(symplectic: bool, dt: f64, x: &mut [Row], v: &mut [Row], a: &[Row]) {
+    update_inline::<x86::Avx2>(symplectic, dt, x, v, a)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn accelerations_avx512(c: &LaneCoefficients, x: &[Row], v: &[Row], a: &mut [Row]) {
+    accelerations_inline::<x86::Avx512>(c, x, v, a)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn update_avx512(symplectic: bool, dt: f64, x: &mut [Row], v: &mut [Row], a: &[Row]) {
+    update_inline::<x86::Avx512>(symplectic, dt, x, v, a)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ring::uniform_acceleration;
+
+    fn rings(bending: bool) -> [Uniform; LANES] {
+        std::array::from_fn(|l| Uniform {
+            mass: 0.05 + 0.001 * l as f64,
+            s_f: 1.2e4 * (1.0 + 0.03 * l as f64),
+            d_f: 0.3 * l as f64,
+            s_n: 2.0e5 / (1.0 + 0.1 * l as f64),
+            d_n: 0.7,
+            s_b: if bending { 40.0 * (l + 1) as f64 } else { 0.0 },
+        })
+    }
+
+    fn isas() -> Vec<Isa> {
+        let mut isas = vec![Isa::Baseline];
+        if Isa::best() != Isa::Baseline {
+            isas.push(Isa::Avx2);
+        }
+        if Isa::best() == Isa::Avx512 {
+            isas.push(Isa::Avx512);
+        }
+        isas
+    }
+
+    fn start(n: usize, s: &mut LaneState) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+        let mut xs = Vec::new();
+        let mut vs = Vec::new();
+        for l in 0..LANES {
+            let x: Vec<f64> = (0..n).map(|i| ((i * 7 + l) as f64 * 0.37).sin()).collect();
+            let v: Vec<f64> = (0..n).map(|i| ((i * 3 + l) as f64 * 0.91).cos()).collect();
+            s.set_lane(l, &x, &v);
+            xs.push(x);
+            vs.push(v);
+        }
+        s.wrap();
+        (xs, vs)
+    }
+
+    #[test]
+    fn every_isa_steps_each_lane_like_the_scalar_ring() {
+        for (n, bending, symplectic) in [
+            (11, false, true),
+            (11, true, true),
+            (3, true, true),
+            (72, false, false),
+            (5, true, false),
+        ] {
+            let u = rings(bending);
+            let c = LaneCoefficients::new(&u);
+            let dt = 2e-5;
+            for isa in isas() {
+                let mut s = LaneState::new(n);
+                let (mut xs, mut vs) = start(n, &mut s);
+                let force: Vec<f64> = (0..n).map(|i| if i == 2 { 3.0 } else { 0.0 }).collect();
+                for step in 0..40 {
+                    s.evaluate(&c, isa);
+                    let forced = step % 2 == 0;
+                    let mut f: [Option<&[f64]>; LANES] = [None; LANES];
+                    f[1] = forced.then_some(force.as_slice());
+                    s.step(&c, symplectic, dt, isa, &f);
+                    for l in 0..LANES {
+                        let mut a = vec![0.0; n];
+                        uniform_acceleration(&u[l], &xs[l], &vs[l], &mut a);
+                        if l == 1 && forced {
+                            for (ai, fi) in a.iter_mut().zip(&force) {
+                                *ai += fi / u[l].mass;
+                            }
+                        }
+                        for i in 0..n {
+                            if symplectic {
+                                vs[l][i] += dt * a[i];
+                                xs[l][i] += dt * vs[l][i];
+                            } else {
+                                xs[l][i] += dt * vs[l][i];
+                                vs[l][i] += dt * a[i];
+                            }
+                        }
+                        for i in 0..n {
+                            let what = format!("{isa:?} n={n} bending={bending} l={l} i={i}");
+                            assert_eq!(s.x(i)[l].to_bits(), xs[l][i].to_bits(), "{what}");
+                            assert_eq!(s.v(i)[l].to_bits(), vs[l][i].to_bits(), "{what}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_portable_variant_equals_the_baseline() {
+        for bending in [false, true] {
+            let n = 9;
+            let c = LaneCoefficients::new(&rings(bending));
+            let mut s = LaneState::new(n);
+            start(n, &mut s);
+            let mut a = vec![[0.0; LANES]; n];
+            accelerations_portable(&c, &s.x, &s.v, &mut a);
+            s.evaluate(&c, Isa::Baseline);
+            for (i, row) in a.iter().enumerate() {
+                for (l, ail) in row.iter().enumerate() {
+                    assert_eq!(ail.to_bits(), s.a(i)[l].to_bits());
+                }
+            }
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "mixes rings")]
+    fn a_group_does_not_mix_bending_and_not() {
+        let mut u = rings(false);
+        u[3].s_b = 1.0;
+        LaneCoefficients::new(&u);
+    }
+}

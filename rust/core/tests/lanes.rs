@@ -1,0 +1,167 @@
+//! The lane kernel against the straightforward path: the same bits for every output.
+
+use tyre_ring_core::simulate::{Kernel, Record};
+use tyre_ring_core::{simulate_batch, Control, Excitation, Integrator, Ring, RunConfig, Uniform};
+
+fn preset() -> Uniform {
+    Uniform {
+        mass: 0.05,
+        s_f: 11654.1,
+        d_f: 0.999496,
+        s_n: 207545.0,
+        d_n: 3.86701,
+        s_b: 0.0,
+    }
+}
+
+/// Rings that differ in every coefficient; every third has bending stiffness.
+fn rings(batch: usize, n: usize) -> Vec<Ring> {
+    (0..batch)
+        .map(|k| {
+            let f = 1.0 + 0.05 * k as f64;
+            let u = Uniform {
+                mass: preset().mass * (1.0 + 0.01 * k as f64),
+                s_f: preset().s_f * f,
+                d_f: preset().d_f * f,
+                s_n: preset().s_n / f,
+                d_n: preset().d_n * f,
+                s_b: if k % 3 == 1 { 25.0 * f } else { 0.0 },
+            };
+            Ring::uniform(n, 0.6, u).unwrap()
+        })
+        .collect()
+}
+
+fn cfg(integrator: Integrator, dt: f64, kernel: Kernel) -> RunConfig {
+    RunConfig {
+        duration: 300.0 * dt,
+        dt: Some(dt),
+        integrator,
+        sensors: Some(vec![0, 2, 5]),
+        record_every: 2,
+        snapshot_every: Some(37),
+        kernel,
+        ..RunConfig::default()
+    }
+}
+
+#[test]
+fn lanes_give_the_bits_of_the_scalar_path() {
+    let hammer = Excitation::Hammer {
+        element: 1,
+        impulse: 1e-2,
+        duration: 1e-4,
+    };
+    for (integrator, dt) in [
+        (Integrator::SymplecticEuler, 2e-5),
+        (Integrator::Euler, 2e-6),
+    ] {
+        for (batch, n) in [(1, 12), (7, 12), (8, 6), (21, 72), (10, 6)] {
+            let rings = rings(batch, n);
+            let exc = [hammer.clone()];
+            let scalar = simulate_batch(
+                &rings,
+                &exc,
+                &cfg(integrator, dt, Kernel::Scalar),
+                Some(1),
+                &Control::new(),
+            )
+            .unwrap();
+            for threads in [1, 2] {
+                let lanes = simulate_batch(
+                    &rings,
+                    &exc,
+                    &cfg(integrator, dt, Kernel::Lanes),
+                    Some(threads),
+                    &Control::new(),
+                )
+                .unwrap();
+                // Debug prints every float in its shortest round-trip form: equal text, equal bits
+                assert_eq!(
+                    format!("{scalar:?}"),
+                    format!("{lanes:?}"),
+                    "{integrator:?} batch {batch} N {n} threads {threads}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn lanes_with_one_excitation_per_ring_and_some_quantities_recorded() {
+    let rings = rings(13, 16);
+    let x0: Vec<f64> = (0..16).map(|i| 1e-3 * (i as f64 * 0.4).sin()).collect();
+    let exc: Vec<Excitation> = (0..13)
+        .map(|k| match k % 4 {
+            0 => Excitation::Hammer {
+                element: k % 16,
+                impulse: 1e-2,
+                duration: 0.0,
+            },
+            1 => Excitation::Hammer {
+                element: 3,
+                impulse: -2e-2,
+                duration: 6e-5 * k as f64,
+            },
+            2 => Excitation::ModeShape {
+                order: k % 8,
+                amplitude: 1e-3,
+                phase: 0.3,
+            },
+            _ => Excitation::InitialState {
+                x: x0.clone(),
+                v: vec![0.0; 16],
+            },
+        })
+        .collect();
+    for record in [
+        Record::default(),
+        Record {
+            displacement: false,
+            velocity: true,
+            acceleration: false,
+        },
+    ] {
+        let run = |kernel| {
+            let c = RunConfig {
+                record,
+                ..cfg(Integrator::SymplecticEuler, 2e-5, kernel)
+            };
+            simulate_batch(&rings, &exc, &c, Some(2), &Control::new()).unwrap()
+        };
+        let (lanes, scalar) = (run(Kernel::Lanes), run(Kernel::Scalar));
+        assert_eq!(format!("{scalar:?}"), format!("{lanes:?}"));
+        if !record.displacement {
+            assert!(lanes.displacement.is_empty() && lanes.acceleration.is_empty());
+            assert_eq!(lanes.velocity.len(), 13 * lanes.plan.n_records * 3);
+        }
+    }
+}
+
+#[test]
+fn a_blow_up_in_a_lane_is_reported_like_the_scalar_path() {
+    let rings = rings(9, 12);
+    let exc = [Excitation::Hammer {
+        element: 0,
+        impulse: 1e-2,
+        duration: 0.0,
+    }];
+    let errors: Vec<String> = [Kernel::Lanes, Kernel::Scalar]
+        .into_iter()
+        .map(|kernel| {
+            let c = RunConfig {
+                duration: 1.0,
+                dt: Some(3e-4),
+                integrator: Integrator::Euler,
+                allow_unstable: true,
+                kernel,
+                ..RunConfig::default()
+            };
+            simulate_batch(&rings, &exc, &c, Some(2), &Control::new())
+                .unwrap_err()
+                .to_string()
+        })
+        .collect();
+    assert_eq!(errors[0], errors[1]);
+    assert!(errors[0].contains("tyre 0 of the batch"), "{}", errors[0]);
+}
