@@ -6,7 +6,7 @@ from typing import Any, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Excitation", "Ring", "__version__", "integrators", "simulate_batch"]
+__all__ = ["Excitation", "Ring", "RotatingRing", "__version__", "integrators", "kernel_isa", "simulate_batch"]
 
 __version__: str
 
@@ -68,5 +68,46 @@ def simulate_batch(
     allow_unstable: bool,
     threads: int | None,
     progress: Callable[[int, int], object] | None = None,
+    record: Sequence[str] | None = None,
+    kernel: str = "auto",
 ) -> dict[str, Any]: ...
 def integrators() -> list[str]: ...
+def kernel_isa() -> str: ...
+
+@final
+class RotatingRing:
+    def __new__(
+        cls,
+        radius: float,
+        mass_per_length: float,
+        membrane_stiffness: float,
+        bending_stiffness: float,
+        pretension: float,
+        radial_stiffness: float,
+        tangential_stiffness: float,
+        radial_damping: float,
+        tangential_damping: float,
+        belt_damping: float,
+        centrifugal_share: float,
+        max_order: int,
+        radial_only: bool,
+    ) -> RotatingRing: ...
+    def waves(self, orders: Sequence[int], spin: float) -> dict[str, Any]: ...
+    def standing_spin(self, order: int) -> float | None: ...
+    def steady_response(
+        self, spin: float, load_re: npt.NDArray[np.float64], load_im: npt.NDArray[np.float64]
+    ) -> dict[str, Any]: ...
+    def simulate(
+        self,
+        spin: float,
+        duration: float,
+        dt: float,
+        integrator: str,
+        record_every: int,
+        n_points: int,
+        initial_re: npt.NDArray[np.float64],
+        initial_im: npt.NDArray[np.float64],
+        load_re: npt.NDArray[np.float64],
+        load_im: npt.NDArray[np.float64],
+        load_ramp: float,
+    ) -> dict[str, Any]: ...

@@ -1,0 +1,705 @@
+"""The rotating ring: radial and tangential motion in the frame turning with the wheel (docs/rotating.md).
+
+A flexible ring on an elastic foundation (radial and tangential foundation stiffness and damping,
+membrane and bending stiffness, inflation pre-tension), written in the frame that rotates with the
+wheel at Ω = V/R, with the Coriolis (gyroscopic) and centripetal terms and a centrifugal hoop tension
+α·μΩ²R² of which the share α is a documented parameter. The ring is discretised by Fourier truncation
+(orders 0..max_order), which for a uniform ring decouples exactly, order by order, so the dispersion
+is exact. The kernel (``rust/core/src/rotating.rs``) computes the eigenvalues, the steady response to a
+ground-fixed road load and the time stepping; this module is the typed front.
+
+Example:
+    >>> import tyre_ring as tr
+    >>> rt = tr.RotatingTyre.from_tyre(tr.Tyre.preset("pirelli-175-70-r13"))
+    >>> m = rt.modes(100 / 3.6, orders=[2])
+    >>> bool(m.backward_hz[0, 0] > m.forward_hz[0, 0])     # Coriolis splits the pair
+    True
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field, fields, replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _core
+from .errors import InvalidParameterError
+from .model import Tyre
+from .simulate import Hammer, ModeShape, MovingLoad
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "RotatingModes",
+    "RotatingRun",
+    "RotatingSteadyWave",
+    "RotatingTyre",
+    "plot_rotating_comparison",
+]
+
+FloatArray = npt.NDArray[np.float64]
+
+#: A supercritical order counts as a standing wave from this fraction of the road's depth (as rolling.py).
+MIN_RELATIVE_AMPLITUDE = 0.02
+#: Orders used for critical speeds by default: those the paper's 72-element lattice resolves (1..9).
+DEFAULT_CRITICAL_ORDERS = range(1, 10)
+
+
+def _number(name: str, value: object, *, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise InvalidParameterError(f"{name} must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v) or (v <= 0 if positive else v < 0):
+        raise InvalidParameterError(
+            f"{name} = {v!r} must be {'positive' if positive else 'non-negative'} and finite"
+        )
+    return v
+
+
+def _speed(speed: object) -> float:
+    if isinstance(speed, bool) or not isinstance(speed, int | float | np.integer | np.floating):
+        raise InvalidParameterError(f"speed must be a number in m/s, got {speed!r}")
+    v = float(speed)
+    if not (math.isfinite(v) and v >= 0):
+        raise InvalidParameterError(f"speed = {v!r} m/s must be finite and not negative")
+    return v
+
+
+def _orders(orders: Iterable[int], top: int) -> list[int]:
+    out = []
+    for n in orders:
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 0 <= n <= top:
+            raise InvalidParameterError(f"orders must be integers in 0..{top} (max_order), got {n!r}")
+        out.append(int(n))
+    if not out:
+        raise InvalidParameterError("orders is empty")
+    return out
+
+
+@dataclass(frozen=True, kw_only=True)
+class RotatingTyre:
+    """A flexible ring on an elastic foundation turning with the wheel; SI units, per length of belt.
+
+    The defaults are the preset-like ring :meth:`from_tyre` gives for the paper's Pirelli 175/70 R13
+    (rounded): at rest its radial-branch frequencies of orders 1..9 fit the preset's within a few %.
+
+    Attributes:
+        diameter: D = 2R, m. Default 0.6.
+        mass_per_length: μ, kg/m. Default 1.91 (the preset's 3.6 kg of belt and tread).
+        pretension: inflation tension T₀ = p·b·R, N (the pressure acts as a follower load). Default 5.08e3.
+        membrane_stiffness: EA of the belt, N. Default 5e6 (a steel-belted radial tyre's order).
+        bending_stiffness: EI, N·m². Default 0 (the preset has none).
+        radial_stiffness: radial foundation k_r, N/m² (side walls and pressure). Default 6.45e5.
+        tangential_stiffness: tangential foundation k_t, N/m². Default 3.23e5 (k_r/2).
+        radial_damping: c_r, N·s/m². tangential_damping: c_t, N·s/m². belt_damping: c_b, N·s
+            (the continuum form of the paper's D_n). Defaults: the preset's damping mapped.
+        centrifugal_tension_share: the share α ∈ [0, 1] of the centrifugal hoop tension μΩ²R² the
+            belt carries. None (default) takes the share consistent with this model's statics, the
+            belt and the radial foundation sharing the steady expansion: α = (EA/R²)/(EA/R² + k_r)
+            (0.9885 for the defaults). 1 is a free ring; 0 is "the foundation carries it all" (the
+            assumption under which the paper's moving-load picture survives rotation).
+        max_order: highest Fourier order kept. Default 36 (as resolved by 72 points).
+        radial_only: keep w alone (v ≡ 0, no membrane term): the paper's string, in the rotating frame.
+        name: for reports.
+    """
+
+    diameter: float = 0.6
+    mass_per_length: float = 1.91
+    pretension: float = 5.08e3
+    membrane_stiffness: float = 5e6
+    bending_stiffness: float = 0.0
+    radial_stiffness: float = 6.45e5
+    tangential_stiffness: float = 3.23e5
+    radial_damping: float = 38.2
+    tangential_damping: float = 19.1
+    belt_damping: float = 0.101
+    centrifugal_tension_share: float | None = None
+    max_order: int = 36
+    radial_only: bool = False
+    name: str | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "diameter", _number("diameter", self.diameter, positive=True))
+        object.__setattr__(
+            self, "mass_per_length", _number("mass_per_length", self.mass_per_length, positive=True)
+        )
+        for f in fields(self):
+            if f.name in (
+                "pretension",
+                "membrane_stiffness",
+                "bending_stiffness",
+                "radial_stiffness",
+                "tangential_stiffness",
+                "radial_damping",
+                "tangential_damping",
+                "belt_damping",
+            ):
+                object.__setattr__(self, f.name, _number(f.name, getattr(self, f.name)))
+        share = self.centrifugal_tension_share
+        if share is not None:
+            share = _number("centrifugal_tension_share", share)
+            if share > 1:
+                raise InvalidParameterError(f"centrifugal_tension_share = {share} must lie in [0, 1]")
+            object.__setattr__(self, "centrifugal_tension_share", share)
+        n = self.max_order
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 1 <= n <= 4096:
+            raise InvalidParameterError(f"max_order = {n!r} must be an integer in 1..4096")
+        object.__setattr__(self, "max_order", int(n))
+        if not isinstance(self.radial_only, bool):
+            raise InvalidParameterError(f"radial_only must be True or False, got {self.radial_only!r}")
+        ring = _core.RotatingRing(
+            self.radius,
+            self.mass_per_length,
+            self.membrane_stiffness,
+            self.bending_stiffness,
+            self.pretension,
+            self.radial_stiffness,
+            self.tangential_stiffness,
+            self.radial_damping,
+            self.tangential_damping,
+            self.belt_damping,
+            self.centrifugal_share,
+            self.max_order,
+            self.radial_only,
+        )
+        object.__setattr__(self, "_ring", ring)
+
+    # ---- derived ------------------------------------------------------------------------------
+    @property
+    def ring(self) -> _core.RotatingRing:
+        """The checked kernel ring."""
+        ring: _core.RotatingRing = self.__dict__["_ring"]
+        return ring
+
+    @property
+    def radius(self) -> float:
+        """R = D/2, m."""
+        return 0.5 * self.diameter
+
+    @property
+    def centrifugal_share(self) -> float:
+        """The share α of the centrifugal hoop tension the belt carries (resolved from None)."""
+        if self.centrifugal_tension_share is not None:
+            return self.centrifugal_tension_share
+        belt = self.membrane_stiffness / self.radius**2
+        total = belt + self.radial_stiffness
+        return belt / total if total > 0 else 1.0
+
+    def spin(self, speed: float) -> float:
+        """Ω = V/R, rad/s, for a rolling speed V in m/s."""
+        return _speed(speed) / self.radius
+
+    def hoop_tension(self, speed: float) -> float:
+        """The belt's tension at rolling speed V (m/s): T₀ + α μ V², N."""
+        return self.pretension + self.centrifugal_share * self.mass_per_length * _speed(speed) ** 2
+
+    def replace(self, **changes: Any) -> RotatingTyre:
+        """A copy with some fields changed."""
+        return replace(self, **changes)
+
+    # ---- the mapping from the radial model -------------------------------------------------------
+    @classmethod
+    def from_tyre(
+        cls,
+        tyre: Tyre,
+        *,
+        membrane_stiffness: float = 5e6,
+        tangential_ratio: float = 0.5,
+        centrifugal_tension_share: float | None = None,
+        max_order: int | None = None,
+        fit_orders: Sequence[int] | None = range(1, 10),
+        radial_only: bool = False,
+    ) -> RotatingTyre:
+        """A rotating ring with the radial model's physics (PHYSICS.md §2 continuum mapping).
+
+        μ, EI and the damping come over directly (c_r = c_f, c_b = the tension damping, c_t =
+        tangential_ratio·c_r). ``fit_orders=None`` (or ``radial_only=True``) maps the string
+        exactly: T₀ = T and k_r = k + T/R² (the follower pressure takes T/R² off the radial stiffness
+        of every order, (n² − 1)T₀/R² instead of n²T/R²), so that the radial-only ring at rest has the
+        continuum frequencies of the tyre. With tangential motion the belt's tangential inertia lowers
+        the low orders (by up to √2 at n = 1); the default therefore re-fits k_r and T₀ (with
+        k_t = tangential_ratio·k_r) so that the radial branch at rest matches the tyre's own
+        frequencies of ``fit_orders`` in least squares: a preset-like ring.
+
+        Example:
+            >>> import tyre_ring as tr
+            >>> rt = tr.RotatingTyre.from_tyre(tr.Tyre.preset("pirelli-175-70-r13"))
+            >>> round(float(rt.modes(0.0, orders=[4]).forward_hz[0, 0]))
+            137
+        """
+        from .modal import modes
+
+        c = tyre.continuum()
+        r = tyre.radius
+        mu = c["mass_per_length"]
+        ratio = _number("tangential_ratio", tangential_ratio)
+        if max_order is None:
+            max_order = tyre.n_elements // 2
+        base: dict[str, Any] = dict(
+            diameter=tyre.diameter,
+            mass_per_length=mu,
+            membrane_stiffness=membrane_stiffness,
+            bending_stiffness=c["bending_stiffness"],
+            radial_damping=c["foundation_damping"],
+            tangential_damping=ratio * c["foundation_damping"],
+            belt_damping=c["tension_damping"],
+            centrifugal_tension_share=centrifugal_tension_share,
+            max_order=max_order,
+            radial_only=radial_only,
+            name=None if tyre.name is None else f"{tyre.name} (rotating ring)",
+        )
+        k_r = c["foundation_stiffness"] + c["tension"] / r**2
+        exact = cls(pretension=c["tension"], radial_stiffness=k_r, tangential_stiffness=ratio * k_r, **base)
+        if fit_orders is None or radial_only:
+            return exact
+        n = np.array(_orders(fit_orders, tyre.n_elements // 2), dtype=np.float64)
+        if n.size < 2 or np.any(n < 1):
+            raise InvalidParameterError("fit_orders needs at least two orders >= 1")
+        m = modes(tyre)
+        target = np.array([m.frequency_hz[m.index_of(int(k))] for k in n]) * 2 * math.pi
+        ei = c["bending_stiffness"] * (n**2 - 1) ** 2 / r**4
+        # inextensible estimate: μ(1 + 1/n²)ω² = k_r(1 + ratio/n²) + T₀(n² − 1)/R² + EI(n² − 1)²/R⁴
+        s = mu * (1 + 1 / n**2) * target**2
+        a = np.column_stack([1 + ratio / n**2, (n**2 - 1) / r**2])
+        fitted = exact
+        for _ in range(4):
+            (kr, t0), *_ = np.linalg.lstsq(a, s - ei, rcond=None)
+            if kr < 0 or t0 < 0:
+                raise InvalidParameterError(
+                    "the fit gave a negative foundation stiffness or tension; use fit_orders=None"
+                )
+            fitted = cls(
+                pretension=float(t0),
+                radial_stiffness=float(kr),
+                tangential_stiffness=ratio * float(kr),
+                **base,
+            )
+            got = fitted.modes(0.0, orders=[int(k) for k in n]).forward_hz[:, 0] * 2 * math.pi
+            s = s * (target / got) ** 2  # correct for the finite membrane stiffness
+        return fitted
+
+    # ---- modes --------------------------------------------------------------------------------
+    def modes(self, speed: float, orders: Iterable[int] = range(1, 7)) -> RotatingModes:
+        """Forward and backward travelling waves of each order at rolling speed ``speed`` (m/s).
+
+        Example:
+            >>> m = RotatingTyre().modes(0.0, orders=[2])
+            >>> bool(abs(m.forward_hz[0, 0] / m.backward_hz[0, 0] - 1) < 1e-6)
+            True
+        """
+        v = _speed(speed)
+        ks = _orders(orders, self.max_order)
+        spin = v / self.radius
+        raw = self.ring.waves(ks, spin)
+        k = np.array(ks, dtype=np.int64)
+        shift = (k * spin / (2 * math.pi))[:, None]
+        two_pi = 2 * math.pi
+        fwd = raw["forward"] / two_pi
+        bwd = raw["backward"] / two_pi
+        return RotatingModes(
+            speed=v,
+            spin=spin,
+            order=k,
+            forward_hz=fwd,
+            backward_hz=bwd,
+            ground_forward_hz=fwd + shift,
+            ground_backward_hz=bwd - shift,
+            forward_decay=raw["forward_decay"],
+            backward_decay=raw["backward_decay"],
+            stable=np.asarray(raw["stable"], dtype=np.bool_),
+        )
+
+    def standing_speed(self, order: int) -> float:
+        """The rolling speed (m/s) at which order ``order``'s backward wave stands still in the
+        ground frame (its rotating-frame frequency is nΩ): the ground-fixed road resonates with it.
+        inf if it never does (e.g. an inextensible ring carrying the full centrifugal tension)."""
+        (n,) = _orders([order], self.max_order)
+        spin = self.ring.standing_spin(n)
+        return math.inf if spin is None else spin * self.radius
+
+    def critical_speed(self, orders: Iterable[int] = DEFAULT_CRITICAL_ORDERS) -> float:
+        """The lowest standing-wave speed over ``orders`` (default 1..9, the orders the paper's
+        72-element lattice resolves, so that it compares with :func:`tyre_ring.critical_speed`), m/s."""
+        return min(self.standing_speed(n) for n in _orders(orders, self.max_order))
+
+    # ---- rolling: steady waves ------------------------------------------------------------------
+    def _footprint(self, half_angle: float) -> npt.NDArray[np.complex128]:
+        """Q_n per unit force of a raised-cosine footprint centred at φ = 0, pushing inward, N/m/N, as
+        coefficients of the real sum q = Re Σ_{n≥0} Q_n e^{inφ}."""
+        k = np.arange(self.max_order + 1)
+        u = k * half_angle / math.pi
+        denom = 1.0 - u**2
+        near = np.abs(denom) < 1e-9
+        value = np.where(near, 0.5, np.sinc(u) / np.where(near, 1.0, denom))
+        weight = np.where(k == 0, 1.0, 2.0)
+        return np.asarray(-weight * value / (2 * math.pi * self.radius), dtype=np.complex128)
+
+    def _steady(self, spin: float, q: npt.NDArray[np.complex128]) -> tuple[Any, Any]:
+        raw = self.ring.steady_response(spin, np.ascontiguousarray(q.real), np.ascontiguousarray(q.imag))
+        return raw["w_re"] + 1j * raw["w_im"], raw["v_re"] + 1j * raw["v_im"]
+
+    def steady_wave(
+        self,
+        speed: float,
+        *,
+        depth: float | None = None,
+        patch_length: float | None = None,
+        load: float | None = None,
+        n_points: int = 360,
+    ) -> RotatingSteadyWave:
+        """The steady deformation under the road while the ring turns at speed/R (frequency domain).
+
+        The road's raised-cosine footprint (as :func:`tyre_ring.steady_wave`) is fixed in the ground
+        frame; order n sees it at frequency nΩ in the rotating frame and answers with
+        D_n(Ω)⁻¹ Q_n (docs/rotating.md), stationary in the ground frame. ``load`` is the force, N; by
+        default the force whose static (Ω = 0) radial deflection at the centre is the depth.
+
+        Example:
+            >>> w = RotatingTyre(centrifugal_tension_share=0.0).steady_wave(150 / 3.6)
+            >>> w.standing_wave
+            False
+        """
+        v = _speed(speed)
+        if v <= 0:
+            raise InvalidParameterError("rolling speed must be positive")
+        moving = MovingLoad(speed=v, depth=depth, patch_length=patch_length, mode="force", load=load)
+        d = moving.depth_for(self.radius)
+        half = moving.patch_half_angle(self.radius)
+        unit = self._footprint(half)
+        if load is None:
+            w0, _ = self._steady(0.0, unit)
+            centre = float(np.sum(w0.real))
+            force = d / -centre
+        else:
+            force = float(load)
+        spin = v / self.radius
+        w, t = self._steady(spin, force * unit)
+        k = np.arange(self.max_order + 1)
+        alpha = np.linspace(-math.pi, math.pi, int(n_points), endpoint=False)
+        # α = −φ: the material that has passed the contact (φ > 0) is "behind", α < 0, as in rolling.py
+        basis = np.exp(-1j * np.multiply.outer(alpha, k))
+        amp = np.abs(w)
+        top = min(max(DEFAULT_CRITICAL_ORDERS), self.max_order)
+        resolved = (k >= 2) & (k <= top)
+        dominant = int(k[resolved][np.argmax(amp[resolved])]) if resolved.any() else 1
+        standing_speeds = np.array([self.standing_speed(int(n)) if resolved[n] else math.inf for n in k])
+        standing = bool(np.any(resolved & (v > standing_speeds) & (amp >= MIN_RELATIVE_AMPLITUDE * d)))
+        return RotatingSteadyWave(
+            speed=v,
+            alpha=alpha,
+            radial=np.real(basis @ w),
+            tangential=np.real(basis @ t),
+            order_amplitude=amp,
+            dominant_order=dominant,
+            standing_wave=standing,
+            load=force,
+            depth=d,
+            critical_speed=self.critical_speed(),
+        )
+
+    # ---- time stepping --------------------------------------------------------------------------
+    def default_dt(self, speed: float) -> float:
+        """A step that resolves the radial branch and the load's passing frequencies: ω·dt ≤ 0.05 for
+        the highest radial-branch frequency and for max_order·Ω, rounded down to 1, 2 or 5 × 10^k, s."""
+        m = self.modes(speed, orders=[self.max_order])
+        w = max(float(m.backward_hz[0, 0]), float(m.forward_hz[0, 0])) * 2 * math.pi
+        w = max(w, self.max_order * self.spin(speed), 1.0)
+        dt = 0.05 / w
+        p = 10 ** math.floor(math.log10(dt))
+        return float(max(x * p for x in (1, 2, 5) if x * p <= dt))
+
+    def simulate(
+        self,
+        excitation: Hammer | ModeShape | MovingLoad,
+        duration: float,
+        *,
+        speed: float | None = None,
+        dt: float | None = None,
+        integrator: str = "exact",
+        record_every: int = 1,
+        n_points: int | None = None,
+    ) -> RotatingRun:
+        """Step the rotating ring in time (in Rust, order by order; docs/rotating.md).
+
+        ``excitation``: a :class:`~tyre_ring.Hammer` (radial impulse at material point ``element`` of
+        the ``n_points``; the truncated delta carries Lanczos σ-factors), a
+        :class:`~tyre_ring.ModeShape` (radial shape at rest, v = 0) or a
+        :class:`~tyre_ring.MovingLoad` of mode "force" (the road, fixed in the ground frame at φ = 0,
+        ramping on over its ``load_ramp``; its ``speed`` is the rolling speed, ``speed_ramp`` is not
+        used: the spin is constant). ``speed`` (m/s) is the rolling speed for the others (default 0).
+        ``integrator``: "exact" (e^{A dt} per order, the force held at mid-step) or "midpoint"
+        (implicit midpoint: keeps the Hamiltonian exactly). Records w, v at ``n_points`` material
+        points θ_j = 2πj/n_points (default 2·(max_order + 1), enough to recover every order).
+
+        Example:
+            >>> import tyre_ring as tr
+            >>> run = tr.RotatingTyre().simulate(tr.Hammer(), 0.01, speed=30.0, record_every=100)
+            >>> run.radial.shape[1]
+            74
+        """
+        if isinstance(excitation, MovingLoad):
+            if excitation.mode != "force":
+                raise InvalidParameterError(
+                    "the rotating ring takes the road as a force footprint: MovingLoad(mode='force')"
+                )
+            if speed is not None and not math.isclose(speed, excitation.speed):
+                raise InvalidParameterError("speed differs from the MovingLoad's speed")
+            speed = excitation.speed
+        v = 0.0 if speed is None else _speed(speed)
+        spin = v / self.radius
+        duration = _number("duration", duration)
+        dt = self.default_dt(v) if dt is None else _number("dt", dt, positive=True)
+        if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
+            raise InvalidParameterError(f"record_every = {record_every!r} must be an integer >= 1")
+        npts = 2 * (self.max_order + 1) if n_points is None else n_points
+        if isinstance(npts, bool) or not isinstance(npts, int) or npts < 1:
+            raise InvalidParameterError(f"n_points = {npts!r} must be an integer >= 1")
+        k = np.arange(self.max_order + 1)
+        init = np.zeros((k.size, 4), dtype=np.complex128)
+        load = np.zeros(0, dtype=np.complex128)
+        ramp = 0.0
+        mu, r = self.mass_per_length, self.radius
+        if isinstance(excitation, Hammer):
+            if excitation.duration != 0:
+                raise InvalidParameterError("the rotating ring takes an ideal hammer impulse (duration 0)")
+            if not 0 <= excitation.element < npts:
+                raise InvalidParameterError(f"hammer element {excitation.element} is not in 0..{npts - 1}")
+            theta = 2 * math.pi * excitation.element / npts
+            sigma = np.sinc(k / (self.max_order + 1.0))
+            weight = np.where(k == 0, 1.0, 2.0)
+            init[:, 2] = (
+                excitation.impulse * weight * sigma * np.exp(-1j * k * theta) / (2 * math.pi * r * mu)
+            )
+        elif isinstance(excitation, ModeShape):
+            if excitation.order > self.max_order:
+                raise InvalidParameterError(
+                    f"mode order {excitation.order} exceeds max_order {self.max_order}"
+                )
+            init[excitation.order, 0] = excitation.amplitude * np.exp(-1j * excitation.phase)
+        elif isinstance(excitation, MovingLoad):
+            d = excitation.depth_for(r)
+            unit = self._footprint(excitation.patch_half_angle(r))
+            if excitation.load is None:
+                w0, _ = self._steady(0.0, unit)
+                force = d / -float(np.sum(w0.real))
+            else:
+                force = excitation.load
+            load = force * unit
+            ramp = excitation.load_ramp
+        else:
+            raise InvalidParameterError(
+                f"excitation must be Hammer, ModeShape or MovingLoad, got {type(excitation).__name__}"
+            )
+        flat = init.ravel()
+        raw = self.ring.simulate(
+            spin,
+            duration,
+            dt,
+            integrator,
+            record_every,
+            npts,
+            np.ascontiguousarray(flat.real),
+            np.ascontiguousarray(flat.imag),
+            np.ascontiguousarray(load.real),
+            np.ascontiguousarray(load.imag),
+            ramp,
+        )
+        return RotatingRun(
+            tyre=self,
+            speed=v,
+            spin=spin,
+            dt=dt,
+            integrator=integrator,
+            t=raw["t"],
+            theta=2 * math.pi * np.arange(npts) / npts,
+            radial=raw["radial"],
+            tangential=raw["tangential"],
+            hamiltonian=raw["hamiltonian"],
+            final_state=raw["final_re"] + 1j * raw["final_im"],
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class RotatingModes:
+    """Travelling waves of the rotating ring at one speed. Arrays are (n_orders, branches): branch 0
+    the radial (flexural) wave, branch 1 the extensional one (absent when radial only).
+
+    Attributes:
+        speed: m/s. spin: Ω = V/R, rad/s. order: n.
+        forward_hz, backward_hz: frequencies in the rotating frame of the waves travelling with and
+            against the rotation, Hz (> 0).
+        ground_forward_hz = forward + nΩ/2π; ground_backward_hz = backward − nΩ/2π: the same waves
+            seen from the ground (Doppler). Signed: a negative backward value is a wave the rotation
+            carries forward; zero is a standing wave (the critical speed of that order).
+        forward_decay, backward_decay: σ, 1/s. stable: no growing wave.
+    """
+
+    speed: float
+    spin: float
+    order: npt.NDArray[np.int64]
+    forward_hz: FloatArray
+    backward_hz: FloatArray
+    ground_forward_hz: FloatArray
+    ground_backward_hz: FloatArray
+    forward_decay: FloatArray
+    backward_decay: FloatArray
+    stable: npt.NDArray[np.bool_]
+
+
+@dataclass(frozen=True, eq=False)
+class RotatingSteadyWave:
+    """The steady deformation of the rotating ring under the ground-fixed road.
+
+    Attributes:
+        speed: m/s. alpha: angle from the contact centre, α = −φ (so that, as in
+            :class:`tyre_ring.SteadyWave`, α < 0 is behind the contact: the belt that has passed it), rad.
+        radial, tangential: w and v at alpha, m. order_amplitude: |W_n| of each order 0..max_order, m.
+        dominant_order: the order 2..9 of largest amplitude. standing_wave: an order 2..9 above its
+            standing speed with at least 2 % of the depth. load: N. depth: m.
+        critical_speed: the ring's (orders 1..9), m/s.
+    """
+
+    speed: float
+    alpha: FloatArray
+    radial: FloatArray
+    tangential: FloatArray
+    order_amplitude: FloatArray
+    dominant_order: int
+    standing_wave: bool
+    load: float
+    depth: float
+    critical_speed: float
+
+
+@dataclass(frozen=True, eq=False)
+class RotatingRun:
+    """A time-stepped run of the rotating ring.
+
+    Attributes:
+        tyre, speed (m/s), spin (rad/s), dt (s), integrator.
+        t: (n_records,) s. theta: (n_points,) material angles, rad.
+        radial, tangential: (n_records, n_points) w and v at the material points, m.
+        hamiltonian: (n_records,) the rotating-frame Hamiltonian, J (conserved without damping and load).
+        final_state: (max_order + 1, 4) complex [W, V, Ẇ, V̇] at the end.
+    """
+
+    tyre: RotatingTyre
+    speed: float
+    spin: float
+    dt: float
+    integrator: str
+    t: FloatArray
+    theta: FloatArray
+    radial: FloatArray
+    tangential: FloatArray
+    hamiltonian: FloatArray
+    final_state: npt.NDArray[np.complex128]
+
+    def radial_at_ground(self, phi: float) -> FloatArray:
+        """w seen at the ground-fixed angle φ (rad) over time: the band-limited interpolation of each
+        record at the material angle θ = φ − Ωt (exact when n_points > 2·max_order), m."""
+        n = self.theta.size
+        coeff = np.fft.rfft(self.radial, axis=1) / n
+        k = np.arange(coeff.shape[1])
+        weight = np.where((k == 0) | (2 * k == n), 1.0, 2.0)
+        theta = phi - self.spin * self.t
+        return np.asarray(np.real(np.sum(weight * coeff * np.exp(1j * np.outer(theta, k)), axis=1)))
+
+
+# ---- the comparison with the paper's stationary ring ---------------------------------------------
+def _stationary_speeds(tyre: Tyre, orders: Sequence[int]) -> FloatArray:
+    from .modal import modes
+
+    m = modes(tyre)
+    return np.array([m.wave_speed[m.index_of(n)] for n in orders])
+
+
+def comparison_table(
+    tyre: Tyre,
+    orders: Sequence[int] = range(1, 10),
+    shares: Sequence[float] = (0.0, 0.5, 1.0),
+) -> dict[str, Any]:
+    """Standing-wave speed of each order (m/s): the paper's stationary ring with a moving load, the
+    rotating ring radial only without centrifugal tension, and the full rotating ring at each
+    centrifugal share α (and at the share consistent with its statics)."""
+    ks = list(orders)
+    out: dict[str, Any] = {"orders": ks, "stationary": _stationary_speeds(tyre, ks)}
+    radial = RotatingTyre.from_tyre(tyre, radial_only=True, centrifugal_tension_share=0.0)
+    out["radial_only"] = np.array([radial.standing_speed(n) for n in ks])
+    full = RotatingTyre.from_tyre(tyre)
+    out["consistent_share"] = full.centrifugal_share
+    out["rotating"] = {}
+    for a in [*shares, full.centrifugal_share]:
+        rt = full.replace(centrifugal_tension_share=float(a))
+        out["rotating"][float(a)] = np.array([rt.standing_speed(n) for n in ks])
+    return out
+
+
+def plot_rotating_comparison(
+    tyre: Tyre | None = None,
+    *,
+    speeds_kmh: Sequence[float] | npt.ArrayLike = (0, 50, 100, 150, 200, 250),
+    orders: Sequence[int] = range(1, 10),
+    shares: Sequence[float] = (0.0, 0.5, 1.0),
+    fig: Figure | None = None,
+) -> Figure:
+    """The rotating ring against the paper's stationary ring with a moving load, as a figure.
+
+    Left: the standing-wave speed of each order: the stationary model (V_n = R ω_n/n), the rotating
+    ring radial only and without centrifugal tension (which agrees with it up to the centripetal
+    softening μΩ²), and the full rotating ring for several shares α of the centrifugal hoop tension
+    the belt carries. Right: ground-frame frequencies of the radial branch (forward and backward)
+    against rolling speed; a backward wave reaching 0 Hz is a standing wave. Agg-safe: uses the
+    Figure API only and shows nothing.
+
+    Example:
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> fig = plot_rotating_comparison()
+        >>> len(fig.axes)
+        2
+    """
+    from matplotlib.figure import Figure
+
+    tyre = Tyre.preset("pirelli-175-70-r13") if tyre is None else tyre
+    fig = Figure(figsize=(11, 4.5)) if fig is None else fig
+    ax1, ax2 = fig.subplots(1, 2)
+    table = comparison_table(tyre, orders, shares)
+    ks = np.array(table["orders"])
+    ax1.plot(ks, 3.6 * table["stationary"], "ko-", label="stationary ring, moving load (paper)")
+    ax1.plot(ks, 3.6 * table["radial_only"], "s--", color="0.5", label="rotating, radial only, α = 0")
+    for a, v in table["rotating"].items():
+        label = f"rotating ring, α = {a:.3g}" + (" (consistent)" if a == table["consistent_share"] else "")
+        finite = np.isfinite(v)
+        ax1.plot(ks[finite], 3.6 * v[finite], "^-", label=label)
+    ax1.set_xlabel("order n")
+    ax1.set_ylabel("standing-wave speed, km/h")
+    ax1.set_ylim(0, 3.6 * 2.5 * float(np.nanmax(table["stationary"][ks >= 2])))
+    ax1.set_title("critical speed of each order")
+    ax1.legend(fontsize=7)
+    v = np.asarray(speeds_kmh, dtype=np.float64)
+    grid = np.linspace(0.0, max(float(v.max()), 1.0), 60)
+    rt = RotatingTyre.from_tyre(tyre)
+    show = [n for n in (2, 3, 4, 6) if n <= rt.max_order]
+    data = [rt.modes(s / 3.6, orders=show) for s in grid]
+    for j, n in enumerate(show):
+        line = ax2.plot(grid, [d.ground_forward_hz[j, 0] for d in data], label=f"n = {n} forward")
+        ax2.plot(
+            grid,
+            [d.ground_backward_hz[j, 0] for d in data],
+            "--",
+            color=line[0].get_color(),
+            label="backward",
+        )
+    ax2.axhline(0.0, color="k", lw=0.8)
+    ax2.set_xlabel("rolling speed, km/h")
+    ax2.set_ylabel("ground-frame frequency, Hz")
+    ax2.set_title(f"rotating ring (α = {rt.centrifugal_share:.3f}), radial branch")
+    ax2.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,246 @@
+"""The rotating ring (docs/rotating.md): rest limit, Bryan's effect, the Hamiltonian, forward/backward
+splitting and the ground-frame Doppler shift, rolling against the stationary ring, bad input."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+
+import numpy as np
+import pytest
+
+import tyre_ring as tr
+from tyre_ring.cli import main
+from tyre_ring.rotating import comparison_table, plot_rotating_comparison
+
+PRESET = tr.Tyre.preset("pirelli-175-70-r13")
+
+
+@pytest.fixture(scope="module")
+def rt() -> tr.RotatingTyre:
+    return tr.RotatingTyre.from_tyre(PRESET)
+
+
+def test_rest_limit_is_continuous(rt: tr.RotatingTyre) -> None:
+    still = rt.modes(0.0, orders=range(1, 7))
+    np.testing.assert_allclose(still.forward_hz, still.backward_hz, rtol=1e-9)
+    errors = []
+    for v in (1.0, 0.1, 0.01, 0.001):
+        m = rt.modes(v, orders=range(1, 7))
+        err = np.abs(np.concatenate([m.forward_hz - still.forward_hz, m.backward_hz - still.backward_hz]))
+        errors.append(err.max())
+    assert all(b < a for a, b in itertools.pairwise(errors))
+    assert errors[-1] < 1e-3 * errors[0] * 1.01  # linear in the speed
+
+
+def test_radial_only_at_rest_is_the_string_of_the_paper() -> None:
+    radial = tr.RotatingTyre.from_tyre(PRESET, radial_only=True)
+    fine = PRESET.with_elements(4096)  # the continuum the lattice discretises
+    m = tr.modes(fine)
+    expect = [m.damped_frequency_hz[m.index_of(n)] for n in range(1, 10)]
+    got = radial.modes(0.0, orders=range(1, 10)).forward_hz[:, 0]
+    np.testing.assert_allclose(got, expect, rtol=1e-5)
+
+
+def test_preset_like_ring_matches_the_presets_frequencies(rt: tr.RotatingTyre) -> None:
+    m = tr.modes(PRESET)
+    expect = np.array([m.frequency_hz[m.index_of(n)] for n in range(1, 10)])
+    got = rt.modes(0.0, orders=range(1, 10)).forward_hz[:, 0]
+    assert np.max(np.abs(got / expect - 1)) < 0.05
+
+
+@pytest.mark.parametrize("foundation", [False, True])
+def test_bryan_precession(foundation: bool) -> None:
+    ring = tr.RotatingTyre(
+        membrane_stiffness=1e11,  # inextensible
+        bending_stiffness=50.0,
+        pretension=5e3 if foundation else 0.0,
+        radial_stiffness=6e5 if foundation else 0.0,
+        tangential_stiffness=3e5 if foundation else 0.0,
+        radial_damping=0.0,
+        tangential_damping=0.0,
+        belt_damping=0.0,
+    )
+    speed = 1.0  # Ω = 3.3 rad/s, small against every frequency
+    m = ring.modes(speed, orders=range(2, 6))
+    n = m.order
+    rate = (m.forward_hz[:, 0] - m.backward_hz[:, 0]) * 2 * math.pi / (2 * n)  # of the standing pattern
+    bryan = -2 * m.spin / (n**2 + 1)  # against the rotation, relative to the ring
+    np.testing.assert_allclose(rate, bryan, rtol=0.03)
+    assert rate[0] == pytest.approx(-0.4 * m.spin, rel=0.03)
+
+
+@pytest.mark.parametrize("integrator", ["midpoint", "exact"])
+def test_hamiltonian_is_conserved_without_damping(rt: tr.RotatingTyre, integrator: str) -> None:
+    ring = rt.replace(radial_damping=0.0, tangential_damping=0.0, belt_damping=0.0)
+    run = ring.simulate(
+        tr.Hammer(element=0, impulse=0.05), 0.05, speed=200 / 3.6, integrator=integrator, record_every=25
+    )
+    h = run.hamiltonian
+    assert h[0] > 0
+    assert np.max(np.abs(h / h[0] - 1)) < 1e-9
+    # the ring did move (and energy sloshed between radial and tangential motion)
+    assert np.ptp(run.radial[:, 0]) > 0 and np.ptp(run.tangential[:, 10]) > 0
+    # with damping it decays
+    damped = rt.simulate(tr.Hammer(impulse=0.05), 0.05, speed=200 / 3.6, record_every=25)
+    assert damped.hamiltonian[-1] < 0.5 * damped.hamiltonian[0]
+
+
+def _peak_hz(signal: np.ndarray, dt: float, near: float) -> float:
+    """The frequency of the spectral peak nearest ``near`` (Hz), refined by a parabola."""
+    x = signal * np.hanning(signal.size)
+    spec = np.abs(np.fft.rfft(x, 16 * signal.size))
+    f = np.fft.rfftfreq(16 * signal.size, dt)
+    window = np.abs(f - near) < 8.0
+    i = np.flatnonzero(window)[np.argmax(spec[window])]
+    a, b, c = np.log(spec[i - 1 : i + 2])
+    return float(f[i] + 0.5 * (a - c) / (a - 2 * b + c) * (f[1] - f[0]))
+
+
+def test_splitting_and_ground_frame_doppler(rt: tr.RotatingTyre) -> None:
+    ring = rt.replace(radial_damping=0.0, tangential_damping=0.0, belt_damping=0.0)
+    speed, n = 100 / 3.6, 3
+    m = ring.modes(speed, orders=[n])
+    fwd, bwd = m.forward_hz[0, 0], m.backward_hz[0, 0]
+    shift = n * m.spin / (2 * math.pi)
+    assert bwd > fwd  # Coriolis: the backward wave is faster in the rotating frame
+    assert m.ground_forward_hz[0, 0] == pytest.approx(fwd + shift)
+    assert m.ground_backward_hz[0, 0] == pytest.approx(bwd - shift)
+    # a standing radial shape of order 3 splits into both waves; a point on the belt sees fwd and bwd,
+    # a point fixed on the ground sees them shifted by ±nΩ
+    run = ring.simulate(tr.ModeShape(order=n, amplitude=1e-3), 0.5, speed=speed, dt=2e-5, record_every=5)
+    dt = run.t[1] - run.t[0]
+    on_belt = run.radial[:, 0]
+    on_ground = run.radial_at_ground(0.0)
+    assert _peak_hz(on_belt, dt, fwd) == pytest.approx(fwd, abs=0.3)
+    assert _peak_hz(on_belt, dt, bwd) == pytest.approx(bwd, abs=0.3)
+    assert _peak_hz(on_ground, dt, fwd + shift) == pytest.approx(fwd + shift, abs=0.3)
+    assert _peak_hz(on_ground, dt, bwd - shift) == pytest.approx(bwd - shift, abs=0.3)
+
+
+def test_standing_speed_is_where_the_backward_wave_stops_in_the_ground_frame() -> None:
+    ring = tr.RotatingTyre(
+        centrifugal_tension_share=0.0, radial_damping=0.0, tangential_damping=0.0, belt_damping=0.0
+    )
+    for n in (3, 5, 8):
+        v = ring.standing_speed(n)
+        m = ring.modes(v, orders=[n])
+        assert abs(m.ground_backward_hz[0, 0]) < 1e-6 * m.backward_hz[0, 0]
+
+
+def test_comparison_with_the_stationary_ring() -> None:
+    c = comparison_table(PRESET)
+    orders = np.array(c["orders"])
+    # radial only, no centrifugal tension: the stationary ring's speeds up to the centripetal term,
+    # V_rot/V_stat = n/√(n² + 1) against the continuum
+    fine = PRESET.with_elements(4096)
+    m = tr.modes(fine)
+    stat = np.array([m.wave_speed[m.index_of(n)] for n in orders])
+    np.testing.assert_allclose(c["radial_only"], stat * orders / np.sqrt(orders**2 + 1), rtol=1e-5)
+    # the full ring without centrifugal tension keeps the paper's critical speed within a few %
+    full0 = c["rotating"][0.0]
+    assert min(full0) == pytest.approx(tr.critical_speed(PRESET), rel=0.05)
+    # the belt's share of the centrifugal tension raises it, ~1/√(1 − α) for the nearly inextensible belt
+    assert min(c["rotating"][0.5]) == pytest.approx(min(full0) / math.sqrt(0.5), rel=0.05)
+    # with all of it the standing speed moves to the belt's membrane wave speed √(EA/μ)
+    rt = tr.RotatingTyre.from_tyre(PRESET)
+    assert min(c["rotating"][1.0]) == pytest.approx(
+        math.sqrt(rt.membrane_stiffness / rt.mass_per_length), rel=0.02
+    )
+
+
+def test_inextensible_ring_with_full_centrifugal_tension_never_stands() -> None:
+    ring = tr.RotatingTyre(membrane_stiffness=1e13, centrifugal_tension_share=1.0)
+    assert ring.critical_speed() > 1e4
+
+
+def test_steady_wave_matches_time_stepping() -> None:
+    ring = tr.RotatingTyre(centrifugal_tension_share=0.0, max_order=24, radial_damping=150.0)
+    speed = 120 / 3.6
+    wave = ring.steady_wave(speed)
+    assert not wave.standing_wave
+    assert wave.radial[np.argmin(np.abs(wave.alpha))] == pytest.approx(-wave.depth, rel=0.3)
+    run = ring.simulate(
+        tr.MovingLoad(speed=speed, mode="force", load=wave.load, load_ramp=0.02),
+        0.3,
+        n_points=180,
+        record_every=50,
+    )
+    got = run.radial_at_ground(0.0)[-1]
+    centre = wave.radial[np.argmin(np.abs(wave.alpha))]
+    assert got == pytest.approx(centre, rel=0.02)
+
+
+def test_steady_wave_above_the_critical_speed() -> None:
+    ring = tr.RotatingTyre(centrifugal_tension_share=0.0)
+    wave = ring.steady_wave(250 / 3.6)
+    assert wave.standing_wave
+    assert 2 <= wave.dominant_order <= 9
+    consistent = tr.RotatingTyre()
+    assert not consistent.steady_wave(250 / 3.6).standing_wave
+
+
+def test_figure_is_agg_safe() -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    fig = plot_rotating_comparison(PRESET, speeds_kmh=[0, 100, 250])
+    assert len(fig.axes) == 2
+
+
+def test_cli_modes_rotating(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["modes", "--rotating", "--speed-kmh", "100", "--orders", "1-6", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["orders"] == [1, 2, 3, 4, 5, 6]
+    f, b = np.array(data["forward_hz"]), np.array(data["backward_hz"])
+    shift = np.arange(1, 7) * (100 / 3.6 / 0.3) / (2 * math.pi)
+    np.testing.assert_allclose(data["ground_forward_hz"], f + shift)
+    np.testing.assert_allclose(data["ground_backward_hz"], b - shift)
+    assert main(["modes", "--rotating", "--speed-kmh", "50"]) == 0
+    assert "forward" in capsys.readouterr().out
+    assert main(["modes", "--rotating", "--speed-kmh", "-1"]) == 2
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {"diameter": 0.0},
+        {"mass_per_length": -1.0},
+        {"radial_stiffness": float("nan")},
+        {"membrane_stiffness": -5.0},
+        {"centrifugal_tension_share": 1.5},
+        {"centrifugal_tension_share": -0.1},
+        {"max_order": 0},
+        {"max_order": 2.5},
+        {"radial_only": "yes"},
+        {
+            "pretension": 0.0,
+            "membrane_stiffness": 0.0,
+            "radial_stiffness": 0.0,
+            "tangential_stiffness": 0.0,
+        },
+    ],
+)
+def test_bad_parameters_are_refused(changes: dict[str, object]) -> None:
+    with pytest.raises(tr.InvalidParameterError):
+        tr.RotatingTyre(**changes)  # type: ignore[arg-type]
+
+
+def test_bad_calls_are_refused() -> None:
+    ring = tr.RotatingTyre()
+    bad = [
+        lambda: ring.modes(-1.0),
+        lambda: ring.modes(float("nan")),
+        lambda: ring.modes(10.0, orders=[99]),
+        lambda: ring.simulate(tr.Hammer(), 0.01, integrator="euler"),
+        lambda: ring.simulate(tr.Hammer(), -1.0),
+        lambda: ring.simulate(tr.Hammer(), 0.01, dt=0.0),
+        lambda: ring.simulate(tr.Hammer(element=500), 0.01),
+        lambda: ring.simulate(tr.MovingLoad(speed=30.0), 0.01),  # prescribed contact
+        lambda: ring.steady_wave(0.0),
+        lambda: tr.RotatingTyre.from_tyre(PRESET, tangential_ratio=-1.0),
+    ]
+    for call in bad:
+        with pytest.raises(tr.InvalidParameterError):
+            call()
