@@ -132,3 +132,46 @@ def test_bad_input(tyre: tr.Tyre, hit_run: tr.Run, tmp_path: Path) -> None:
     for args, kwargs, match in cases:
         with pytest.raises(InvalidParameterError, match=match):
             animate.ring(*args, **kwargs)  # type: ignore[arg-type]
+
+
+@pytest.fixture(scope="module")
+def roll_run(tyre: tr.Tyre) -> tr.Run:
+    """230 km/h, the force footprint, 8 snapshots over the last 70 ms of 0.2 s."""
+    return tr.simulate(
+        tyre, tr.MovingLoad(230 / 3.6, mode="force"), duration=0.2, snapshot_every=500, record_every=10_000
+    )
+
+
+def test_rolling_run_in_the_load_frame(tyre: tr.Tyre, roll_run: tr.Run, tmp_path: Path) -> None:
+    wave = tr.steady_wave(tyre, 230 / 3.6)
+    out = animate.ring(roll_run, tmp_path / "roll.gif", size_px=200, steady_profile=wave.profile)
+    n, size, _ = gif_frames(out.path)
+    assert n == out.n_frames == roll_run.snapshots.shape[0] and size == (200, 200)
+    with Image.open(out.path) as im:
+        im.seek(n - 2)
+        a = np.asarray(im.convert("L"), dtype=np.float64)
+        im.seek(n - 1)
+        b = np.asarray(im.convert("L"), dtype=np.float64)
+    assert np.mean(b < 200) > 0.01
+    # the steady wave stands still in the load frame: the last two frames differ only in the tread
+    # dots, the clock and the progress bar, far less than in the ground frame
+    g = animate.ring(roll_run, tmp_path / "ground.gif", size_px=200, view="ground")
+    with Image.open(g.path) as im:
+        im.seek(n - 2)
+        ga = np.asarray(im.convert("L"), dtype=np.float64)
+        im.seek(n - 1)
+        gb = np.asarray(im.convert("L"), dtype=np.float64)
+    assert np.mean(np.abs(a - b) > 30) < 0.5 * np.mean(np.abs(ga - gb) > 30)
+
+
+def test_rolling_options_are_checked(
+    tyre: tr.Tyre, hit_run: tr.Run, roll_run: tr.Run, tmp_path: Path
+) -> None:
+    with pytest.raises(InvalidParameterError, match="view must be"):
+        animate.ring(roll_run, tmp_path / "a.gif", view="side", size_px=SIZE)
+    with pytest.raises(InvalidParameterError, match="rolling run"):
+        animate.ring(hit_run, tmp_path / "a.gif", view="load", size_px=SIZE)
+    with pytest.raises(InvalidParameterError, match="steady_profile must be 72"):
+        animate.ring(roll_run, tmp_path / "a.gif", steady_profile=np.zeros(5), size_px=SIZE)
+    with pytest.raises(InvalidParameterError, match="load view"):
+        animate.ring(roll_run, tmp_path / "a.gif", view="ground", steady_profile=np.zeros(72), size_px=SIZE)

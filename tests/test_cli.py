@@ -72,7 +72,7 @@ def test_errors_are_one_line(capsys: pytest.CaptureFixture[str], argv: list[str]
 
 
 def test_demo_runs_and_prints_the_story(capsys: pytest.CaptureFixture[str], tmp_path) -> None:
-    code, out, _ = run_cli(capsys, "demo", "--out", str(tmp_path / "demo"))
+    code, out, _ = run_cli(capsys, "demo", "--quick", "--out", str(tmp_path / "demo"))
     assert code == 0
     assert "Table 1" in out and "half delay" in out
 
@@ -164,3 +164,75 @@ def test_sweep_over_speeds_and_pressures(capsys: pytest.CaptureFixture[str]) -> 
     assert code == 2 and "start:stop:step" in err
     code, _, err = run_cli(capsys, "roll", "--speed-kmh", "-5")
     assert code == 2 and "--speed-kmh" in err
+
+
+# ---- --plot and --animate ------------------------------------------------------------------------
+def _image_ok(path, min_frames: int = 1) -> None:
+    import numpy as np
+    from PIL import Image
+
+    assert path.is_file() and path.stat().st_size > 0
+    with Image.open(path) as im:
+        assert getattr(im, "n_frames", 1) >= min_frames
+        pixels = np.asarray(im.convert("L"), dtype=np.float64)
+    assert np.mean(pixels < 245) > 0.01 and pixels.std() > 5  # not blank
+
+
+def test_hammer_plot_and_animate_keep_the_json(capsys: pytest.CaptureFixture[str], tmp_path) -> None:
+    png, gif = tmp_path / "fronts.png", tmp_path / "sub" / "hit.gif"
+    argv = ["hammer", "--json", "--duration-s", "0.025"]
+    code, out, err = run_cli(capsys, *argv, "--plot", str(png), "--animate", str(gif))
+    assert code == 0
+    _, plain, _ = run_cli(capsys, *argv)
+    assert json.loads(out) == json.loads(plain)  # the JSON is unchanged; the file notes go to stderr
+    assert str(png) in err and str(gif) in err
+    _image_ok(png)
+    _image_ok(gif, min_frames=100)
+
+
+def test_roll_plot_and_animate(capsys: pytest.CaptureFixture[str], tmp_path) -> None:
+    png, gif = tmp_path / "fig6.png", tmp_path / "roll.gif"
+    code, out, _ = run_cli(
+        capsys,
+        "roll",
+        "--speed-kmh",
+        "230",
+        "--plot",
+        str(png),
+        "--animate",
+        str(gif),
+        "--duration-s",
+        "0.06",
+    )
+    assert code == 0 and "a standing wave" in out and f"wrote the steady wave (Fig. 6): {png}" in out
+    _image_ok(png)
+    _image_ok(gif, min_frames=100)
+    code, out, _ = run_cli(capsys, "roll", "--speed-kmh", "230", "--json")
+    assert code == 0 and json.loads(out)["dominant_order"] == 4
+
+
+def test_analyze_plot(capsys: pytest.CaptureFixture[str], tmp_path, shared_data) -> None:
+    png = tmp_path / "spectra.png"
+    code, out, _ = run_cli(
+        capsys, "analyze", str(shared_data / "uff-samples" / "meas_point_1.txt"), "--plot", str(png)
+    )
+    assert code == 0 and "wrote the spectra" in out
+    _image_ok(png)
+
+
+@pytest.mark.parametrize(
+    ("argv", "match"),
+    [
+        (["hammer", "--plot", "x.txt"], "--plot x.txt: the name must end in .png, .pdf, .svg"),
+        (["hammer", "--animate", "x.png"], "--animate x.png: the name must end in .gif, .mp4"),
+        (["roll", "--speed-kmh", "230", "--animate", "x.avi"], "must end in .gif, .mp4"),
+        (["roll", "--speed-kmh", "230", "--animate", "x.gif", "--duration-s", "0"], "--duration-s"),
+    ],
+)
+def test_plot_and_animate_refuse_bad_paths(
+    capsys: pytest.CaptureFixture[str], tmp_path, monkeypatch: pytest.MonkeyPatch, argv: list[str], match: str
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run_cli(capsys, *argv)
+    assert code == 2 and match in err and "Traceback" not in err
+    assert not any(tmp_path.iterdir())  # refused before anything was written

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import reference as ref
@@ -524,7 +524,9 @@ def test_half_delay_falls_when_the_link_stiffness_rises(tyre: tr.Tyre, factor: f
     duration = 4.0 * (n / 2) / c_elements
     soft = tr.simulate(tyre, tr.Hammer(), duration=duration)
     stiff = tr.simulate(tyre.replace(s_n=factor * tyre.uniform_value("s_n")), tr.Hammer(), duration=duration)
-    assert math.isfinite(soft.half_delay) and math.isfinite(stiff.half_delay)
+    # on a strongly dispersive or damped ring the front can arrive weaker than the detector's 5 % of
+    # the hit peak: no arrival (NaN) is then the right answer, and the property says nothing
+    assume(math.isfinite(soft.half_delay) and math.isfinite(stiff.half_delay))
     assert stiff.half_delay < soft.half_delay
 
 

@@ -331,3 +331,119 @@ def test_mode_shapes_have_n_waves(tyre: tr.Tyre, tmp_path: Path) -> None:
     assert frac > 0.03 and std > 10
     with pytest.raises(InvalidParameterError, match="empty"):
         plot.mode_shapes(tyre, [])
+
+
+# ---- rolling: Fig. 6, the response against speed, the critical speed against pressure ----------
+@pytest.fixture(scope="module")
+def waves(tyre: tr.Tyre) -> list[tr.SteadyWave]:
+    return [tr.steady_wave(tyre, v / 3.6) for v in (150.0, 230.0)]
+
+
+def test_fig6_draws_the_steady_wave_in_the_load_frame(
+    tyre: tr.Tyre, waves: list[tr.SteadyWave], tmp_path: Path
+) -> None:
+    below, above = waves
+    fig = plot.fig6_steady_wave(above, tyre, exaggeration=2.0)
+    ax = fig.axes[0]
+    xy = ax.lines[0].get_xydata()
+    # the model's profile at the element angles, contact centre (element 0) at the bottom
+    np.testing.assert_allclose(np.hypot(*xy[:-1].T), tyre.radius + 2.0 * above.profile, rtol=1e-12)
+    assert xy[0, 0] == pytest.approx(0.0, abs=1e-12) and xy[0, 1] < 0
+    assert xy[1, 0] > 0  # increasing θ (the direction the load moves, "ahead") is to the right
+    texts = {t.get_text() for t in ax.texts}
+    assert {"contact", "rotation", "travel", "behind", "ahead"} <= texts
+    title = ax.get_title()
+    assert "230 km/h, above the critical 196 km/h" in title and "order 4" in title
+    assert "no standing wave" in plot.fig6_steady_wave(below, tyre).axes[0].get_title()
+    frac, std = non_blank(fig, tmp_path / "fig6.png")
+    assert frac > 0.02 and std > 10
+    with pytest.raises(InvalidParameterError, match="SteadyWave"):
+        plot.fig6_steady_wave(above.profile, tyre)  # type: ignore[arg-type]
+    with pytest.raises(InvalidParameterError, match="the tyre has 71"):
+        plot.fig6_steady_wave(above, tyre.with_elements(71))
+
+
+def test_steady_wave_profiles_show_the_run_settled_on_the_wave(
+    tyre: tr.Tyre, waves: list[tr.SteadyWave], tmp_path: Path
+) -> None:
+    run = tr.simulate(
+        tyre, tr.MovingLoad(230 / 3.6, mode="force"), duration=0.3, snapshot_every=500, record_every=10_000
+    )
+    fig = plot.steady_wave_profiles(waves, runs=[None, run])
+    ax = fig.axes[0]
+    steady = lines_with_gid(fig, "steady")
+    assert len(steady) == 2 and len(lines_with_gid(fig, "run")) == 1
+    x_deg, y_mm = steady[1].get_xydata().T
+    np.testing.assert_allclose(y_mm, 1e3 * waves[1].evaluate(np.radians(x_deg)), rtol=1e-12)
+    a_run, x_run = lines_with_gid(fig, "run")[0].get_xydata().T
+    assert np.max(np.abs(x_run - 1e3 * waves[1].evaluate(np.radians(a_run)))) < 0.1 * 1e3 * waves[1].amplitude
+    assert ax.get_ylabel() == "radial displacement x [mm]" and "[°]" in ax.get_xlabel()
+    frac, _ = non_blank(fig, tmp_path / "profiles.png")
+    assert frac > 0.02
+    with pytest.raises(InvalidParameterError, match="one run per wave"):
+        plot.steady_wave_profiles(waves, runs=[run])
+
+
+def test_speed_response_is_the_sweep(tyre: tr.Tyre, tmp_path: Path) -> None:
+    sweep = tr.speed_sweep(tyre, np.arange(100.0, 301.0, 2.0) / 3.6)
+    fig = plot.speed_response(sweep, tyre=tyre)
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "rolling speed [km/h]" and ax.get_ylabel() == "amplitude [mm]"
+    (amp,) = lines_with_gid(fig, "amplitude")
+    np.testing.assert_allclose(amp.get_xdata(), 3.6 * sweep.speeds)
+    np.testing.assert_allclose(amp.get_ydata(), 1e3 * sweep.amplitude)
+    (behind,) = lines_with_gid(fig, "behind")
+    np.testing.assert_allclose(behind.get_ydata(), 1e3 * sweep.amplitude_behind)
+    v_cr = [ln.get_xdata()[0] for ln in ax.lines if ln.get_linestyle() == "--"]
+    assert v_cr == [pytest.approx(3.6 * tr.critical_speed(tyre))]
+    (onset,) = lines_with_gid(fig, "onset")
+    assert onset.get_xdata()[0] == pytest.approx(3.6 * sweep.onset_speed)
+    labels = {t.get_text() for t in ax.texts if t.get_gid() == "order-label"}
+    assert "n = 4" in labels and "n = 3" in labels  # the humps at 230 and 259 km/h
+    (top,) = ax.child_axes  # the wave speeds V_n of the orders, where each one resonates
+    assert top.get_xlabel() == "wave speed V_n of order n"
+    rows = [r for r in tr.wave_speed_table(tyre, range(2, 10)) if r.wave_speed_kmh <= 300]
+    np.testing.assert_allclose(top.get_xticks(), [r.wave_speed_kmh for r in rows])
+    frac, std = non_blank(fig, tmp_path / "speed.png")
+    assert frac > 0.02 and std > 10
+    with pytest.raises(InvalidParameterError, match="SpeedSweep"):
+        plot.speed_response([1.0, 2.0])  # type: ignore[arg-type]
+
+
+def test_critical_speed_vs_pressure_is_the_model(tyre: tr.Tyre, tmp_path: Path) -> None:
+    pressures = [1.5e5, 2.0e5, 2.5e5]
+    fig = plot.critical_speed_vs_pressure(tyre, pressures)
+    ax_v, ax_t = fig.axes[:2]
+    assert ax_v.get_xlabel() == "inflation pressure [MPa]" and ax_v.get_ylabel() == "speed [km/h]"
+    assert ax_t.get_ylabel() == "hammer half delay T [ms]"
+    (crit,) = lines_with_gid(fig, "critical")
+    np.testing.assert_allclose(crit.get_xdata(), [0.15, 0.2, 0.25])
+    expected = [3.6 * tr.critical_speed(tyre.at_pressure(p)) for p in pressures]
+    np.testing.assert_allclose(crit.get_ydata(), expected, rtol=1e-12)
+    (half,) = lines_with_gid(fig, "half-delay")
+    delays = [
+        1e3 * tr.simulate(tyre.at_pressure(p), tr.Hammer(), duration=0.06, sensors=[36]).half_delay
+        for p in pressures
+    ]
+    np.testing.assert_allclose(half.get_ydata(), delays, rtol=1e-9)
+    assert np.all(np.diff(crit.get_ydata()) > 0) and np.all(np.diff(half.get_ydata()) < 0)
+    assert len(lines_with_gid(fig, "paper")) == 2  # the paper's 14-17 ms and what it implies
+    frac, std = non_blank(fig, tmp_path / "pressure.png")
+    assert frac > 0.02 and std > 10
+    with pytest.raises(InvalidParameterError, match="positive pressures"):
+        plot.critical_speed_vs_pressure(tyre, [2e5, -1.0])
+
+
+def test_measured_spectra_mark_the_peaks_analyze_found(shared_data: Path, tmp_path: Path) -> None:
+    from tyre_ring.io import read_records
+
+    recs = read_records(shared_data / "uff-samples" / "meas_point_1.txt")
+    out = sig.analyze_records(recs)
+    fig = plot.measured_spectra(recs, out)
+    (peaks,) = lines_with_gid(fig, "peaks")
+    np.testing.assert_allclose(peaks.get_xdata(), out["peaks_hz"][0])
+    assert fig.axes[-1].get_xlabel() == "frequency [Hz]" and fig.axes[0].get_ylabel().startswith("dB re 1")
+    frac, std = non_blank(fig, tmp_path / "measured.png")
+    assert frac > 0.01 and std > 5
+    with pytest.raises(InvalidParameterError, match="Records"):
+        plot.measured_spectra(np.zeros(10))  # type: ignore[arg-type]

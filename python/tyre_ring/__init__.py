@@ -10,13 +10,14 @@ Example:
 
 from __future__ import annotations
 
-from . import io, measure, modal, rolling, signal
+from . import io, measure, modal, rolling, rotating, signal
 from ._core import __version__
 from .errors import DivergenceError, InvalidParameterError, TyreRingError, UnstableStepError
 from .identify import Identification, identify
 from .modal import Modes, critical_speed, modes, wave_speed_table
 from .model import Tyre, presets
 from .rolling import SpeedSweep, SteadyWave, speed_sweep, steady_wave
+from .rotating import RotatingTyre
 from .simulate import (
     BatchRun,
     Hammer,
@@ -39,6 +40,7 @@ __all__ = [
     "ModeShape",
     "Modes",
     "MovingLoad",
+    "RotatingTyre",
     "Run",
     "SpeedSweep",
     "SteadyWave",
@@ -55,6 +57,7 @@ __all__ = [
     "modes",
     "presets",
     "rolling",
+    "rotating",
     "signal",
     "simulate",
     "simulate_batch",

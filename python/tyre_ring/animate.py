@@ -50,11 +50,14 @@ from .plot import (
     _draw_contact,
     _draw_hammer,
     _draw_rotation,
+    _draw_travel,
     _ring_axes,
     _ring_xy,
+    _road_distance,
     auto_exaggeration,
+    patch_width_deg,
 )
-from .simulate import Hammer, Run
+from .simulate import Hammer, MovingLoad, Run
 
 __all__ = ["FORMATS", "AnimationFile", "frame_plan", "ring"]
 
@@ -282,8 +285,10 @@ def ring(
     contact_angle_deg: float | None = None,
     contact_width_deg: float | None = None,
     rotation: str | None = None,
-    zero_angle_deg: float = 90.0,
+    zero_angle_deg: float | None = None,
     size_px: int = 480,
+    view: str | None = None,
+    steady_profile: npt.ArrayLike | None = None,
 ) -> AnimationFile:
     """Animate the ring from snapshots into a GIF or MP4 (chosen by the suffix of ``path``).
 
@@ -304,8 +309,17 @@ def ring(
         snapshot_t: for an array source: the time of each snapshot, s (increasing).
         contact_angle_deg, contact_width_deg, rotation, zero_angle_deg: as in
             :func:`tyre_ring.plot.ring_shape` (a road line at the contact, a rotation arrow, where
-            element 0 sits on the page).
+            element 0 sits on the page; None: 90, the top, and -90 for a rolling run's ground view).
         size_px: width and height of the frames, pixels (even, 64..2000).
+        view: for a :class:`~tyre_ring.MovingLoad` run: ``"load"`` (default; the road fixed at the
+            bottom, the tyre turning clockwise through it and travelling to the right: a standing
+            wave stands still behind the contact) or ``"ground"`` (the paper's view: the ring still,
+            the contact running round it counter-clockwise). Four material points of the ring are
+            dots, so the turning shows; the current speed (the load ramps up) is on every frame.
+            A rolling run is best shown one frame per snapshot (``duration_s=None``): interpolating
+            between snapshots blurs a wave that moves with the load.
+        steady_profile: load view only: a steady profile (N,) in the load frame (contact centre at
+            element 0, e.g. ``tr.steady_wave(tyre, v).profile``) drawn dashed, for comparison.
 
     Returns:
         :class:`AnimationFile` (path, n_frames, fps, size).
@@ -338,6 +352,15 @@ def ring(
     if speed_kmh is not None and not (isinstance(speed_kmh, int | float) and math.isfinite(speed_kmh)):
         raise InvalidParameterError(f"speed_kmh must be a number, got {speed_kmh!r}")
     snaps, st, diameter, hit = _source(source, tyre, snapshot_t)
+    load = (
+        source.excitation if isinstance(source, Run) and isinstance(source.excitation, MovingLoad) else None
+    )
+    if view is not None and view not in ("load", "ground"):
+        raise InvalidParameterError(f"view must be 'load' or 'ground', got {view!r}")
+    if view is not None and load is None:
+        raise InvalidParameterError("view applies to a rolling run (a Run of tr.MovingLoad) only")
+    if load is not None and view is None:
+        view = "load"
     times, lower, upper, weight = frame_plan(st, fps=fps, duration_s=duration_s, every=every)
     radius = diameter / 2.0
     used = np.unique(np.concatenate([lower, upper]))
@@ -345,12 +368,39 @@ def ring(
     scale = auto_exaggeration(peak, radius) if exaggeration is None else float(exaggeration)
     if not (math.isfinite(scale) and scale > 0):
         raise InvalidParameterError(f"exaggeration must be positive, got {exaggeration!r}")
+    if zero_angle_deg is None:
+        zero_angle_deg = -90.0 if view == "ground" else 90.0
+    steady: FloatArray | None = None
+    if steady_profile is not None:
+        if view != "load":
+            raise InvalidParameterError("steady_profile is drawn in the load view of a rolling run only")
+        steady = np.asarray(steady_profile, dtype=np.float64)
+        if steady.shape != (snaps.shape[1],) or not np.all(np.isfinite(steady)):
+            raise InvalidParameterError(
+                f"steady_profile must be {snaps.shape[1]} finite displacements, got shape {steady.shape}"
+            )
+    # a rolling run: the contact's angle and the speed at each frame
+    contact_deg = np.zeros(times.size)
+    speed_now = np.zeros(times.size)
+    if load is not None:
+        assert isinstance(source, Run)
+        phi = np.asarray(source.snapshot_load_angle, dtype=np.float64)
+        rate = np.gradient(phi, st) if st.size > 1 else np.full(st.size, load.speed / radius)
+        contact_deg = np.degrees((1.0 - weight) * phi[lower] + weight * phi[upper])
+        speed_now = 3.6 * radius * ((1.0 - weight) * rate[lower] + weight * rate[upper])
     if title is None and isinstance(source, Run):
         exc = source.excitation
-        title = {
-            "Hammer": f"hammer hit on element {hit}",
-            "ModeShape": f"mode of order {getattr(exc, 'order', '?')}",
-        }.get(type(exc).__name__, "ring")
+        if load is not None:
+            title = (
+                f"rolling at {3.6 * load.speed:.0f} km/h: road fixed, tyre turning"
+                if view == "load"
+                else f"rolling at {3.6 * load.speed:.0f} km/h: ring still, contact moving"
+            )
+        else:
+            title = {
+                "Hammer": f"hammer hit on element {hit}",
+                "ModeShape": f"mode of order {getattr(exc, 'order', '?')}",
+            }.get(type(exc).__name__, "ring")
 
     dpi = 100
     fig = Figure(figsize=(size_px / dpi, size_px / dpi), dpi=dpi)
@@ -361,39 +411,89 @@ def ring(
     ref = _circle_xy(radius)
     ax.plot(ref[:, 0], ref[:, 1], color=COLORS["reference"], linewidth=0.8, linestyle="--")
     ax.add_patch(patches.Circle((0, 0), _RIM_FRACTION * radius, facecolor="#eef0f2", edgecolor=COLORS["rim"]))
-    if contact_angle_deg is not None:
+    road_line = None
+    if load is not None:
+        width = patch_width_deg(load.depth_for(radius), radius)
+        if view == "load":
+            # the road tangent to the drawn ring at its farthest reach toward the road over all frames
+            road = max(
+                _road_distance(_ring_xy(prof, radius, scale, -90.0 - contact_deg[k]), -90.0)
+                for k, prof in enumerate(_frames(snaps, lower, upper, weight))
+            )
+            _draw_contact(ax, road, -90.0, width)
+            _draw_rotation(ax, radius, "cw")
+            _draw_travel(ax, radius, -road)
+            if steady is not None:
+                sxy = _ring_xy(steady, radius, scale, -90.0)
+                ax.plot(sxy[:, 0], sxy[:, 1], color=COLORS["paper"], linewidth=1.0, linestyle="--")
+                ax.text(0.98, 0.91, "dashed: steady state", transform=ax.transAxes, fontsize=_SMALL - 1,
+                        ha="right", va="top", color=COLORS["paper"])  # fmt: skip
+        else:
+            _draw_rotation(ax, radius, "ccw", text="contact moves")
+            (road_line,) = ax.plot([], [], color=COLORS["ink"], linewidth=2.2, solid_capstyle="butt",
+                                   animated=True)  # fmt: skip
+    elif contact_angle_deg is not None:
         _draw_contact(ax, radius, zero_angle_deg + contact_angle_deg, contact_width_deg)
     if rotation is not None:
         _draw_rotation(ax, radius, "ccw" if rotation == "ccw" else "cw")
     if hit is not None:
         _draw_hammer(ax, radius * (1.0 + _EXCURSION), zero_angle_deg + 360.0 * hit / snaps.shape[1])
-    ax.text(0.02, 0.02, f"radial ×{scale:.3g}", transform=ax.transAxes, fontsize=_SMALL, color="#555555")
-    _ring_axes(ax, radius * (1.0 + _EXCURSION) * 1.25)
+    ax.text(0.02, 0.91 if view == "load" else 0.02, f"radial ×{scale:.3g}", transform=ax.transAxes,
+            fontsize=_SMALL, color="#555555", va="top" if view == "load" else "baseline")  # fmt: skip
+    _ring_axes(ax, radius * (1.0 + _EXCURSION) * (1.36 if view == "load" else 1.25))
     (line,) = ax.plot([], [], color=COLORS["model"], linewidth=2.0, solid_capstyle="round", animated=True)
+    n_el = snaps.shape[1]
+    marked = np.arange(4) * n_el // 4
+    dots = touch = None
+    if view == "load":  # four material points: the tyre turns through the standing wave
+        (dots,) = ax.plot([], [], "o", color=COLORS["ink"], markersize=4.5, animated=True)
+    elif view == "ground":  # the contact point
+        (touch,) = ax.plot([], [], "o", color=COLORS["mark"], markersize=5, animated=True)
     clock = ax.text(0.02, 0.98, "", transform=ax.transAxes, fontsize=_FONT, va="top", animated=True)
+    speed_text = None
     if speed_kmh is not None:
         ax.text(
             0.98, 0.98, f"V = {speed_kmh:.0f} km/h", transform=ax.transAxes, fontsize=_FONT,
             va="top", ha="right", color=COLORS["mark"],
         )  # fmt: skip
+    elif load is not None:
+        speed_text = ax.text(0.98, 0.98, "", transform=ax.transAxes, fontsize=_FONT, va="top", ha="right",
+                             color=COLORS["mark"], animated=True)  # fmt: skip
     progress = ax.plot([0.0, 0.0], [0.004, 0.004], transform=ax.transAxes, color=COLORS["mark"],
                        linewidth=2.0, animated=True)[0]  # fmt: skip
     canvas.draw()
     background = canvas.copy_from_bbox(fig.bbox)
-    width, height = canvas.get_width_height()
+    width_px, height_px = canvas.get_width_height()
     fmt = _time_format(times)
-    writer = _Writer(target, float(fps), width, height)
+    writer = _Writer(target, float(fps), width_px, height_px)
     n_frames = 0
     span = float(times[-1] - times[0]) if times.size > 1 else 0.0
+    moving: list[Any] = [
+        a for a in (line, dots, road_line, touch, clock, speed_text, progress) if a is not None
+    ]
     try:
         for k, profile in enumerate(_frames(snaps, lower, upper, weight)):
             canvas.restore_region(background)
-            xy = _ring_xy(profile, radius, scale, zero_angle_deg)
+            zero = -90.0 - contact_deg[k] if view == "load" else zero_angle_deg
+            xy = _ring_xy(profile, radius, scale, zero)
             line.set_data(xy[:, 0], xy[:, 1])
+            if dots is not None:
+                dots.set_data(xy[marked, 0], xy[marked, 1])
+            if road_line is not None:
+                a = math.radians(zero_angle_deg + contact_deg[k])
+                normal = np.array([math.cos(a), math.sin(a)])
+                centre = normal * _road_distance(xy, zero_angle_deg + contact_deg[k])
+                tangent = np.array([-normal[1], normal[0]]) * 0.3 * radius
+                road_line.set_data([centre[0] - tangent[0], centre[0] + tangent[0]],
+                                   [centre[1] - tangent[1], centre[1] + tangent[1]])  # fmt: skip
+                if touch is not None:
+                    touch.set_data([centre[0]], [centre[1]])
             clock.set_text(f"t = {fmt.format(1e3 * times[k])} ms")
+            if speed_text is not None:
+                speed_text.set_text(f"V = {speed_now[k]:.0f} km/h")
             frac = (float(times[k] - times[0]) / span) if span > 0 else 1.0
             progress.set_xdata([0.0, frac])
-            for artist in (line, clock, progress):
+            for artist in moving:
                 fig.draw_artist(artist)
             writer.add(np.asarray(canvas.buffer_rgba()))
             n_frames += 1
@@ -401,4 +501,6 @@ def ring(
     except BaseException:
         writer.abort()
         raise
-    return AnimationFile(path=target, n_frames=n_frames, fps=float(fps), width_px=width, height_px=height)
+    return AnimationFile(
+        path=target, n_frames=n_frames, fps=float(fps), width_px=width_px, height_px=height_px
+    )

@@ -18,7 +18,7 @@ from .modal import critical_speed, modes, wave_speed_table
 from .model import Tyre, presets
 from .rolling import SteadyWave, speed_sweep, steady_wave
 from .signal import analyze_records
-from .simulate import Hammer, simulate
+from .simulate import Excitation, Hammer, MovingLoad, Run, simulate
 
 DEFAULT_TYRE = "pirelli-175-70-r13"
 
@@ -77,8 +77,51 @@ def _print_modes(data: dict[str, Any]) -> None:
     print(f"critical speed over the resolved orders: {data['critical_speed_kmh']:.1f} km/h")
 
 
+def _rotating_modes_data(tyre: Tyre, orders: Sequence[int], speed_kmh: float) -> dict[str, Any]:
+    from .rotating import RotatingTyre
+
+    rt = RotatingTyre.from_tyre(tyre)
+    m = rt.modes(speed_kmh / 3.6, orders)
+    return {
+        "tyre": tyre.name,
+        "speed_kmh": speed_kmh,
+        "centrifugal_tension_share": rt.centrifugal_share,
+        "orders": [int(n) for n in m.order],
+        "forward_hz": [float(f) for f in m.forward_hz[:, 0]],
+        "backward_hz": [float(f) for f in m.backward_hz[:, 0]],
+        "ground_forward_hz": [float(f) for f in m.ground_forward_hz[:, 0]],
+        "ground_backward_hz": [float(f) for f in m.ground_backward_hz[:, 0]],
+        "critical_speed_kmh": rt.critical_speed() * 3.6,
+    }
+
+
+def _print_rotating_modes(data: dict[str, Any]) -> None:
+    print(
+        f"rotating ring at {data['speed_kmh']:g} km/h (centrifugal tension share "
+        f"{data['centrifugal_tension_share']:.3f}); radial branch, Hz"
+    )
+    print(f"{'order':>5}  {'forward':>9}  {'backward':>9}  {'ground fwd':>10}  {'ground bwd':>10}")
+    for row in zip(
+        data["orders"],
+        data["forward_hz"],
+        data["backward_hz"],
+        data["ground_forward_hz"],
+        data["ground_backward_hz"],
+        strict=True,
+    ):
+        print(f"{row[0]:>5}  {row[1]:>9.1f}  {row[2]:>9.1f}  {row[3]:>10.1f}  {row[4]:>10.1f}")
+    print(f"standing-wave (critical) speed over orders 1-9: {data['critical_speed_kmh']:.1f} km/h")
+
+
 def cmd_modes(args: argparse.Namespace) -> int:
     tyre = _tyre(args.tyre)
+    if getattr(args, "rotating", False):
+        data = _rotating_modes_data(tyre, _int_list(args.orders, "--orders"), args.speed_kmh)
+        if args.json:
+            _print_json(data)
+        else:
+            _print_rotating_modes(data)
+        return 0
     data = _modes_data(tyre, _int_list(args.orders, "--orders"))
     if args.json:
         _print_json(data)
@@ -87,7 +130,7 @@ def cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
-def _hammer_run(args: argparse.Namespace) -> Any:
+def _hammer_run(args: argparse.Namespace, snapshot_every: int | None = None) -> Run:
     tyre = _tyre(args.tyre)
     sensors = _int_list(args.sensors, "--sensors") if args.sensors else None
     return simulate(
@@ -97,6 +140,7 @@ def _hammer_run(args: argparse.Namespace) -> Any:
         dt=args.dt_s,
         integrator=args.integrator,
         sensors=sensors,
+        snapshot_every=snapshot_every,
     )
 
 
@@ -112,28 +156,90 @@ def _print_hammer(summary: dict[str, Any]) -> None:
         print(f"front speed (least squares over the sensors): {summary['front_speed_kmh']:.1f} km/h")
 
 
+#: Figure formats ``--plot`` writes (by the suffix) and animation formats of ``--animate``.
+PLOT_SUFFIXES = (".png", ".pdf", ".svg")
+ANIMATION_SUFFIXES = (".gif", ".mp4")
+
+
+def _output(path: Path | None, suffixes: Sequence[str], flag: str) -> Path | None:
+    """Check an output file's suffix before any work is done; create its folder."""
+    if path is None:
+        return None
+    if path.suffix.lower() not in suffixes:
+        raise InvalidParameterError(
+            f"{flag} {path}: the name must end in {', '.join(suffixes)} (the suffix picks the format)"
+        )
+    if path.exists() and path.is_dir():
+        raise InvalidParameterError(f"{flag} {path}: is a folder, give a file name")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def _visual_modules() -> tuple[Any, Any]:
+    """tyre_ring.plot and tyre_ring.animate, or a clear error without the plot extra."""
+    try:
+        from . import animate, plot
+    except ImportError as exc:
+        raise InvalidParameterError(
+            f"figures and animations need matplotlib and pillow ({exc.name} is missing): "
+            "pip install 'tyre-ring[plot]'"
+        ) from None
+    return plot, animate
+
+
+def _wrote(path: Path, what: str, to_stderr: bool) -> None:
+    """Say where a file went: on stdout, or on stderr when stdout carries JSON."""
+    print(f"wrote {what}: {path}", file=sys.stderr if to_stderr else sys.stdout)
+
+
+def _default_dt(tyre: Tyre, excitation: Excitation, dt: float | None) -> float:
+    """The step a run of this tyre and excitation takes (dt=None: the kernel's safe default)."""
+    if dt is not None:
+        return dt
+    return simulate(tyre, excitation, duration=1e-3, record_every=10_000).dt
+
+
 def cmd_hammer(args: argparse.Namespace) -> int:
-    run = _hammer_run(args)
+    plot_path = _output(args.plot, PLOT_SUFFIXES, "--plot")
+    anim_path = _output(args.animate, ANIMATION_SUFFIXES, "--animate")
+    if plot_path is None and anim_path is None:
+        run = _hammer_run(args)
+    else:
+        plot, animate = _visual_modules()
+        # the same run with snapshots of the whole ring (they do not change the stepping), at most ~400
+        tyre = _tyre(args.tyre)
+        hammer = Hammer(element=args.element, impulse=args.impulse_ns, duration=args.pulse_s)
+        steps = args.duration_s / _default_dt(tyre, hammer, args.dt_s)
+        run = _hammer_run(args, snapshot_every=max(1, math.ceil(steps / 400)))
     summary = run.summary()
     if args.json:
         _print_json(summary)
     else:
         _print_hammer(summary)
+    if plot_path is not None:
+        plot.fig2_wave_fronts(run).savefig(plot_path, dpi=150)
+        _wrote(plot_path, "the wave fronts (Fig. 2)", args.json)
+    if anim_path is not None:
+        out = animate.ring(run, anim_path, fps=25, duration_s=4.0)
+        _wrote(anim_path, f"the animation ({out.n_frames} frames)", args.json)
     return 0
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
+    _visual_modules()
+    from .report import build_report
+
     tyre = Tyre.preset(DEFAULT_TYRE)
-    print(f"tyre-ring {__version__} demo: {tyre.name} ({presets()[DEFAULT_TYRE]})\n")
-    print("The lowest modes and their wave speeds (the paper's Table 1):")
-    _print_modes(_modes_data(tyre, range(1, 10)))
-    print("\nA hammer hit on element 0 (ideal impulse 0.01 N·s), 50 ms, symplectic Euler:")
-    run = simulate(tyre, Hammer(), duration=0.05)
-    _print_hammer(run.summary())
+    print(f"tyre-ring {__version__} demo: {tyre.name} ({presets()[DEFAULT_TYRE]})")
+    print(f"writing the report to {args.out}/{' (quick mode)' if args.quick else ''}")
+    report = build_report(args.out, quick=args.quick, log=lambda line: print(line, flush=True))
+    n = report.numbers
     print(
-        f"\nThe paper measured 14-17 ms on the real tyre, i.e. about 200 km/h; "
-        f"step {run.dt:.1e} s, {run.n_steps} steps."
+        f"critical speed {n['critical_speed_kmh']:.0f} km/h; hammer delay {n['half_delay_ms']:.1f} ms "
+        f"(paper 14-17 ms); standing waves from {n['onset_speed_kmh']:.0f} km/h"
     )
+    print(f"wrote {len(report.files)} files in {report.seconds:.1f} s")
+    print(f"report: {report.html.resolve()}")
     return 0
 
 
@@ -237,6 +343,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     fs = args.fs_hz
     if fs is not None and not (math.isfinite(fs) and fs > 0.0):
         raise InvalidParameterError(f"--fs-hz must be a positive number, got {fs:g}")
+    plot_path = _output(args.plot, PLOT_SUFFIXES, "--plot")
+    plot = _visual_modules()[0] if plot_path is not None else None
     records = read_records(args.file, fs_hz=fs)
     try:
         out = analyze_records(records, fs_hz=fs)
@@ -247,6 +355,9 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         _print_json(out)
     else:
         _print_analysis(out)
+    if plot is not None and plot_path is not None:
+        plot.measured_spectra(records, out).savefig(plot_path, dpi=150)
+        _wrote(plot_path, "the spectra and their peaks", args.json)
     return 0
 
 
@@ -287,18 +398,38 @@ def cmd_roll(args: argparse.Namespace) -> int:
     tyre = _tyre(args.tyre)
     if args.pressure_mpa is not None:
         tyre = tyre.at_pressure(1e6 * args.pressure_mpa)
+    plot_path = _output(args.plot, PLOT_SUFFIXES, "--plot")
+    anim_path = _output(args.animate, ANIMATION_SUFFIXES, "--animate")
+    if not (math.isfinite(args.duration_s) and args.duration_s > 0):
+        raise InvalidParameterError(f"--duration-s = {args.duration_s} must be positive")
+    visuals = _visual_modules() if plot_path is not None or anim_path is not None else None
     wave = steady_wave(tyre, args.speed_kmh / 3.6, depth=args.depth_m)
     data = _roll_data(wave)
     if args.json:
         _print_json(data)
-        return 0
-    verdict = "a standing wave" if wave.standing_wave else "no standing wave"
-    print(f"rolling at {wave.speed_kmh:.1f} km/h: {verdict}")
-    print(f"critical speed: {data['critical_speed_kmh']:.1f} km/h")
-    print(
-        f"dominant order {wave.dominant_order} (wavelength {wave.wavelength:.3f} m), "
-        f"amplitude {1e3 * wave.amplitude:.2f} mm for a {1e3 * wave.depth:.1f} mm deep load"
-    )
+    else:
+        verdict = "a standing wave" if wave.standing_wave else "no standing wave"
+        print(f"rolling at {wave.speed_kmh:.1f} km/h: {verdict}")
+        print(f"critical speed: {data['critical_speed_kmh']:.1f} km/h")
+        print(
+            f"dominant order {wave.dominant_order} (wavelength {wave.wavelength:.3f} m), "
+            f"amplitude {1e3 * wave.amplitude:.2f} mm for a {1e3 * wave.depth:.1f} mm deep load"
+        )
+    if visuals is not None:
+        plot, animate = visuals
+        if plot_path is not None:
+            plot.fig6_steady_wave(wave, tyre).savefig(plot_path, dpi=150)
+            _wrote(plot_path, "the steady wave (Fig. 6)", args.json)
+        if anim_path is not None:
+            # the same load time-stepped: the force footprint, whose steady state is the wave above
+            load = MovingLoad(args.speed_kmh / 3.6, depth=args.depth_m, mode="force")
+            steps = args.duration_s / _default_dt(tyre, load, None)
+            run = simulate(
+                tyre, load, duration=args.duration_s, snapshot_every=max(1, math.ceil(steps / 150)),
+                record_every=max(1, math.ceil(steps)),
+            )  # fmt: skip
+            out = animate.ring(run, anim_path, fps=25, steady_profile=wave.profile)
+            _wrote(anim_path, f"the rolling tyre in the load frame ({out.n_frames} frames)", args.json)
     return 0
 
 
@@ -405,6 +536,17 @@ def _add_tyre(p: argparse.ArgumentParser) -> None:
     )
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    from .bench import run_bench, table
+
+    result = run_bench(quick=args.quick)
+    if args.json:
+        _print_json(result)
+    else:
+        print(table(result))
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(
         prog="tyre-ring",
@@ -413,9 +555,26 @@ def parser() -> argparse.ArgumentParser:
     top.add_argument("--version", action="version", version=f"tyre-ring {__version__}")
     sub = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("demo", help="the main job: the paper's story on the default tyre")
+    p = sub.add_parser(
+        "demo",
+        help="the main job: the paper's story on the default tyre, as an HTML report",
+        description=(
+            "Run the paper's whole story on the embedded default tyre (the Pirelli 175/70 R13): "
+            "Table 1 and the modes, a hammer hit and its wave speed, the measurement analysis, the "
+            "identification from the paper's measured peaks with and without the hammer delay, the "
+            "rolling tyre at 150 and 230 km/h, a speed sweep and three pressures. Writes "
+            "DIR/report.html with its PNG figures and GIF animations beside it (about 20 s)."
+        ),
+    )
     p.add_argument(
-        "--out", type=Path, default=Path("tyre-ring-demo"), help="output folder (default: %(default)s)"
+        "--out",
+        type=Path,
+        default=Path("tyre-ring-demo"),
+        metavar="DIR",
+        help="output folder, created if needed (default: %(default)s)",
+    )
+    p.add_argument(
+        "--quick", action="store_true", help="small, few-frame animations and coarse figures (a few seconds)"
     )
     p.set_defaults(func=cmd_demo)
 
@@ -423,6 +582,14 @@ def parser() -> argparse.ArgumentParser:
     _add_tyre(p)
     p.add_argument("--orders", default="1-9", help="orders, e.g. 1-9 or 1,2,4 (default: %(default)s)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument(
+        "--rotating",
+        action="store_true",
+        help="the rotating ring (radial + tangential, Coriolis): forward/backward waves, docs/rotating.md",
+    )
+    p.add_argument(
+        "--speed-kmh", type=float, default=0.0, help="rolling speed for --rotating, km/h (default: 0)"
+    )
     p.set_defaults(func=cmd_modes)
 
     p = sub.add_parser("hammer", help="a hammer hit: arrival times, half delay and wave-front speed")
@@ -444,6 +611,17 @@ def parser() -> argparse.ArgumentParser:
         "--pulse-s", type=float, default=0.0, help="hammer pulse duration, s; 0 is an ideal impulse"
     )
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument(
+        "--plot",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="also draw the wave fronts (the paper's Fig. 2) to PATH (.png, .pdf or .svg)",
+    )
+    p.add_argument(
+        "--animate", type=Path, default=None, metavar="PATH",
+        help="also animate the hit to PATH (.gif, or .mp4 with ffmpeg): 4 s at 25 frames/s",
+    )  # fmt: skip
     p.set_defaults(func=cmd_hammer)
 
     p = sub.add_parser(
@@ -492,6 +670,10 @@ def parser() -> argparse.ArgumentParser:
         "overrides the file's own",
     )
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument(
+        "--plot", type=Path, default=None, metavar="PATH",
+        help="also draw each channel's spectrum with its peaks to PATH (.png, .pdf or .svg)",
+    )  # fmt: skip
     p.set_defaults(func=cmd_analyze)
     p = sub.add_parser("roll", help="a rolling tyre: is there a standing wave, of which order (steady state)")
     _add_tyre(p)
@@ -501,6 +683,24 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--pressure-mpa", type=float, default=None, help="inflate the tyre to this pressure, MPa")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.add_argument(
+        "--plot",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="also draw the steady wave in the load frame (the paper's Fig. 6) to PATH (.png, .pdf, .svg)",
+    )
+    p.add_argument(
+        "--animate",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="also time-step the rolling load and animate it in the load frame to PATH (.gif or .mp4)",
+    )
+    p.add_argument(
+        "--duration-s", type=float, default=0.3,
+        help="simulated time of the --animate run, s (default: %(default)s; the load ramps on in 50 ms)",
+    )  # fmt: skip
     p.set_defaults(func=cmd_roll)
 
     p = sub.add_parser("sweep", help="standing waves over rolling speeds (and pressures); the onset speed")
@@ -525,6 +725,19 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--threads", type=int, default=None, help="kernel threads per chunk (default: every core)")
     p.add_argument("--quiet", action="store_true", help="no progress bar or messages")
     p.set_defaults(func=cmd_sweep)
+    p = sub.add_parser(
+        "bench",
+        help="kernel throughput in element-steps/s, against NumPy and the scalar path in the same process",
+        description=(
+            "Time the kernel (batched symplectic Euler, one ring end to end, exact, a moving load, "
+            "1 against 2 threads) next to references run in the same process: NumPy doing the same "
+            "equations vectorised over the batch, and the straightforward ring-by-ring Rust path. "
+            "Prints a table, or JSON of the figures and their ratios. The full run takes about a minute."
+        ),
+    )
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--quick", action="store_true", help="tiny sizes: a smoke test, not a measurement")
+    p.set_defaults(func=cmd_bench)
     return top
 
 

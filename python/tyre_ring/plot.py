@@ -25,7 +25,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Literal, TypeAlias
+from pathlib import Path
+from typing import Any, Literal, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
@@ -40,6 +41,7 @@ from .identify import Identification
 from .io import Records
 from .modal import critical_speed, modes, resolved_orders
 from .model import Tyre
+from .rolling import SpeedSweep, SteadyWave
 from .simulate import Hammer, Run
 
 __all__ = [
@@ -47,16 +49,24 @@ __all__ = [
     "NODE_DROP_DB",
     "PAPER_PEAKS_HZ",
     "PAPER_TABLE1",
+    "PressureRow",
     "auto_exaggeration",
+    "critical_speed_vs_pressure",
     "fig1_model",
     "fig2_wave_fronts",
     "fig3_spectra",
     "fig4_cross_correlation",
     "fig5_time_records",
+    "fig6_steady_wave",
     "identification_fit",
+    "measured_spectra",
     "mode_shapes",
+    "patch_width_deg",
+    "pressure_table",
     "ring_shape",
     "space_time",
+    "speed_response",
+    "steady_wave_profiles",
     "table1",
 ]
 
@@ -202,6 +212,18 @@ def _circle_xy(radius: float, n: int = 361) -> FloatArray:
     return np.column_stack([radius * np.cos(a), radius * np.sin(a)])
 
 
+def _road_distance(xy: FloatArray, page_angle_deg: float, reach_deg: float = 60.0) -> float:
+    """Distance from the centre of a road tangent to the drawn ring near ``page_angle_deg``: the
+    ring's farthest point toward the road within ±``reach_deg``, so the drawn ring sits on the road
+    and never crosses it (an exaggerated indentation shows as a dimple above it)."""
+    a = math.radians(page_angle_deg)
+    normal = np.array([math.cos(a), math.sin(a)])
+    pts = xy[:-1]
+    proj = pts @ normal
+    near = proj >= np.hypot(pts[:, 0], pts[:, 1]) * math.cos(math.radians(reach_deg))
+    return float(proj[near].max()) if np.any(near) else float(np.hypot(*pts.T).mean())
+
+
 def _draw_contact(ax: Axes, radius: float, page_angle_deg: float, width_deg: float | None) -> None:
     """A road line tangent to the ring at ``page_angle_deg`` (hatched on the road side)."""
     a = math.radians(page_angle_deg)
@@ -227,7 +249,7 @@ def _draw_contact(ax: Axes, radius: float, page_angle_deg: float, width_deg: flo
             )
     ax.annotate(
         "contact",
-        xy=tuple(centre + normal * 0.15 * radius),
+        xy=tuple(centre + normal * 0.16 * radius),
         ha="center",
         va="center",
         fontsize=_SMALL,
@@ -236,7 +258,7 @@ def _draw_contact(ax: Axes, radius: float, page_angle_deg: float, width_deg: flo
     )
 
 
-def _draw_rotation(ax: Axes, radius: float, direction: Literal["ccw", "cw"]) -> None:
+def _draw_rotation(ax: Axes, radius: float, direction: Literal["ccw", "cw"], text: str = "rotation") -> None:
     """A curved arrow inside the ring showing the sense of rotation."""
     r = 0.42 * radius
     a0, a1 = (math.radians(200), math.radians(340))
@@ -252,7 +274,7 @@ def _draw_rotation(ax: Axes, radius: float, direction: Literal["ccw", "cw"]) -> 
         linewidth=1.2,
     )
     ax.add_patch(arrow)
-    ax.text(0, -0.12 * radius, "rotation", ha="center", va="center", fontsize=_SMALL, color=COLORS["ink"])
+    ax.text(0, -0.12 * radius, text, ha="center", va="center", fontsize=_SMALL, color=COLORS["ink"])
 
 
 def _draw_hammer(ax: Axes, radius: float, page_angle_deg: float) -> None:
@@ -370,7 +392,7 @@ def ring_shape(
     page0 = zero_angle_deg
     if contact_angle_deg is not None:
         _draw_contact(
-            ax, radius + min(0.0, scale * float(np.min(x))), page0 + contact_angle_deg, contact_width_deg
+            ax, _road_distance(xy, page0 + contact_angle_deg), page0 + contact_angle_deg, contact_width_deg
         )
     if rotation is not None:
         _draw_rotation(ax, radius, rotation)
@@ -1100,7 +1122,8 @@ def fig4_cross_correlation(
             color=_sensor_color(c),
             fontweight="bold",
         )
-        ax.legend(loc="lower right", fontsize=_SMALL - 0.5, framealpha=0.85)
+        # the negative lags are quiet (nothing arrives before the hit): the legend goes there
+        ax.legend(loc="lower left", fontsize=_SMALL - 0.5, framealpha=0.85)
         _style(ax)
     axes[-1].set_xlim(-1e3 * max_delay, 1e3 * max_delay)
     axes[-1].set_xlabel("delay after the hit sensor [ms]", fontsize=_FONT)
@@ -1184,6 +1207,7 @@ def fig5_time_records(
                 va="top",
                 fontsize=_SMALL - 0.5,
                 color=COLORS["mark"],
+                bbox={"boxstyle": "square,pad=0.1", "facecolor": "white", "edgecolor": "none", "alpha": 0.85},
             )
         peak = float(np.max(np.abs(y))) if y.size else 1.0
         ax.set_ylim(-1.15 * peak, 1.15 * peak)
@@ -1476,4 +1500,620 @@ def mode_shapes(
     for ax in axes[len(wanted) :]:
         ax.set_axis_off()
     fig.suptitle(f"Mode shapes of {tyre.name or 'the tyre'} (cosine shape of each order)", fontsize=_FONT + 1)
+    return fig
+
+
+# --------------------------------------------------------------------------------------------------
+# rolling: Fig. 6, the response against speed, the critical speed against pressure
+# --------------------------------------------------------------------------------------------------
+def _check_wave(wave: object) -> SteadyWave:
+    if not isinstance(wave, SteadyWave):
+        raise InvalidParameterError(
+            f"wave must be a SteadyWave from tr.steady_wave, got {type(wave).__name__}"
+        )
+    return wave
+
+
+def _wave_radius(wave: SteadyWave) -> float:
+    """The tyre radius a steady wave was computed on, m (its wavelength is πD/order)."""
+    return wave.wavelength * wave.dominant_order / (2.0 * math.pi)
+
+
+def patch_width_deg(depth: float, radius: float) -> float:
+    """The angle a flat road's contact patch spans on the ring, degrees: 2·acos((R − δ)/R).
+
+    Example:
+        >>> round(patch_width_deg(0.005, 0.3), 1)    # 5 mm on a 0.3 m radius
+        21.0
+    """
+    if not (math.isfinite(depth) and math.isfinite(radius) and 0 < depth < radius):
+        raise InvalidParameterError(f"depth = {depth!r} m must lie between 0 and the radius {radius!r} m")
+    return 2.0 * math.degrees(math.acos((radius - depth) / radius))
+
+
+def _draw_travel(ax: Axes, radius: float, road_y: float) -> None:
+    """Below a road at the bottom (y = ``road_y``): the direction of travel and behind/ahead."""
+    y = road_y - 0.32 * radius
+    ax.annotate(
+        "",
+        xy=(0.3 * radius, y),
+        xytext=(-0.3 * radius, y),
+        arrowprops={"arrowstyle": "-|>", "color": COLORS["ink"], "linewidth": 1.3},
+    )
+    ax.text(0.0, y - 0.04 * radius, "travel", ha="center", va="top", fontsize=_SMALL, color=COLORS["ink"])
+    for sgn, word in ((-1.0, "behind"), (1.0, "ahead")):
+        ax.text(
+            sgn * 0.58 * radius,
+            y,
+            word,
+            ha="center",
+            va="center",
+            fontsize=_SMALL,
+            color="#555555",
+            style="italic",
+        )
+
+
+def fig6_steady_wave(
+    wave: SteadyWave,
+    tyre: Tyre,
+    *,
+    resolved: bool = False,
+    exaggeration: float | None = None,
+    title: str | None = None,
+    ax: Axes | None = None,
+) -> Figure:
+    """The paper's Fig. 6: the steady wave of a rolling tyre, drawn in the load frame.
+
+    One call on :func:`ring_shape` with ``wave.profile`` (contact centre at element 0): the road at
+    the bottom (``zero_angle_deg=-90``) with the contact patch of the load's depth marked, the
+    wheel turning clockwise and travelling to the right (the load moves toward increasing θ, so
+    "behind" the contact is on the left). The title says the speed against the critical speed and
+    the dominant order. Radial displacements are exaggerated (the factor is on the panel).
+
+    Args:
+        wave: :func:`tyre_ring.steady_wave` of ``tyre``.
+        tyre: the tyre (diameter, element count).
+        resolved: draw ``wave.resolved_profile`` (the orders the lattice resolves) instead.
+        exaggeration: factor on the displacement (None: automatic). title: replaces the default.
+        ax: draw into this axes (several speeds side by side).
+
+    Example:
+        >>> import tyre_ring as tr
+        >>> from tyre_ring import plot
+        >>> tyre = tr.Tyre.preset("pirelli-175-70-r13")
+        >>> fig = plot.fig6_steady_wave(tr.steady_wave(tyre, 230 / 3.6), tyre)
+        >>> fig.axes[0].get_title().splitlines()[1]
+        'standing wave of order 4 behind the contact (λ = 0.47 m)'
+    """
+    wave = _check_wave(wave)
+    tyre = _check_tyre(tyre)
+    _check_ax(ax)
+    if wave.profile.size != tyre.n_elements:
+        raise InvalidParameterError(
+            f"the wave has {wave.profile.size} elements but the tyre has {tyre.n_elements}"
+        )
+    v_cr = 3.6 * wave.critical_speed
+    if title is None:
+        side = "above" if wave.speed_kmh > v_cr else "below"
+        verdict = (
+            f"standing wave of order {wave.dominant_order} behind the contact (λ = {wave.wavelength:.2f} m)"
+            if wave.standing_wave
+            else "no standing wave: the non-rolling tyre's bowl"
+        )
+        title = f"{wave.speed_kmh:.0f} km/h, {side} the critical {v_cr:.0f} km/h\n{verdict}"
+    profile = wave.resolved_profile if resolved else wave.profile
+    radius = tyre.radius
+    if ax is None:
+        fig = _new_figure(None, 4.2, 4.4)
+        ax = fig.add_subplot()
+    fig = ring_shape(
+        profile,
+        tyre,
+        exaggeration=exaggeration,
+        zero_angle_deg=-90.0,
+        contact_angle_deg=0.0,
+        contact_width_deg=patch_width_deg(wave.depth, radius),
+        rotation="cw",
+        title=title,
+        ax=ax,
+    )
+    scale = (
+        auto_exaggeration(float(np.max(np.abs(profile))), radius)
+        if exaggeration is None
+        else float(exaggeration)
+    )
+    road_y = -_road_distance(_ring_xy(profile, radius, scale, -90.0), -90.0)
+    _draw_travel(ax, radius, road_y)
+    lim = ax.get_xlim()[1]
+    ax.set_ylim(min(-lim, road_y - 0.5 * radius), lim)
+    ax.text(
+        1.0,
+        0.0,
+        f"load {wave.load:.0f} N\n{1e3 * wave.depth:.0f} mm deep",
+        transform=ax.transAxes,
+        fontsize=_SMALL - 1.5,
+        color="#555555",
+        ha="right",
+        va="bottom",
+    ).set_in_layout(False)
+    return fig
+
+
+def steady_wave_profiles(
+    waves: Sequence[SteadyWave],
+    *,
+    runs: Sequence[Run | None] | None = None,
+    ax: Axes | None = None,
+) -> Figure:
+    """Steady waves unrolled, to scale: displacement [mm] against the angle from the contact centre.
+
+    Negative angles are behind the contact (the load moves toward positive angles). Each wave is a
+    line; with ``runs`` (time-stepped :class:`~tyre_ring.MovingLoad` runs at the same speeds, with
+    snapshots) their last snapshot in the load frame (:func:`tyre_ring.rolling.load_frame_profile`)
+    is drawn as dots over it: the time-stepped ring settles on the frequency-domain wave.
+
+    Example:
+        >>> import tyre_ring as tr
+        >>> from tyre_ring import plot
+        >>> tyre = tr.Tyre.preset("pirelli-175-70-r13")
+        >>> fig = plot.steady_wave_profiles([tr.steady_wave(tyre, v / 3.6) for v in (150, 230)])
+        >>> fig.axes[0].get_xlabel()
+        'angle from the contact centre [°] (negative: behind)'
+    """
+    _check_ax(ax)
+    ws = [_check_wave(w) for w in waves]
+    if not ws:
+        raise InvalidParameterError("waves is empty")
+    if runs is not None and len(runs) != len(ws):
+        raise InvalidParameterError(f"give one run per wave (or None): {len(runs)} runs for {len(ws)} waves")
+    from .rolling import load_frame_profile
+
+    if ax is None:
+        fig = _new_figure(None, 7.5, 4.0)
+        ax = fig.add_subplot()
+    fig = _figure_of(ax)
+    ax.axhline(0.0, color=COLORS["reference"], linewidth=0.8)
+    for i, w in enumerate(ws):
+        alpha = np.linspace(-np.pi, np.pi, 721)
+        col = _sensor_color(i)
+        state = f"order {w.dominant_order} stands" if w.standing_wave else "no standing wave"
+        ax.plot(
+            np.degrees(alpha),
+            1e3 * w.evaluate(alpha),
+            color=col,
+            linewidth=1.3,
+            label=f"{w.speed_kmh:.0f} km/h ({state}), frequency domain",
+            gid="steady",
+        )
+        run = None if runs is None else runs[i]
+        if run is not None:
+            a_run, x_run = load_frame_profile(run)
+            ax.plot(
+                np.degrees(a_run),
+                1e3 * x_run,
+                "o",
+                color=col,
+                markersize=2.6,
+                markerfacecolor="white",
+                markeredgewidth=0.8,
+                label=f"{w.speed_kmh:.0f} km/h, time-stepped, t = {1e3 * float(run.snapshot_t[-1]):.0f} ms",
+                gid="run",
+            )
+    width = patch_width_deg(ws[0].depth, _wave_radius(ws[0]))
+    ax.axvspan(-width / 2, width / 2, color=COLORS["mark"], alpha=0.08, linewidth=0)
+    ax.text(
+        0.0, 1.0, "contact", transform=ax.get_xaxis_transform(), ha="center", va="bottom", fontsize=_SMALL
+    )
+    ax.set_xlim(-180.0, 180.0)
+    ax.set_xticks(np.arange(-180, 181, 45))
+    ax.set_xlabel("angle from the contact centre [°] (negative: behind)", fontsize=_FONT)
+    ax.set_ylabel("radial displacement x [mm]", fontsize=_FONT)
+    ax.legend(fontsize=_SMALL - 0.5, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncols=2, frameon=False)
+    _style(ax)
+    return fig
+
+
+def speed_response(sweep: SpeedSweep, *, tyre: Tyre | None = None, ax: Axes | None = None) -> Figure:
+    """The rolling tyre's response against speed: where the standing waves start, and of which order.
+
+    The amplitude of the dominant resolved order (line) and the largest displacement behind the
+    contact away from the patch (thin) against the rolling speed; the speeds with a standing wave
+    shaded, the onset (the lowest swept speed with one) and the critical speed (the lowest wave
+    speed V_n of the resolved orders) marked; each hump is labelled with its dominant order. With
+    ``tyre`` the wave speeds V_n of the orders are ticks on the top axis: each order resonates where
+    the rolling speed equals its wave speed.
+
+    Example:
+        >>> import numpy as np, tyre_ring as tr
+        >>> from tyre_ring import plot
+        >>> sweep = tr.speed_sweep(tr.Tyre.preset("pirelli-175-70-r13"), np.arange(100, 301, 5) / 3.6)
+        >>> ax = plot.speed_response(sweep).axes[0]
+        >>> ax.get_xlabel(), ax.get_ylabel()
+        ('rolling speed [km/h]', 'amplitude [mm]')
+    """
+    if not isinstance(sweep, SpeedSweep):
+        raise InvalidParameterError(
+            f"sweep must be a SpeedSweep from tr.speed_sweep, got {type(sweep).__name__}"
+        )
+    _check_ax(ax)
+    if tyre is not None:
+        _check_tyre(tyre)
+    order = np.argsort(sweep.speeds)
+    v = 3.6 * np.asarray(sweep.speeds, dtype=np.float64)[order]
+    amp = 1e3 * np.asarray(sweep.amplitude, dtype=np.float64)[order]
+    behind = 1e3 * np.asarray(sweep.amplitude_behind, dtype=np.float64)[order]
+    standing = np.asarray(sweep.standing_wave, dtype=bool)[order]
+    dominant = np.asarray(sweep.dominant_order, dtype=np.int64)[order]
+    v_cr = 3.6 * sweep.critical_speed
+    if ax is None:
+        fig = _new_figure(None, 7.5, 3.8)
+        ax = fig.add_subplot()
+    fig = _figure_of(ax)
+    if standing.any():
+        ax.fill_between(
+            v,
+            0.0,
+            1.0,
+            where=standing,
+            transform=ax.get_xaxis_transform(),
+            color=COLORS["mark"],
+            alpha=0.07,
+            linewidth=0,
+            step="mid",
+            label="standing wave",
+        )
+    ax.plot(
+        v, amp, color=COLORS["model"], linewidth=1.5, label="amplitude of the dominant order", gid="amplitude"
+    )
+    ax.plot(
+        v,
+        behind,
+        color=COLORS["model"],
+        linewidth=0.8,
+        alpha=0.55,
+        linestyle="-",
+        label="largest |x| behind the contact",
+        gid="behind",
+    )
+    ax.axvline(
+        v_cr, color=COLORS["mark"], linestyle="--", linewidth=1.1, label=f"critical speed {v_cr:.0f} km/h"
+    )
+    if math.isfinite(sweep.onset_speed):
+        v_on = 3.6 * sweep.onset_speed
+        a_on = float(np.interp(v_on, v, amp))
+        ax.plot(
+            v_on,
+            a_on,
+            "o",
+            color=COLORS["mark"],
+            markersize=6,
+            zorder=5,
+            gid="onset",
+            label=f"onset {v_on:.0f} km/h (first standing wave)",
+        )
+    top = float(amp.max()) if amp.size else 1.0
+    # label each hump of the standing region with its dominant order (not too close together)
+    k = 0
+    last_label = 3.6 * sweep.onset_speed if math.isfinite(sweep.onset_speed) else -math.inf
+    while k < v.size:
+        j = k
+        while j + 1 < v.size and dominant[j + 1] == dominant[k] and standing[j + 1] == standing[k]:
+            j += 1
+        peak = k + int(np.argmax(amp[k : j + 1]))
+        if standing[k] and v[peak] - last_label >= 0.03 * (v[-1] - v[0]):
+            last_label = float(v[peak])
+            edge = peak == v.size - 1
+            ax.annotate(
+                f"n = {dominant[k]}",
+                xy=(v[peak], amp[peak]),
+                xytext=(-2 if edge else 0, 4),
+                textcoords="offset points",
+                ha="right" if edge else "center",
+                va="bottom",
+                fontsize=_SMALL,
+                color=COLORS["ink"],
+                gid="order-label",
+            )
+        k = j + 1
+    if not standing.all() and (~standing).any():
+        first = int(np.argmax(~standing))
+        ax.text(
+            v[first] + 0.02 * (v[-1] - v[0]),
+            0.5 * top,
+            "no standing wave:\nthe static bowl",
+            fontsize=_SMALL,
+            color="#555555",
+            va="center",
+        )
+    if tyre is not None:
+        from .modal import wave_speed_table
+
+        rows = [
+            r
+            for r in wave_speed_table(tyre, range(2, resolved_orders(tyre).stop))
+            if v[0] <= r.wave_speed_kmh <= v[-1]
+        ]
+        if rows:
+            sec = ax.secondary_xaxis("top")
+            sec.set_xticks([r.wave_speed_kmh for r in rows], [f"{r.order}" for r in rows])
+            sec.tick_params(labelsize=_SMALL - 1, length=3, colors="#555555")
+            sec.set_xlabel("wave speed V_n of order n", fontsize=_SMALL, color="#555555")
+    ax.set_xlim(float(v[0]), float(v[-1]))
+    ax.set_ylim(0.0, 1.15 * top)
+    ax.set_xlabel("rolling speed [km/h]", fontsize=_FONT)
+    ax.set_ylabel("amplitude [mm]", fontsize=_FONT)
+    depth = sweep.waves[0].depth if sweep.waves else float("nan")
+    ax.set_title(
+        f"Response to a rolling load ({1e3 * depth:.0f} mm deep) against speed", fontsize=_FONT, loc="left"
+    )
+    ax.legend(fontsize=_SMALL - 0.5, loc="upper left", framealpha=0.9)
+    _style(ax)
+    return fig
+
+
+@dataclass(frozen=True)
+class PressureRow:
+    """One pressure of :func:`pressure_table`: the pressure, Pa; the critical speed, m/s; the
+    simulated hammer half delay (hit point to the opposite point), s; and πD/(2T), m/s."""
+
+    pressure: float
+    critical_speed: float
+    half_delay: float
+    half_delay_speed: float
+
+
+def pressure_table(tyre: Tyre, pressures_pa: Sequence[float] | npt.ArrayLike) -> list[PressureRow]:
+    """Critical speed and hammer half delay of ``tyre`` inflated to each pressure (Pa), through
+    :meth:`~tyre_ring.Tyre.at_pressure` (``tyre`` is at 0.2 MPa) and one batched hammer run.
+
+    Example:
+        >>> import tyre_ring as tr
+        >>> rows = pressure_table(tr.Tyre.preset("pirelli-175-70-r13"), [1.5e5, 2.5e5])
+        >>> [round(r.critical_speed * 3.6) for r in rows]
+        [171, 218]
+    """
+    from .simulate import simulate_batch
+
+    tyre = _check_tyre(tyre)
+    try:
+        p = np.array(pressures_pa, dtype=np.float64).ravel()
+    except (TypeError, ValueError) as exc:
+        raise InvalidParameterError(f"pressures_pa must be numbers (Pa): {exc}") from exc
+    if p.size == 0 or not np.all(np.isfinite(p)) or np.any(p <= 0):
+        raise InvalidParameterError(f"pressures_pa must be positive pressures in Pa, got {p.tolist()}")
+    tyres = [tyre.at_pressure(float(x)) for x in p]
+    # long enough for the front to reach the opposite point on a soft tyre
+    duration = max(0.06, 4.0 * math.pi * tyre.radius / min(critical_speed(t) for t in tyres))
+    runs = simulate_batch(
+        tyres, Hammer(), duration=duration, sensors=[tyre.n_elements // 2], record_every=1000
+    )
+    return [
+        PressureRow(
+            pressure=float(x),
+            critical_speed=critical_speed(t),
+            half_delay=float(runs.half_delay[k]),
+            half_delay_speed=math.pi * t.diameter / (2.0 * float(runs.half_delay[k])),
+        )
+        for k, (x, t) in enumerate(zip(p, tyres, strict=True))
+    ]
+
+
+def critical_speed_vs_pressure(
+    tyre: Tyre,
+    pressures_pa: Sequence[float] | npt.ArrayLike,
+    *,
+    paper: bool = True,
+    fig: Figure | None = None,
+) -> Figure:
+    """How the critical speed and the hammer delay move with the inflation pressure.
+
+    Left: the critical speed (:func:`tyre_ring.critical_speed`) and the paper's wave speed from the
+    hammer delay, πD/(2T), against pressure [MPa]. Right: the simulated half delay T [ms] (hit point
+    to the opposite point). ``tyre`` is taken to be at 0.2 MPa and inflated with
+    :meth:`~tyre_ring.Tyre.at_pressure`; the numbers are :func:`pressure_table`'s. With ``paper``,
+    the paper's measurement at 0.2 MPa (14–17 ms, about 200 km/h) is marked.
+
+    Example:
+        >>> import tyre_ring as tr
+        >>> from tyre_ring import plot
+        >>> fig = plot.critical_speed_vs_pressure(tr.Tyre.preset("pirelli-175-70-r13"), [1.5e5, 2e5, 2.5e5])
+        >>> [ax.get_ylabel() for ax in fig.axes]
+        ['speed [km/h]', 'hammer half delay T [ms]']
+    """
+    rows = pressure_table(tyre, pressures_pa)
+    rows.sort(key=lambda r: r.pressure)
+    p = np.array([1e-6 * r.pressure for r in rows])
+    v_cr = np.array([3.6 * r.critical_speed for r in rows])
+    t_ms = np.array([1e3 * r.half_delay for r in rows])
+    v_t = np.array([3.6 * r.half_delay_speed for r in rows])
+    fig = _new_figure(fig, 8.5, 3.6)
+    ax_v, ax_t = fig.subplots(1, 2)
+    ax_v.plot(
+        p,
+        v_cr,
+        "o-",
+        color=COLORS["model"],
+        linewidth=1.5,
+        markersize=5,
+        label="critical speed (model)",
+        gid="critical",
+    )
+    ax_v.plot(
+        p,
+        v_t,
+        "s--",
+        color=COLORS["model"],
+        linewidth=1.0,
+        markersize=4,
+        markerfacecolor="white",
+        label="πD/(2T) from the simulated hammer delay",
+        gid="delay-speed",
+    )
+    for x, y in zip(p, v_cr, strict=True):
+        ax_v.annotate(
+            f"{y:.0f}",
+            (x, y),
+            xytext=(8, -4),
+            textcoords="offset points",
+            ha="left",
+            va="top",
+            fontsize=_SMALL,
+        )
+    ax_t.plot(
+        p,
+        t_ms,
+        "o-",
+        color=COLORS["model"],
+        linewidth=1.5,
+        markersize=5,
+        label="simulated (model)",
+        gid="half-delay",
+    )
+    for x, y in zip(p, t_ms, strict=True):
+        ax_t.annotate(
+            f"{y:.1f}",
+            (x, y),
+            xytext=(8, 2),
+            textcoords="offset points",
+            ha="left",
+            va="bottom",
+            fontsize=_SMALL,
+        )
+    if paper:
+        band = {"color": COLORS["paper"], "linewidth": 7, "alpha": 0.3, "solid_capstyle": "butt"}
+        ax_t.plot([0.2, 0.2], [14.0, 17.0], label="paper, measured at 0.2 MPa: 14–17 ms", gid="paper", **band)
+        v14, v17 = (3.6 * math.pi * tyre.diameter / (2e-3 * t) for t in (14.0, 17.0))
+        ax_v.plot([0.2, 0.2], [v17, v14], label=f"paper: πD/(2T) over 14–17 ms = {v17:.0f}–{v14:.0f} km/h",
+                  gid="paper", **band)  # fmt: skip
+        ax_v.plot([0.2], [200.0], "D", color=COLORS["paper"], markersize=5, label="paper: “about 200 km/h”")
+    span = float(p.max() - p.min()) or 0.05
+    for ax in (ax_v, ax_t):
+        ax.set_xlabel("inflation pressure [MPa]", fontsize=_FONT)
+        ax.set_xlim(float(p.min()) - 0.15 * span, float(p.max()) + 0.15 * span)
+        ax.legend(fontsize=_SMALL - 0.5, loc="upper left" if ax is ax_v else "upper right", framealpha=0.9)
+        _style(ax)
+    lo, hi = ax_v.get_ylim()
+    ax_v.set_ylim(lo - 0.06 * (hi - lo), hi + 0.5 * (hi - lo))
+    lo, hi = ax_t.get_ylim()
+    ax_t.set_ylim(lo, hi + 0.3 * (hi - lo))
+    ax_v.set_ylabel("speed [km/h]", fontsize=_FONT)
+    ax_t.set_ylabel("hammer half delay T [ms]", fontsize=_FONT)
+    ax_v.set_title("The dangerous speed falls with the pressure", fontsize=_FONT)
+    ax_t.set_title("The hammer delay grows as the pressure falls", fontsize=_FONT)
+    return fig
+
+
+# --------------------------------------------------------------------------------------------------
+# measured records: what `tyre-ring analyze` found
+# --------------------------------------------------------------------------------------------------
+def measured_spectra(
+    records: Records,
+    analysis: dict[str, Any] | None = None,
+    *,
+    fmax_hz: float | None = None,
+    fig: Figure | None = None,
+) -> Figure:
+    """The spectrum (time records) or the magnitude (FRFs, PSDs, spectra) of each measured channel,
+    with the peaks :func:`tyre_ring.signal.analyze_records` found marked and labelled (Hz).
+
+    Args:
+        records: the records (:func:`tyre_ring.io.read_records`).
+        analysis: ``analyze_records(records)`` (computed when None): its channels and peaks are drawn.
+        fmax_hz: upper end of the frequency axis (None: 1.3 × the highest peak, within the data).
+        fig: draw into this (empty) figure.
+
+    Example:
+        >>> import numpy as np
+        >>> from tyre_ring import plot
+        >>> from tyre_ring.io import Records
+        >>> t = np.arange(4096) / 2048.0
+        >>> x = np.exp(-4 * t) * np.sin(2 * np.pi * 100 * t)
+        >>> fig = plot.measured_spectra(Records.from_array(x, 2048.0, unit="m/s^2"))
+        >>> fig.axes[-1].get_xlabel()
+        'frequency [Hz]'
+    """
+    if not isinstance(records, Records):
+        raise InvalidParameterError(f"records must be tyre_ring.io.Records, got {type(records).__name__}")
+    out = sig.analyze_records(records) if analysis is None else analysis
+    channels = [str(c) for c in out["channels"]]
+    peaks_hz = out["peaks_hz"]
+    curves: list[tuple[FloatArray, FloatArray, str]] = []
+    if out["kind"] == "time":
+        by_name = {r.name: r for r in records}
+        x = np.column_stack([np.asarray(by_name[c].values, dtype=np.float64) for c in channels])
+        welch = out["spectrum_method"] == "welch"
+        method: Literal["welch", "transient"] = "welch" if welch else "transient"
+        spec = sig.spectrum(x, float(out["fs_hz"]), method=method)
+        amp = spec.amplitude if spec.amplitude.ndim == 2 else spec.amplitude[:, None]
+        for c, name in enumerate(channels):
+            unit = by_name[name].unit.replace("^2", "²") or "unit"
+            curves.append(
+                (spec.frequency_hz, 20.0 * np.log10(np.maximum(amp[:, c], 1e-300)), f"dB re 1 {unit}")
+            )
+        what = f"{method.capitalize()} spectrum"
+    else:
+        power = {"psd", "auto_spectrum", "power_spectrum"}
+        for rec in records:
+            mag = np.abs(np.asarray(rec.values))
+            f = np.asarray(rec.abscissa, dtype=np.float64)
+            unit = rec.unit.replace("^2", "²") or "unit"
+            if rec.kind in power:
+                curves.append((f, 10.0 * np.log10(np.maximum(mag, 1e-300)), f"dB re 1 {unit}"))
+            else:
+                curves.append((f, 20.0 * np.log10(np.maximum(mag, 1e-300)), f"dB re 1 {unit}"))
+        kind = str(out["kind"])
+        what = f"{ {'frf': 'FRF', 'psd': 'PSD'}.get(kind, kind) } magnitude"
+    all_peaks = [float(v) for ps in peaks_hz for v in ps if v is not None]
+    f_top = max(float(c[0][-1]) for c in curves)
+    if fmax_hz is None:
+        fmax = min(f_top, 1.3 * max(all_peaks)) if all_peaks else f_top
+    else:
+        if not (math.isfinite(fmax_hz) and fmax_hz > 0):
+            raise InvalidParameterError(f"fmax_hz must be positive, got {fmax_hz!r}")
+        fmax = float(fmax_hz)
+    n_ch = len(curves)
+    fig = _new_figure(fig, 7.5, 1.45 * n_ch + 1.0)
+    axes = fig.subplots(n_ch, 1, sharex=True, squeeze=False)[:, 0]
+    for c, (ax, (f, db, label)) in enumerate(zip(axes, curves, strict=True)):
+        keep = f <= fmax
+        ax.plot(f[keep], db[keep], color=_sensor_color(c), linewidth=1.0, zorder=3)
+        if np.any(keep):
+            hi = float(np.max(db[keep]))
+            ax.set_ylim(max(float(np.min(db[keep])), hi - 70.0), hi + 22.0)
+        marks = [float(v) for v in peaks_hz[c] if v is not None and v <= fmax]
+        if marks:
+            at = np.interp(marks, f, db)
+            ax.plot(
+                marks, at, "v", color=COLORS["mark"], markersize=4.5, linestyle="none", zorder=4, gid="peaks"
+            )
+            for fm, y in zip(marks, at, strict=True):
+                ax.annotate(
+                    f"{fm:.1f}",
+                    (fm, y),
+                    xytext=(0, 6),
+                    textcoords="offset points",
+                    ha="center",
+                    va="bottom",
+                    rotation=90,
+                    fontsize=_SMALL - 1.5,
+                    color=COLORS["mark"],
+                )
+        ax.text(
+            0.995,
+            0.95,
+            channels[c] if c < len(channels) else f"channel {c}",
+            transform=ax.transAxes,
+            fontsize=_SMALL,
+            va="top",
+            ha="right",
+            color=_sensor_color(c),
+            fontweight="bold",
+        )
+        ax.set_ylabel(label, fontsize=_SMALL)
+        _style(ax)
+    axes[-1].set_xlim(0.0, fmax)
+    axes[-1].set_xlabel("frequency [Hz]", fontsize=_FONT)
+    source = Path(str(out["source"])).name if out.get("source") else "records"
+    fig.suptitle(f"{source}: {what} of each channel, peaks found (Hz)", fontsize=_FONT + 1)
     return fig

@@ -33,7 +33,9 @@ import json
 import math
 import os
 import shutil
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
@@ -496,11 +498,15 @@ def run_sweep(
     bar = tqdm(total=spec.n_chunks, initial=spec.n_chunks - len(todo), unit="chunk", disable=not show)
     t0 = time.perf_counter()
     computed = 0
-    interrupted = False
     owned_client = None
+    # Ctrl-C asks to stop after the chunk in hand (so no write is cut); a second Ctrl-C stops at once
+    stop = _StopRequest()
+    previous = stop.install()
     try:
         if client is None:
             for c in todo:
+                if stop.requested:
+                    break
                 _write_chunk(spec, out, c, run_chunk(spec, c, threads))
                 computed += 1
                 bar.update()
@@ -525,14 +531,20 @@ def run_sweep(
                 bar.update()
                 if on_chunk:
                     on_chunk(c)
+                if stop.requested:
+                    for other in list(flight.futures):
+                        other.cancel()
+                    break
                 for nxt in _take(pending, 1):
                     flight.add(client.submit(_remote_chunk, remote_spec, nxt, threads or 1, pure=False))
     except KeyboardInterrupt:
-        interrupted = True
+        stop.requested = True
     finally:
+        stop.restore(previous)
         bar.close()
         if owned_client is not None:
             owned_client.close()
+    interrupted = stop.requested and computed < len(todo)
     return SweepReport(
         out=out,
         n_chunks=spec.n_chunks,
@@ -541,6 +553,27 @@ def run_sweep(
         seconds=time.perf_counter() - t0,
         interrupted=interrupted,
     )
+
+
+class _StopRequest:
+    """A SIGINT handler for the main thread that records a request to stop."""
+
+    def __init__(self) -> None:
+        self.requested = False
+
+    def _handle(self, signum: int, frame: object) -> None:
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def install(self) -> Any:
+        if threading.current_thread() is not threading.main_thread():
+            return None
+        return signal.signal(signal.SIGINT, self._handle)
+
+    def restore(self, previous: Any) -> None:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
 
 
 def _take(it: Iterator[int], n: int) -> list[int]:
