@@ -13,6 +13,9 @@ enum Engine<'a> {
         x: Vec<f64>,
         v: Vec<f64>,
         a: Vec<f64>,
+        /// `a` already holds the acceleration of the current state (computed for a record), so
+        /// the next step need not compute it again.
+        prepared: bool,
         isa: Isa,
     },
     Modal(Box<ModalPropagator>),
@@ -36,6 +39,7 @@ impl<'a> Stepper<'a> {
                 x: vec![0.0; n],
                 v: vec![0.0; n],
                 a: vec![0.0; n],
+                prepared: false,
                 isa: Isa::detect(),
             },
             Integrator::Exact => match ring.as_uniform() {
@@ -49,9 +53,10 @@ impl<'a> Stepper<'a> {
     pub fn set_state(&mut self, x0: &[f64], v0: &[f64]) {
         let n = self.ring.n();
         match &mut self.engine {
-            Engine::Explicit { x, v, .. } => {
+            Engine::Explicit { x, v, prepared, .. } => {
                 x.copy_from_slice(x0);
                 v.copy_from_slice(v0);
+                *prepared = false;
             }
             Engine::Modal(m) => m.set_state(x0, v0),
             Engine::Dense(d) => {
@@ -63,33 +68,46 @@ impl<'a> Stepper<'a> {
 
     /// Advance from t_k to t_k + dt under the force f(t_k) (None: no external force).
     pub fn step(&mut self, f: Option<&[f64]>) {
-        let dt = self.dt;
+        let phase = match &self.engine {
+            Engine::Explicit { prepared: true, .. } => Phase::Update,
+            _ => Phase::Both,
+        };
+        self.explicit(f, phase);
         match &mut self.engine {
-            Engine::Explicit {
-                symplectic,
-                law,
-                x,
-                v,
-                a,
-                isa,
-            } => {
-                let s = Explicit {
-                    symplectic: *symplectic,
-                    law,
-                    ring: self.ring,
-                    dt,
-                };
-                match isa {
-                    // SAFETY: Isa::detect chose these only where the CPU has the feature
-                    #[cfg(target_arch = "x86_64")]
-                    Isa::Avx512 => unsafe { explicit_step_avx512(&s, x, v, f, a) },
-                    #[cfg(target_arch = "x86_64")]
-                    Isa::Avx2 => unsafe { explicit_step_avx2(&s, x, v, f, a) },
-                    _ => explicit_step(&s, x, v, f, a),
-                }
-            }
+            Engine::Explicit { prepared, .. } => *prepared = false,
             Engine::Modal(m) => m.step(f),
             Engine::Dense(d) => d.step(f),
+        }
+    }
+
+    /// Run a phase of the explicit step (nothing for the exact engines).
+    fn explicit(&mut self, f: Option<&[f64]>, phase: Phase) {
+        let dt = self.dt;
+        if let Engine::Explicit {
+            symplectic,
+            law,
+            x,
+            v,
+            a,
+            isa,
+            ..
+        } = &mut self.engine
+        {
+            let s = Explicit {
+                symplectic: *symplectic,
+                law,
+                ring: self.ring,
+                dt,
+                phase,
+            };
+            match isa {
+                // SAFETY: Isa::detect chose these only where the CPU has the feature
+                #[cfg(target_arch = "x86_64")]
+                Isa::Avx512 => unsafe { explicit_step_avx512(&s, x, v, f, a) },
+                #[cfg(target_arch = "x86_64")]
+                Isa::Avx2 => unsafe { explicit_step_avx2(&s, x, v, f, a) },
+                _ => explicit_step(&s, x, v, f, a),
+            }
         }
     }
 
@@ -111,12 +129,19 @@ impl<'a> Stepper<'a> {
         }
     }
 
-    /// Acceleration of element i in the current state under force f, m/s².
+    /// Acceleration of element i in the current state under force f, m/s². The explicit engines
+    /// compute every element's once per state (the step that follows uses it; `f` must be the force
+    /// that step gets).
     pub fn acceleration(&mut self, i: usize, f: Option<&[f64]>) -> f64 {
-        let ring = self.ring;
-        let fi = f.map_or(0.0, |f| f[i]);
+        if let Engine::Explicit { prepared: false, .. } = &self.engine {
+            self.explicit(f, Phase::Acceleration);
+            if let Engine::Explicit { prepared, .. } = &mut self.engine {
+                *prepared = true;
+            }
+        }
         match &mut self.engine {
-            Engine::Explicit { law, x, v, .. } => law.element_acceleration(ring, i, x, v, fi),
+            // + 0.0 turns a −0.0 into +0.0, as adding f_i/m_i = 0 does on every other path
+            Engine::Explicit { a, .. } => a[i] + 0.0,
             Engine::Modal(m) => m.acceleration(i, f),
             Engine::Dense(d) => d.acceleration(i, f),
         }
@@ -139,7 +164,10 @@ impl<'a> Stepper<'a> {
     pub fn constrain(&mut self, f: impl FnOnce(&mut [f64], &mut [f64])) {
         let n = self.ring.n();
         match &mut self.engine {
-            Engine::Explicit { x, v, .. } => f(x, v),
+            Engine::Explicit { x, v, prepared, .. } => {
+                f(x, v);
+                *prepared = false;
+            }
             Engine::Modal(m) => {
                 let mut x = vec![0.0; n];
                 let mut v = vec![0.0; n];
@@ -172,12 +200,24 @@ impl<'a> Stepper<'a> {
     }
 }
 
+/// Which part of an explicit step to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    /// a = a(x, v, f), then the update.
+    Both,
+    /// Only a = a(x, v, f) (for a record).
+    Acceleration,
+    /// Only the update, with `a` already computed.
+    Update,
+}
+
 /// What one explicit step needs besides the state.
 struct Explicit<'s, 'a> {
     symplectic: bool,
     law: &'s ForceLaw<'a>,
     ring: &'a Ring,
     dt: f64,
+    phase: Phase,
 }
 
 /// One explicit step; compiled for the baseline target and, on x86-64, for AVX2 and AVX-512F (the
@@ -191,7 +231,12 @@ fn explicit_step_body(
     a: &mut [f64],
 ) {
     let dt = s.dt;
-    s.law.acceleration(s.ring, x, v, f, a);
+    if s.phase != Phase::Update {
+        s.law.acceleration(s.ring, x, v, f, a);
+    }
+    if s.phase == Phase::Acceleration {
+        return;
+    }
     if s.symplectic {
         for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(a.iter()) {
             *vi += dt * ai;
