@@ -133,7 +133,10 @@ impl<'a> Stepper<'a> {
     /// compute every element's once per state (the step that follows uses it; `f` must be the force
     /// that step gets).
     pub fn acceleration(&mut self, i: usize, f: Option<&[f64]>) -> f64 {
-        if let Engine::Explicit { prepared: false, .. } = &self.engine {
+        if let Engine::Explicit {
+            prepared: false, ..
+        } = &self.engine
+        {
             self.explicit(f, Phase::Acceleration);
             if let Engine::Explicit { prepared, .. } = &mut self.engine {
                 *prepared = true;
