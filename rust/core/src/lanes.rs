@@ -207,7 +207,7 @@ impl LaneState {
     }
 
     /// Acceleration of element i of lane l under force f_i, recomputed with the scalar arithmetic
-    /// of [`crate::ring::ForceLaw::element_acceleration`] (bit-equal to it).
+    /// of [`crate::ring::ForceLaw::acceleration`] (bit-equal to it).
     pub fn recorded_acceleration(&self, c: &LaneCoefficients, l: usize, i: usize, f_i: f64) -> f64 {
         self.a[i][l] + f_i / c.mass[l]
     }

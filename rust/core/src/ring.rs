@@ -259,23 +259,6 @@ impl<'a> ForceLaw<'a> {
             }
         }
     }
-
-    /// Acceleration of one element from the springs and dampers plus f_i/m_i, with the same
-    /// arithmetic as [`ForceLaw::acceleration`] (so recorded and stepped accelerations agree to the bit).
-    pub fn element_acceleration(
-        &self,
-        ring: &Ring,
-        i: usize,
-        x: &[f64],
-        v: &[f64],
-        f_i: f64,
-    ) -> f64 {
-        let a = match self {
-            ForceLaw::Uniform(u) => uniform_element_acceleration(u, i, x, v),
-            ForceLaw::General(r) => r.element_force(i, x, v) / r.mass[i],
-        };
-        a + f_i / ring.mass[i]
-    }
 }
 
 /// The uniform ring's acceleration of one element from its neighbours: the one formula that every

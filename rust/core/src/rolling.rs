@@ -226,12 +226,6 @@ impl MovingLoad {
         let dtheta = 2.0 * PI / ring.n() as f64;
         -force * scale * 0.5 * (1.0 + (PI * psi / half_angle).cos()) * dtheta / half_angle
     }
-
-    /// The largest displacement the road can impose, m: its depth (with a wide margin for the ring
-    /// around the patch, which the divergence bound multiplies anyway).
-    pub fn displacement_scale(&self) -> f64 {
-        self.depth
-    }
 }
 
 /// The angle in (−π, π].

@@ -9,7 +9,7 @@ use crate::lanes::{Isa, LaneCoefficients, LaneState, LANES};
 use crate::memory::check_fits;
 use crate::ring::{Ring, Uniform};
 use crate::rolling::{Contact, MovingLoad};
-use crate::stability::{check_step, default_dt, stability_limit};
+use crate::stability::{check_step, default_dt};
 use crate::stepper::Stepper;
 use rayon::prelude::*;
 
@@ -934,9 +934,4 @@ pub fn simulate(
         Some(1),
         control,
     )
-}
-
-/// The stability limit of an integrator for a ring, s (re-exported for callers that only ask).
-pub fn limit_of(ring: &Ring, integrator: Integrator) -> f64 {
-    stability_limit(ring, integrator)
 }
