@@ -316,70 +316,101 @@ impl Coefficients {
     }
 }
 
-/// One element of [`uniform_acceleration`].
-fn uniform_element_acceleration(u: &Uniform, i: usize, x: &[f64], v: &[f64]) -> f64 {
-    element_acceleration(&Coefficients::of(u), i, x, v)
-}
-
-/// [`uniform_element_acceleration`] with the coefficients computed once (the ends of every step).
-/// Not inlined: inside the vectorised step it kept the compiler from vectorising the interior.
-#[inline(never)]
+/// One element of [`uniform_acceleration`], neighbours by explicit wrap (small rings).
 fn element_acceleration(c: &Coefficients, i: usize, x: &[f64], v: &[f64]) -> f64 {
     let n = x.len();
-    // the neighbours with wrap-around, without integer division (this runs for every record)
-    let wrap = |j: usize| if j >= n { j - n } else { j };
-    let im = wrap(i + n - 1);
-    let ip = wrap(i + 1);
-    let imm = wrap(i + n - 2);
-    let ipp = wrap(i + 2);
+    let wrap = |j: usize| j % n;
+    let (imm, im, ip, ipp) = (
+        wrap(i + 2 * n - 2),
+        wrap(i + n - 1),
+        wrap(i + 1),
+        wrap(i + 2),
+    );
     uniform_formula::<true>(c, x[imm], x[im], x[i], x[ip], x[ipp], v[im], v[i], v[ip])
 }
 
-/// The uniform ring's acceleration: scalar coefficients, neighbours by explicit wrap at the ends.
+/// Elements a block of the interior loop evaluates at once: one AVX-512 register of f64.
+const BLOCK: usize = 8;
+
+/// The smallest ring [`uniform_acceleration`] evaluates in blocks: its interior (N − 4 elements)
+/// holds one whole block, and the seam's eight elements are distinct.
+const BLOCKED_FROM: usize = BLOCK + 4;
+
+/// The uniform ring's acceleration: scalar coefficients, every element by [`uniform_formula`].
 /// Neighbours enter as sums (x_{i−1} + x_{i+1}), so mirror-symmetric states stay symmetric to the bit.
-/// The interior (no wrap) is a straight loop that the compiler vectorises along the ring.
+/// The interior runs in blocks of [`BLOCK`] elements (the last one overlapping its predecessor
+/// rather than a scalar remainder: it writes the same values again), the four elements at the
+/// seam from a copy of the eight around it, so that no element needs an index wrapped.
 #[inline(always)]
 pub fn uniform_acceleration(u: &Uniform, x: &[f64], v: &[f64], a: &mut [f64]) {
     let n = x.len();
     assert!(v.len() == n && a.len() == n);
-    if n < 5 {
+    let c = Coefficients::of(u);
+    if n < BLOCKED_FROM {
         for (i, ai) in a.iter_mut().enumerate() {
-            *ai = uniform_element_acceleration(u, i, x, v);
+            *ai = element_acceleration(&c, i, x, v);
         }
         return;
     }
-    let c = Coefficients::of(u);
-    for i in [0, 1, n - 2, n - 1] {
-        a[i] = element_acceleration(&c, i, x, v);
+    // the seam: elements n−2, n−1, 0, 1 and their neighbours, in ring order
+    let xs = [
+        x[n - 4],
+        x[n - 3],
+        x[n - 2],
+        x[n - 1],
+        x[0],
+        x[1],
+        x[2],
+        x[3],
+    ];
+    let vs = [v[n - 3], v[n - 2], v[n - 1], v[0], v[1], v[2]];
+    let mut seam = [0.0; 4];
+    for (l, sl) in seam.iter_mut().enumerate() {
+        *sl = uniform_formula::<true>(
+            &c,
+            xs[l],
+            xs[l + 1],
+            xs[l + 2],
+            xs[l + 3],
+            xs[l + 4],
+            vs[l],
+            vs[l + 1],
+            vs[l + 2],
+        );
     }
+    [a[n - 2], a[n - 1], a[0], a[1]] = seam;
     if u.s_b != 0.0 {
-        for i in 2..n - 2 {
-            a[i] = uniform_formula::<true>(
-                &c,
-                x[i - 2],
-                x[i - 1],
-                x[i],
-                x[i + 1],
-                x[i + 2],
-                v[i - 1],
-                v[i],
-                v[i + 1],
-            );
-        }
+        interior::<true>(&c, x, v, a);
     } else {
-        for i in 2..n - 2 {
-            a[i] = uniform_formula::<false>(
-                &c,
-                0.0,
-                x[i - 1],
-                x[i],
-                x[i + 1],
-                0.0,
-                v[i - 1],
-                v[i],
-                v[i + 1],
+        interior::<false>(&c, x, v, a);
+    }
+}
+
+/// Elements 2..N−2 of [`uniform_acceleration`] (N ≥ [`BLOCKED_FROM`]), [`BLOCK`] at a time.
+#[inline(always)]
+fn interior<const BENDING: bool>(c: &Coefficients, x: &[f64], v: &[f64], a: &mut [f64]) {
+    let end = x.len() - 2;
+    let mut start = 2;
+    loop {
+        let s = start.min(end - BLOCK);
+        let (xb, vb) = (&x[s - 2..s + BLOCK + 2], &v[s - 1..s + BLOCK + 1]);
+        for (l, al) in a[s..s + BLOCK].iter_mut().enumerate() {
+            *al = uniform_formula::<BENDING>(
+                c,
+                if BENDING { xb[l] } else { 0.0 },
+                xb[l + 1],
+                xb[l + 2],
+                xb[l + 3],
+                if BENDING { xb[l + 4] } else { 0.0 },
+                vb[l],
+                vb[l + 1],
+                vb[l + 2],
             );
         }
+        if s + BLOCK == end {
+            return;
+        }
+        start += BLOCK;
     }
 }
 
@@ -417,23 +448,32 @@ mod tests {
 
     #[test]
     fn uniform_fast_path_equals_general() {
-        let n = 12;
-        let p = Uniform {
-            mass: 0.05,
-            s_f: 1.2e4,
-            d_f: 0.3,
-            s_n: 2.0e5,
-            d_n: 0.7,
-            s_b: 30.0,
-        };
-        let r = Ring::uniform(n, 0.6, p).unwrap();
-        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
-        let v: Vec<f64> = (0..n).map(|i| (i as f64 * 1.3).cos()).collect();
-        let mut a = vec![0.0; n];
-        uniform_acceleration(&p, &x, &v, &mut a);
-        for (i, ai) in a.iter().enumerate() {
-            let g = r.element_force(i, &x, &v) / p.mass;
-            assert!((ai - g).abs() <= 1e-9 * g.abs().max(1.0));
+        // every size around the blocked loop's limits (the seam, one block, an overlapping last
+        // block), with and without bending: the general law to rounding, the element formula
+        // with wrapped neighbours to the bit
+        for s_b in [0.0, 30.0] {
+            for n in 3..=40 {
+                let p = Uniform {
+                    mass: 0.05,
+                    s_f: 1.2e4,
+                    d_f: 0.3,
+                    s_n: 2.0e5,
+                    d_n: 0.7,
+                    s_b,
+                };
+                let r = Ring::uniform(n, 0.6, p).unwrap();
+                let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
+                let v: Vec<f64> = (0..n).map(|i| (i as f64 * 1.3).cos()).collect();
+                let mut a = vec![f64::NAN; n];
+                uniform_acceleration(&p, &x, &v, &mut a);
+                let c = Coefficients::of(&p);
+                for (i, ai) in a.iter().enumerate() {
+                    let g = r.element_force(i, &x, &v) / p.mass;
+                    assert!((ai - g).abs() <= 1e-9 * g.abs().max(1.0), "n={n} i={i}");
+                    let e = element_acceleration(&c, i, &x, &v);
+                    assert_eq!(ai.to_bits(), e.to_bits(), "n={n} i={i} s_b={s_b}");
+                }
+            }
         }
     }
 
@@ -456,45 +496,28 @@ mod tests {
         assert!(ok(f64::NAN, 1.0).is_err());
         assert!(ok(0.05, -1.0).is_err());
         assert!(ok(0.05, f64::INFINITY).is_err());
-        assert!(Ring::new(
-            0.6,
-            vec![1.0; 2],
-            vec![1.0; 2],
-            vec![0.0; 2],
-            vec![1.0; 2],
-            vec![0.0; 2],
-            0.0
-        )
-        .is_err());
-        assert!(Ring::new(
-            0.6,
-            vec![1.0; 4],
-            vec![1.0; 3],
-            vec![0.0; 4],
-            vec![1.0; 4],
-            vec![0.0; 4],
-            0.0
-        )
-        .is_err());
-        assert!(Ring::new(
-            0.6,
-            vec![1.0; 4],
-            vec![0.0; 4],
-            vec![0.0; 4],
-            vec![0.0; 4],
-            vec![0.0; 4],
-            0.0
-        )
-        .is_err());
-        assert!(Ring::new(
-            -0.6,
-            vec![1.0; 4],
-            vec![1.0; 4],
-            vec![0.0; 4],
-            vec![1.0; 4],
-            vec![0.0; 4],
-            0.0
-        )
-        .is_err());
+        // (diameter, mass, s_f, d_f, s_n, d_n) per element: too few elements, lengths that differ,
+        // no stiffness at all, a negative diameter
+        let bad: [(f64, [&[f64]; 5]); 4] = [
+            (0.6, [&[1.0; 2], &[1.0; 2], &[0.0; 2], &[1.0; 2], &[0.0; 2]]),
+            (0.6, [&[1.0; 4], &[1.0; 3], &[0.0; 4], &[1.0; 4], &[0.0; 4]]),
+            (0.6, [&[1.0; 4], &[0.0; 4], &[0.0; 4], &[0.0; 4], &[0.0; 4]]),
+            (
+                -0.6,
+                [&[1.0; 4], &[1.0; 4], &[0.0; 4], &[1.0; 4], &[0.0; 4]],
+            ),
+        ];
+        for (diameter, [m, sf, df, sn, dn]) in bad {
+            let r = Ring::new(
+                diameter,
+                m.into(),
+                sf.into(),
+                df.into(),
+                sn.into(),
+                dn.into(),
+                0.0,
+            );
+            assert!(r.is_err(), "{diameter} {m:?} {sf:?} {df:?} {sn:?} {dn:?}");
+        }
     }
 }
