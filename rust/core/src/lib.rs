@@ -31,6 +31,6 @@ pub use excitation::Excitation;
 pub use integrator::Integrator;
 pub use ring::{Ring, Uniform};
 pub use simulate::{
-    simulate, simulate_batch, BatchOutput, Kernel, Plan, Quantity, Record, RunConfig,
+    simulate, simulate_batch, BatchOutput, Kernel, Plan, Quantity, Record, RunConfig, Series,
 };
 pub use stability::{default_dt, stability_limit};

@@ -648,8 +648,8 @@ mod tests {
     fn assert_same_state(l: &LiveRing, run: &BatchOutput) {
         let n = l.ring().n();
         let (x, v) = state(l);
-        assert_eq!(x, run.displacement[n..2 * n], "displacement");
-        assert_eq!(v, run.velocity[n..2 * n], "velocity");
+        assert_eq!(x, run.displacement()[n..2 * n], "displacement");
+        assert_eq!(v, run.velocity()[n..2 * n], "velocity");
     }
 
     /// Step in uneven chunks: the split must not matter.
@@ -691,7 +691,7 @@ mod tests {
                     }
                     let mut a = vec![0.0; ring.n()];
                     l.acceleration(&mut a);
-                    assert_eq!(a, run.acceleration[ring.n()..], "{integrator:?}");
+                    assert_eq!(a, run.acceleration()[ring.n()..], "{integrator:?}");
                 }
             }
         }
@@ -775,9 +775,9 @@ mod tests {
             let run = simulate(&ring, &e, &cfg, &Control::default()).unwrap();
             assert_same_state(&l, &run);
             let (_, road, normal) = l.load().unwrap();
-            assert_eq!(road.angle, run.load_angle[1]);
+            assert_eq!(road.angle, run.load_angle()[1]);
             if let Contact::Penalty { .. } = contact {
-                assert_eq!(normal, run.contact_force[1]);
+                assert_eq!(normal, run.contact_force()[1]);
                 assert!(normal > 0.0);
             } else {
                 assert!(normal.is_nan());

@@ -24,7 +24,6 @@
 // columns and lanes index several arrays at once: a range reads better than zipped iterators
 #![allow(clippy::needless_range_loop)]
 
-use crate::control::Control;
 use crate::detector::{
     summarize, tracked_elements, FrontDetection, FrontDetector, FrontSummary, LaneFrontDetector,
 };
@@ -34,7 +33,7 @@ use crate::integrator::Integrator;
 use crate::lanes::{Isa, Row, Vector, LANES};
 use crate::modal::{fourier_basis, order_sin2, uniform_order_at};
 use crate::ring::{Ring, Uniform};
-use crate::simulate::{Plan, RingOut, RunConfig};
+use crate::simulate::{excitation_of, LaneBatch, RingOut, RunConfig};
 use nalgebra::{DMatrix, DVector};
 
 /// The detector's screening needs ω_max·h at most this over each (sub-)step.
@@ -948,42 +947,23 @@ fn crossing(
 
 /// Everything the groups of one batch share.
 pub(crate) struct ModalRun<'r> {
-    pub rings: &'r [Ring],
-    pub excitations: &'r [Excitation],
-    pub cfg: &'r RunConfig,
-    pub plan: &'r Plan,
-    pub control: &'r Control,
-    pub isa: Isa,
+    pub batch: LaneBatch<'r>,
     pub basis: &'r ModalBasis,
 }
 
 impl ModalRun<'_> {
-    fn excitation(&self, k: usize) -> &Excitation {
-        if self.excitations.len() == 1 {
-            &self.excitations[0]
-        } else {
-            &self.excitations[k]
-        }
-    }
-
     /// Run up to [`LANES`] tyres (batch index, outputs) together.
     pub(crate) fn run_group(
         &self,
         members: &mut [(usize, RingOut<'_>)],
     ) -> std::result::Result<Vec<FrontSummary>, GroupStop> {
-        let (cfg, plan) = (self.cfg, self.plan);
+        let (cfg, plan) = (self.batch.cfg, self.batch.plan);
         let m = members.len();
         let n = plan.n_elements;
         let dt = plan.dt;
-        // short groups repeat their last tyre in the spare lanes, which record nothing
-        let index: [usize; LANES] = std::array::from_fn(|l| members[l.min(m - 1)].0);
-        let ring = |l: usize| &self.rings[index[l]];
-        let excitation = |l: usize| self.excitation(index[l]);
-        let uniform: [Uniform; LANES] = std::array::from_fn(|l| {
-            ring(l)
-                .as_uniform()
-                .expect("the modal kernel runs uniform rings")
-        });
+        let (index, uniform) = self.batch.lanes(members);
+        let ring = |l: usize| &self.batch.rings[index[l]];
+        let excitation = |l: usize| excitation_of(self.batch.excitations, index[l]);
         let mut bound = [0.0; LANES];
         let (mut x0, mut v0) = (vec![0.0; n], vec![0.0; n]);
         let modal0: [(Vec<f64>, Vec<f64>); LANES] = std::array::from_fn(|l| {
@@ -1072,7 +1052,7 @@ impl ModalRun<'_> {
                 || sampled.waiting()
         };
         if nw > 0 {
-            group.synthesize(self.isa, &watched, continuous, &mut wx1, &mut wv1);
+            group.synthesize(self.batch.isa, &watched, continuous, &mut wx1, &mut wv1);
             for (l, f) in fronts.iter_mut().enumerate() {
                 if let Some(f) = f {
                     f.start(l, &wx1);
@@ -1081,26 +1061,27 @@ impl ModalRun<'_> {
             sampled.update(0.0, dt, &wx1, &slot_of);
         }
         let mut waiting = pending(&fronts, &sampled);
-        let shared = self.excitations.len() == 1;
         let (mut rec, mut snap) = (0usize, 0usize);
         let mut since_control = 0u64;
         let mut snapshot = vec![0.0; n];
 
         for k in 0..=plan.n_steps {
             let t = k as f64 * dt;
-            let hammer: [Option<(usize, f64)>; LANES] = if shared {
-                [excitation(0).hammer_force(t); LANES]
-            } else {
-                std::array::from_fn(|l| excitation(l).hammer_force(t))
-            };
+            let hammer = self.batch.hammer_forces(&index, t);
             group.hold(&hammer);
             if k % record_every == 0 {
                 let row = rec * n_sens;
                 if record.displacement || record.velocity {
-                    group.synthesize(self.isa, &plan.sensors, record.velocity, &mut sx, &mut sv);
+                    group.synthesize(
+                        self.batch.isa,
+                        &plan.sensors,
+                        record.velocity,
+                        &mut sx,
+                        &mut sv,
+                    );
                 }
                 if record.acceleration {
-                    group.accelerations(self.isa, &plan.sensors, &mut sa);
+                    group.accelerations(self.batch.isa, &plan.sensors, &mut sa);
                 }
                 for (l, (_, out)) in members.iter_mut().enumerate() {
                     for s in 0..n_sens {
@@ -1139,18 +1120,18 @@ impl ModalRun<'_> {
                 break;
             }
             if waiting && !continuous {
-                group.step(self.isa, false);
-                group.synthesize(self.isa, &watched, false, &mut wx1, &mut wv1);
+                group.step(self.batch.isa, false);
+                group.synthesize(self.batch.isa, &watched, false, &mut wx1, &mut wv1);
                 sampled.update((k + 1) as f64 * dt, dt, &wx1, &slot_of);
                 waiting = pending(&fronts, &sampled);
             } else if waiting {
                 let subs = group.substeps;
                 let h = dt / subs as f64;
                 for j in 0..subs {
-                    group.step(self.isa, subs > 1);
+                    group.step(self.batch.isa, subs > 1);
                     std::mem::swap(&mut wx0, &mut wx1);
                     std::mem::swap(&mut wv0, &mut wv1);
-                    group.synthesize(self.isa, &watched, true, &mut wx1, &mut wv1);
+                    group.synthesize(self.batch.isa, &watched, true, &mut wx1, &mut wv1);
                     let w = Watch {
                         x0: &wx0,
                         v0: &wv0,
@@ -1166,18 +1147,18 @@ impl ModalRun<'_> {
                 }
                 waiting = pending(&fronts, &sampled);
             } else {
-                group.step(self.isa, false);
+                group.step(self.batch.isa, false);
             }
             since_control += 1;
             if since_control >= CONTROL_EVERY {
-                self.control.add_steps(since_control * m as u64);
+                self.batch.control.add_steps(since_control * m as u64);
                 since_control = 0;
-                if self.control.is_cancelled() {
+                if self.batch.control.is_cancelled() {
                     return Err(GroupStop::Cancelled);
                 }
             }
         }
-        self.control.add_steps(since_control * m as u64);
+        self.batch.control.add_steps(since_control * m as u64);
         Ok(fronts
             .into_iter()
             .enumerate()

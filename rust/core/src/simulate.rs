@@ -184,20 +184,59 @@ pub struct Plan {
     pub n_elements: usize,
 }
 
+/// A time series of a [`BatchOutput`]: one of the arrays kept in its one buffer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Series {
+    /// Record times, s (n_records).
+    T,
+    /// Sensor displacements, m (batch × n_records × n_sensors; empty when not recorded).
+    Displacement,
+    /// Sensor velocities, m/s (as displacement).
+    Velocity,
+    /// Sensor accelerations, m/s² (as displacement).
+    Acceleration,
+    /// Snapshot times, s (n_snapshots).
+    SnapshotT,
+    /// Every element's displacement at each snapshot, m (batch × n_snapshots × N).
+    Snapshots,
+    /// Moving load: the contact angle φ at each record, rad (batch × n_records; empty when no
+    /// excitation of the batch is a moving load, NaN for the rings of a batch that have none).
+    LoadAngle,
+    /// Moving load: the contact angle at each snapshot, rad (batch × n_snapshots).
+    SnapshotLoadAngle,
+    /// Penalty contact: the road's total normal force at each record, N (batch × n_records; empty
+    /// when no excitation of the batch is a penalty contact, NaN for the other rings).
+    ContactForce,
+}
+
+impl Series {
+    /// Every series, in the order they lie in the buffer.
+    pub const ALL: [Series; 9] = [
+        Series::T,
+        Series::Displacement,
+        Series::Velocity,
+        Series::Acceleration,
+        Series::SnapshotT,
+        Series::Snapshots,
+        Series::LoadAngle,
+        Series::SnapshotLoadAngle,
+        Series::ContactForce,
+    ];
+}
+
 /// What a batch of runs produced. Arrays are row-major with the batch index first:
 /// `displacement[b][record][sensor]`, `snapshots[b][snapshot][element]`.
+///
+/// The time series lie in one buffer (see [`Series`]): one allocation rather than nine, so that
+/// the allocator keeps its memory for the next run of the same size instead of handing it back to
+/// the system and faulting it in again (with three separate record arrays, glibc's trim threshold,
+/// twice the largest block freed, fell below their sum: every run of one ring paid ~600 page faults).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BatchOutput {
     pub plan: Plan,
     pub batch: usize,
-    /// Record times, s (n_records).
-    pub t: Vec<f64>,
-    pub displacement: Vec<f64>,
-    pub velocity: Vec<f64>,
-    pub acceleration: Vec<f64>,
-    /// Snapshot times, s (n_snapshots).
-    pub snapshot_t: Vec<f64>,
-    pub snapshots: Vec<f64>,
+    data: Vec<f64>,
+    ranges: [std::ops::Range<usize>; 9],
     /// Arrival times, s (batch × n_sensors; NaN where no front came or no hammer).
     pub arrival_time: Vec<f64>,
     /// Front speed, m/s (batch).
@@ -206,14 +245,45 @@ pub struct BatchOutput {
     pub half_delay: Vec<f64>,
     /// The integrator's stability limit for each ring, s.
     pub stability_limit: Vec<f64>,
-    /// Moving load: the contact angle φ at each record, rad (batch × n_records; empty when no
-    /// excitation of the batch is a moving load, NaN for the rings of a batch that have none).
-    pub load_angle: Vec<f64>,
-    /// Moving load: the contact angle at each snapshot, rad (batch × n_snapshots).
-    pub snapshot_load_angle: Vec<f64>,
-    /// Penalty contact: the road's total normal force at each record, N (batch × n_records; empty
-    /// when no excitation of the batch is a penalty contact, NaN for the other rings).
-    pub contact_force: Vec<f64>,
+}
+
+impl BatchOutput {
+    /// One time series.
+    pub fn series(&self, s: Series) -> &[f64] {
+        &self.data[self.ranges[s as usize].clone()]
+    }
+
+    /// The buffer and where each series lies in it (in the order of [`Series::ALL`]), to hand
+    /// the memory on without a copy.
+    pub fn into_buffer(self) -> (Vec<f64>, [std::ops::Range<usize>; 9]) {
+        (self.data, self.ranges)
+    }
+}
+
+/// `BatchOutput::displacement()` and the like: [`BatchOutput::series`] by name.
+macro_rules! series_accessors {
+    ($($name:ident => $series:ident),* $(,)?) => {
+        impl BatchOutput {
+            $(
+                #[doc = concat!("[`Series::", stringify!($series), "`].")]
+                pub fn $name(&self) -> &[f64] {
+                    self.series(Series::$series)
+                }
+            )*
+        }
+    };
+}
+
+series_accessors! {
+    t => T,
+    displacement => Displacement,
+    velocity => Velocity,
+    acceleration => Acceleration,
+    snapshot_t => SnapshotT,
+    snapshots => Snapshots,
+    load_angle => LoadAngle,
+    snapshot_load_angle => SnapshotLoadAngle,
+    contact_force => ContactForce,
 }
 
 const MAX_STEPS: u64 = 1 << 40;
@@ -325,7 +395,7 @@ fn plan(rings: &[Ring], excitations: &[Excitation], cfg: &RunConfig) -> Result<P
 }
 
 /// The excitation of ring k: the shared one, or its own.
-fn excitation_of(excitations: &[Excitation], k: usize) -> &Excitation {
+pub(crate) fn excitation_of(excitations: &[Excitation], k: usize) -> &Excitation {
     if excitations.len() == 1 {
         &excitations[0]
     } else {
@@ -493,8 +563,9 @@ fn run_ring(
     let mut forcing = Forcing::new(ring, excitation);
     forcing.hold(ring, &mut stepper, 0.0);
     let (mut rec, mut snap) = (0usize, 0usize);
-    let record_every = cfg.record_every as u64;
-    let snapshot_every = cfg.snapshot_every.map(|s| s as u64);
+    // countdowns to the next record and snapshot (no division in the loop)
+    let mut to_record = 0usize;
+    let mut to_snapshot = cfg.snapshot_every.map(|_| 0usize);
     let mut since_control = 0u64;
 
     for k in 0..=plan.n_steps {
@@ -502,7 +573,8 @@ fn run_ring(
         let now = forcing.at(ring, &stepper, t);
         let f = now.force;
 
-        if k % record_every == 0 {
+        if to_record == 0 {
+            to_record = cfg.record_every;
             let rows = |q: &'_ mut [f64], on: bool| -> std::ops::Range<usize> {
                 let row = if on { rec * n_sens } else { 0 };
                 row..row + if on && !q.is_empty() { n_sens } else { 0 }
@@ -527,12 +599,15 @@ fn run_ring(
             }
             rec += 1;
         }
-        if let Some(every) = snapshot_every {
-            if k % every == 0 {
+        to_record -= 1;
+        if let (Some(left), Some(every)) = (to_snapshot.as_mut(), cfg.snapshot_every) {
+            if *left == 0 {
+                *left = every;
                 stepper.displacements(&mut out.snapshots[snap * n..(snap + 1) * n]);
                 out.snapshot_load_angle[snap] = now.road.map_or(f64::NAN, |r| r.angle);
                 snap += 1;
             }
+            *left -= 1;
         }
         if let Some(d) = detector.as_mut() {
             d.update(t, dt, |i| stepper.displacement(i));
@@ -627,10 +702,6 @@ pub fn simulate_batch(
         recorded(cfg.record.acceleration),
     );
     let snap_len = plan.n_snapshots * plan.n_elements;
-    let mut displacement = try_zeros(batch * d_len)?;
-    let mut velocity = try_zeros(batch * v_len)?;
-    let mut acceleration = try_zeros(batch * a_len)?;
-    let mut snapshots = try_zeros(batch * snap_len)?;
     // the road's angle and force exist only with a moving load (penalty contact for the force)
     let moving = excitations.iter().any(|e| e.moving_load().is_some());
     let penalty = excitations.iter().any(|e| {
@@ -639,43 +710,57 @@ pub fn simulate_batch(
     });
     let la_len = if moving { plan.n_records } else { 0 };
     let cf_len = if penalty { plan.n_records } else { 0 };
-    let mut load_angle = try_zeros(batch * la_len)?;
-    let mut snapshot_load_angle = try_zeros(batch * plan.n_snapshots)?;
-    let mut contact_force = try_zeros(batch * cf_len)?;
+    // per ring, in the order of Series::ALL (the two time axes are the batch's)
+    let lengths = [
+        plan.n_records,
+        batch * d_len,
+        batch * v_len,
+        batch * a_len,
+        plan.n_snapshots,
+        batch * snap_len,
+        batch * la_len,
+        batch * plan.n_snapshots,
+        batch * cf_len,
+    ];
+    let mut data = try_zeros(lengths.iter().sum())?;
+    let mut start = 0;
+    let ranges = lengths.map(|len| {
+        start += len;
+        start - len..start
+    });
+    let mut rest = data.as_mut_slice();
+    let [t, mut d, mut v, mut a, snapshot_t, mut s, mut la, mut sla, mut cf] = lengths.map(|len| {
+        let (part, tail) = std::mem::take(&mut rest).split_at_mut(len);
+        rest = tail;
+        part
+    });
 
     let mut outs: Vec<RingOut<'_>> = Vec::with_capacity(batch);
-    {
-        let (mut d, mut v, mut a, mut s) = (
-            displacement.as_mut_slice(),
-            velocity.as_mut_slice(),
-            acceleration.as_mut_slice(),
-            snapshots.as_mut_slice(),
-        );
-        let (mut la, mut sla, mut cf) = (
-            load_angle.as_mut_slice(),
-            snapshot_load_angle.as_mut_slice(),
-            contact_force.as_mut_slice(),
-        );
-        for _ in 0..batch {
-            let (d0, d1) = d.split_at_mut(d_len);
-            let (v0, v1) = v.split_at_mut(v_len);
-            let (a0, a1) = a.split_at_mut(a_len);
-            let (s0, s1) = s.split_at_mut(snap_len);
-            let (la0, la1) = la.split_at_mut(la_len);
-            let (sla0, sla1) = sla.split_at_mut(plan.n_snapshots);
-            let (cf0, cf1) = cf.split_at_mut(cf_len);
-            outs.push(RingOut {
-                displacement: d0,
-                velocity: v0,
-                acceleration: a0,
-                snapshots: s0,
-                load_angle: la0,
-                snapshot_load_angle: sla0,
-                contact_force: cf0,
-            });
-            (d, v, a, s) = (d1, v1, a1, s1);
-            (la, sla, cf) = (la1, sla1, cf1);
-        }
+    for _ in 0..batch {
+        let (d0, d1) = d.split_at_mut(d_len);
+        let (v0, v1) = v.split_at_mut(v_len);
+        let (a0, a1) = a.split_at_mut(a_len);
+        let (s0, s1) = s.split_at_mut(snap_len);
+        let (la0, la1) = la.split_at_mut(la_len);
+        let (sla0, sla1) = sla.split_at_mut(plan.n_snapshots);
+        let (cf0, cf1) = cf.split_at_mut(cf_len);
+        outs.push(RingOut {
+            displacement: d0,
+            velocity: v0,
+            acceleration: a0,
+            snapshots: s0,
+            load_angle: la0,
+            snapshot_load_angle: sla0,
+            contact_force: cf0,
+        });
+        (d, v, a, s) = (d1, v1, a1, s1);
+        (la, sla, cf) = (la1, sla1, cf1);
+    }
+    for (r, tr) in t.iter_mut().enumerate() {
+        *tr = (r * cfg.record_every) as f64 * plan.dt;
+    }
+    for (r, ts) in snapshot_t.iter_mut().enumerate() {
+        *ts = (r * cfg.snapshot_every.unwrap_or(1)) as f64 * plan.dt;
     }
 
     let wanted = |applies: bool| match cfg.kernel {
@@ -692,75 +777,29 @@ pub fn simulate_batch(
         run_ring(&rings[k], e, cfg, &plan, limits[k], &mut out, control)
     };
     let jobs: Vec<_> = outs.into_iter().enumerate().collect();
+    let context = LaneBatch {
+        rings,
+        excitations,
+        cfg,
+        plan: &plan,
+        control,
+        isa: Isa::detect(),
+    };
     let results: Vec<Result<FrontSummary>> = if modal {
         // groups of LANES tyres in batch order
-        let groups = in_groups(jobs);
         let basis = modal_lanes::ModalBasis::new(plan.n_elements);
         let run = modal_lanes::ModalRun {
-            rings,
-            excitations,
-            cfg,
-            plan: &plan,
-            control,
-            isa: Isa::detect(),
+            batch: context,
             basis: &basis,
         };
-        let group = |mut members: Vec<(usize, RingOut<'_>)>| -> Vec<(usize, Result<FrontSummary>)> {
-            let keys: Vec<usize> = members.iter().map(|(k, _)| *k).collect();
-            let results: Vec<Result<FrontSummary>> = match run.run_group(&mut members) {
-                Ok(summaries) => summaries.into_iter().map(Ok).collect(),
-                Err(GroupStop::Cancelled) => {
-                    members.iter().map(|_| Err(Error::Cancelled)).collect()
-                }
-                // a state went wrong: step each ring alone, which reports it as the scalar path does
-                Err(GroupStop::Diverged) => members.into_iter().map(scalar).collect(),
-            };
-            keys.into_iter().zip(results).collect()
-        };
-        let pool = worker_pool(threads)?;
-        let keyed = pool.install(|| {
-            groups
-                .into_par_iter()
-                .flat_map_iter(group)
-                .collect::<Vec<_>>()
-        });
-        keyed.into_iter().map(|(_, r)| r).collect()
+        run_groups(in_groups(jobs), threads, |m| run.run_group(m), scalar)?
     } else if lanes {
-        let isa = Isa::detect();
         // groups of LANES rings in batch order, rings with bending stiffness apart from the others
         let (bent, flat): (Vec<_>, Vec<_>) =
             jobs.into_iter().partition(|(k, _)| rings[*k].s_b != 0.0);
         let mut groups = in_groups(flat);
         groups.extend(in_groups(bent));
-        let group = |mut members: Vec<(usize, RingOut<'_>)>| -> Vec<(usize, Result<FrontSummary>)> {
-            let keys: Vec<usize> = members.iter().map(|(k, _)| *k).collect();
-            let run = GroupRun {
-                rings,
-                excitations,
-                cfg,
-                plan: &plan,
-                control,
-                isa,
-            };
-            let results: Vec<Result<FrontSummary>> = match run.run(&mut members) {
-                Ok(summaries) => summaries.into_iter().map(Ok).collect(),
-                Err(GroupStop::Cancelled) => {
-                    members.iter().map(|_| Err(Error::Cancelled)).collect()
-                }
-                // a lane blew up: step each ring alone, which reports it as the scalar path does
-                Err(GroupStop::Diverged) => members.into_iter().map(scalar).collect(),
-            };
-            keys.into_iter().zip(results).collect()
-        };
-        let pool = worker_pool(threads)?;
-        let mut keyed = pool.install(|| {
-            groups
-                .into_par_iter()
-                .flat_map_iter(group)
-                .collect::<Vec<_>>()
-        });
-        keyed.sort_by_key(|(k, _)| *k);
-        keyed.into_iter().map(|(_, r)| r).collect()
+        run_groups(groups, threads, |m| context.run_lanes(m), scalar)?
     } else if batch == 1 {
         jobs.into_iter().map(scalar).collect()
     } else {
@@ -777,29 +816,46 @@ pub fn simulate_batch(
         front_speed.push(s.front_speed);
         half_delay.push(s.half_delay);
     }
-    let t = (0..plan.n_records)
-        .map(|r| (r * cfg.record_every) as f64 * plan.dt)
-        .collect();
-    let snapshot_t = (0..plan.n_snapshots)
-        .map(|r| (r * cfg.snapshot_every.unwrap_or(1)) as f64 * plan.dt)
-        .collect();
     Ok(BatchOutput {
         plan,
         batch,
-        t,
-        displacement,
-        velocity,
-        acceleration,
-        snapshot_t,
-        snapshots,
+        data,
+        ranges,
         arrival_time,
         front_speed,
         half_delay,
         stability_limit: limits,
-        load_angle,
-        snapshot_load_angle,
-        contact_force,
     })
+}
+
+/// Run lane groups of (batch index, outputs) in parallel with `run_group`; a group that stops
+/// with a diverged state is stepped ring by ring with `scalar`, which reports it as a single run
+/// does. The results come back in batch order.
+fn run_groups<'o>(
+    groups: Vec<Vec<(usize, RingOut<'o>)>>,
+    threads: Option<usize>,
+    run_group: impl Fn(&mut [(usize, RingOut<'o>)]) -> std::result::Result<Vec<FrontSummary>, GroupStop>
+        + Sync,
+    scalar: impl Fn((usize, RingOut<'o>)) -> Result<FrontSummary> + Sync,
+) -> Result<Vec<Result<FrontSummary>>> {
+    let group = |mut members: Vec<(usize, RingOut<'o>)>| -> Vec<(usize, Result<FrontSummary>)> {
+        let keys: Vec<usize> = members.iter().map(|(k, _)| *k).collect();
+        let results: Vec<Result<FrontSummary>> = match run_group(&mut members) {
+            Ok(summaries) => summaries.into_iter().map(Ok).collect(),
+            Err(GroupStop::Cancelled) => members.iter().map(|_| Err(Error::Cancelled)).collect(),
+            Err(GroupStop::Diverged) => members.into_iter().map(&scalar).collect(),
+        };
+        keys.into_iter().zip(results).collect()
+    };
+    let pool = worker_pool(threads)?;
+    let mut keyed = pool.install(|| {
+        groups
+            .into_par_iter()
+            .flat_map_iter(group)
+            .collect::<Vec<_>>()
+    });
+    keyed.sort_by_key(|(k, _)| *k);
+    Ok(keyed.into_iter().map(|(_, r)| r).collect())
 }
 
 /// The worker pool of `threads` threads (None: rayon's default, every core or RAYON_NUM_THREADS as
@@ -850,19 +906,42 @@ fn lanes_apply(rings: &[Ring], excitations: &[Excitation], cfg: &RunConfig) -> b
 }
 
 /// What every group of a lane-kernel batch shares.
-struct GroupRun<'r> {
-    rings: &'r [Ring],
-    excitations: &'r [Excitation],
-    cfg: &'r RunConfig,
-    plan: &'r Plan,
-    control: &'r Control,
-    isa: Isa,
+/// What the lane groups of a batch share (the lane kernel's and the modal kernel's).
+pub(crate) struct LaneBatch<'r> {
+    pub rings: &'r [Ring],
+    pub excitations: &'r [Excitation],
+    pub cfg: &'r RunConfig,
+    pub plan: &'r Plan,
+    pub control: &'r Control,
+    pub isa: Isa,
 }
 
-impl GroupRun<'_> {
+impl LaneBatch<'_> {
+    /// The batch index of each lane of a group (a short group repeats its last ring in the
+    /// spare lanes, which record nothing) and the lanes' uniform parameters.
+    pub fn lanes(&self, members: &[(usize, RingOut<'_>)]) -> ([usize; LANES], [Uniform; LANES]) {
+        let m = members.len();
+        let index: [usize; LANES] = std::array::from_fn(|l| members[l.min(m - 1)].0);
+        let uniform = std::array::from_fn(|l| {
+            self.rings[index[l]]
+                .as_uniform()
+                .expect("lane groups hold uniform rings")
+        });
+        (index, uniform)
+    }
+
+    /// The hammer's force at time t on each lane (element, N), or None.
+    pub fn hammer_forces(&self, index: &[usize; LANES], t: f64) -> [Option<(usize, f64)>; LANES] {
+        if let [shared] = self.excitations {
+            [shared.hammer_force(t); LANES]
+        } else {
+            std::array::from_fn(|l| excitation_of(self.excitations, index[l]).hammer_force(t))
+        }
+    }
+
     /// Step up to [`LANES`] rings together, doing for each what [`run_ring`] does for one (same
     /// records, detector, health checks and progress), with the same arithmetic.
-    fn run(
+    fn run_lanes(
         &self,
         members: &mut [(usize, RingOut<'_>)],
     ) -> std::result::Result<Vec<FrontSummary>, GroupStop> {
@@ -870,15 +949,9 @@ impl GroupRun<'_> {
         let m = members.len();
         let n = plan.n_elements;
         let dt = plan.dt;
-        // short groups repeat their last ring in the spare lanes, which record nothing
-        let index: [usize; LANES] = std::array::from_fn(|l| members[l.min(m - 1)].0);
+        let (index, uniform) = self.lanes(members);
         let ring = |l: usize| &self.rings[index[l]];
         let excitation = |l: usize| excitation_of(self.excitations, index[l]);
-        let uniform: [Uniform; LANES] = std::array::from_fn(|l| {
-            ring(l)
-                .as_uniform()
-                .expect("the lane kernel runs uniform rings")
-        });
         let coefficients = LaneCoefficients::new(&uniform);
         let mut state = LaneState::new(n);
         let mut bound = [0.0; LANES];
@@ -910,7 +983,6 @@ impl GroupRun<'_> {
             _ => None,
         };
         let symplectic = cfg.integrator == Integrator::SymplecticEuler;
-        let shared = self.excitations.len() == 1;
         let record = cfg.record;
         let check_growth = !cfg.allow_unstable;
         let n_sens = plan.sensors.len();
@@ -922,11 +994,7 @@ impl GroupRun<'_> {
 
         for k in 0..=plan.n_steps {
             let t = k as f64 * dt;
-            let hammer: [Option<(usize, f64)>; LANES] = if shared {
-                [excitation(0).hammer_force(t); LANES]
-            } else {
-                std::array::from_fn(|l| excitation(l).hammer_force(t))
-            };
+            let hammer = self.hammer_forces(&index, t);
             let recording = k % record_every == 0;
             if k < plan.n_steps || (recording && record.acceleration) {
                 state.evaluate(&coefficients, self.isa);

@@ -108,8 +108,8 @@ fn lanes_with_one_excitation_per_ring_and_some_quantities_recorded() {
         let (lanes, scalar) = (run(Kernel::Lanes), run(Kernel::Scalar));
         assert_eq!(format!("{scalar:?}"), format!("{lanes:?}"));
         if !record.displacement {
-            assert!(lanes.displacement.is_empty() && lanes.acceleration.is_empty());
-            assert_eq!(lanes.velocity.len(), 13 * lanes.plan.n_records * 3);
+            assert!(lanes.displacement().is_empty() && lanes.acceleration().is_empty());
+            assert_eq!(lanes.velocity().len(), 13 * lanes.plan.n_records * 3);
         }
     }
 }

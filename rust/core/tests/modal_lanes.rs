@@ -94,10 +94,10 @@ fn records_equal_the_single_ring_exact() {
             let a = scalar(&rings, e, &cfg);
             let b = modal(&rings, e, &cfg, 1);
             let what = format!("batch {batch}, N = {n}, {:?}", e[0]);
-            assert_same(&b.displacement, &a.displacement, &format!("{what}: x"));
-            assert_same(&b.velocity, &a.velocity, &format!("{what}: v"));
-            assert_same(&b.acceleration, &a.acceleration, &format!("{what}: a"));
-            assert_same(&b.snapshots, &a.snapshots, &format!("{what}: snapshots"));
+            assert_same(b.displacement(), a.displacement(), &format!("{what}: x"));
+            assert_same(b.velocity(), a.velocity(), &format!("{what}: v"));
+            assert_same(b.acceleration(), a.acceleration(), &format!("{what}: a"));
+            assert_same(b.snapshots(), a.snapshots(), &format!("{what}: snapshots"));
             // the detector of the scalar path on the same values: the same fronts, bit for bit
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(
@@ -115,8 +115,8 @@ fn records_equal_the_single_ring_exact() {
                 bits(&b.half_delay),
                 "{what}: half delay"
             );
-            assert_eq!(a.t, b.t);
-            assert_eq!(a.snapshot_t, b.snapshot_t);
+            assert_eq!(a.t(), b.t());
+            assert_eq!(a.snapshot_t(), b.snapshot_t());
         }
     }
 }
@@ -144,13 +144,13 @@ fn a_mode_shape_vibrates_as_its_closed_form() {
         let o = uniform_order(&ring.as_uniform().unwrap(), n, order);
         let wd = (o.omega * o.omega - o.sigma * o.sigma).sqrt();
         for r in 0..nr {
-            let t = out.t[r];
+            let t = out.t()[r];
             // free response from rest: e^{−σt}(cos ω_d t + σ/ω_d sin ω_d t)
             let free = (-o.sigma * t).exp() * ((wd * t).cos() + o.sigma / wd * (wd * t).sin());
             for i in 0..n {
                 let theta = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
                 let expect = amplitude * (order as f64 * theta - phase).cos() * free;
-                let got = out.displacement[(b * nr + r) * n + i];
+                let got = out.displacement()[(b * nr + r) * n + i];
                 assert!(
                     (got - expect).abs() <= 1e-11 * amplitude,
                     "tyre {b} t={t} i={i}: {got:e} vs {expect:e}"
@@ -291,13 +291,13 @@ fn same_for_one_and_two_threads(rings: &[Ring], e: &[Excitation], cfg: &RunConfi
     let two = modal(rings, e, cfg, 2);
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     for (a, b) in [
-        (&one.displacement, &two.displacement),
-        (&one.velocity, &two.velocity),
-        (&one.acceleration, &two.acceleration),
-        (&one.snapshots, &two.snapshots),
-        (&one.arrival_time, &two.arrival_time),
-        (&one.front_speed, &two.front_speed),
-        (&one.half_delay, &two.half_delay),
+        (one.displacement(), two.displacement()),
+        (one.velocity(), two.velocity()),
+        (one.acceleration(), two.acceleration()),
+        (one.snapshots(), two.snapshots()),
+        (&one.arrival_time[..], &two.arrival_time[..]),
+        (&one.front_speed[..], &two.front_speed[..]),
+        (&one.half_delay[..], &two.half_delay[..]),
     ] {
         assert_eq!(bits(a), bits(b));
     }
@@ -372,11 +372,11 @@ fn a_ring_that_is_not_uniform_runs_alone() {
     let b = modal(&rings, &hammer, &cfg, 2);
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     for (x, y) in [
-        (&a.displacement, &b.displacement),
-        (&a.acceleration, &b.acceleration),
-        (&a.snapshots, &b.snapshots),
-        (&a.arrival_time, &b.arrival_time),
-        (&a.half_delay, &b.half_delay),
+        (a.displacement(), b.displacement()),
+        (a.acceleration(), b.acceleration()),
+        (a.snapshots(), b.snapshots()),
+        (&a.arrival_time[..], &b.arrival_time[..]),
+        (&a.half_delay[..], &b.half_delay[..]),
     ] {
         assert_eq!(bits(x), bits(y));
     }

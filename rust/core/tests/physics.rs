@@ -61,13 +61,13 @@ fn exact_follows_the_closed_form_mode_even_at_a_large_step() {
             let (omega, sigma) = order_by_hand(&u, 72, order);
             let wd = (omega * omega - sigma * sigma).sqrt();
             let mut worst: f64 = 0.0;
-            for (r, &t) in out.t.iter().enumerate() {
+            for (r, &t) in out.t().iter().enumerate() {
                 // x(t) = A cos(nθ) e^{-σt} (cos ω_d t + σ/ω_d sin ω_d t)
                 let time = (-sigma * t).exp() * ((wd * t).cos() + sigma / wd * (wd * t).sin());
                 for i in 0..72 {
                     let theta = 2.0 * std::f64::consts::PI * ((i * order) % 72) as f64 / 72.0;
                     let expect = amp * theta.cos() * time;
-                    worst = worst.max((out.displacement[r * 72 + i] - expect).abs());
+                    worst = worst.max((out.displacement()[r * 72 + i] - expect).abs());
                 }
             }
             assert!(
@@ -95,12 +95,12 @@ fn hammer_error(integrator: Integrator, dt: f64) -> f64 {
     .unwrap();
     let out = simulate(&ring, &exc, &c, &Control::new()).unwrap();
     let scale = reference
-        .displacement
+        .displacement()
         .iter()
         .fold(0.0f64, |m, x| m.max(x.abs()));
-    out.displacement
+    out.displacement()
         .iter()
-        .zip(&reference.displacement)
+        .zip(reference.displacement())
         .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
         / scale
 }
@@ -134,7 +134,7 @@ fn hammer_fronts_meet_at_the_opposite_point_together() {
     assert_eq!(a[3], a[5], "mirror sensors agree");
     assert!(a[5] < a[1] && a[1] < a[2], "fronts move outward: {a:?}");
     for r in 0..out.plan.n_records {
-        assert_eq!(out.displacement[r * 6 + 1], out.displacement[r * 6 + 4]);
+        assert_eq!(out.displacement()[r * 6 + 1], out.displacement()[r * 6 + 4]);
     }
     let half = out.half_delay[0];
     assert_eq!(half, a[2]);
@@ -194,7 +194,10 @@ fn batch_equals_single_runs_and_threads_do_not_change_bits() {
     let per = one.plan.n_records * 4;
     for (k, r) in rings.iter().enumerate() {
         let s = simulate(r, &exc, &c, &Control::new()).unwrap();
-        assert_eq!(s.displacement[..], one.displacement[k * per..(k + 1) * per]);
+        assert_eq!(
+            s.displacement()[..],
+            one.displacement()[k * per..(k + 1) * per]
+        );
         assert_eq!(s.front_speed[0].to_bits(), one.front_speed[k].to_bits());
     }
 }
@@ -285,16 +288,16 @@ mod moving_load {
         let Excitation::MovingLoad(l) = exc else {
             unreachable!()
         };
-        for (s, &t) in out.snapshot_t.iter().enumerate() {
+        for (s, &t) in out.snapshot_t().iter().enumerate() {
             let road = l.road(&ring, t);
-            assert_eq!(out.snapshot_load_angle[s], road.angle);
+            assert_eq!(out.snapshot_load_angle()[s], road.angle);
             for i in 0..72 {
                 if let Some((x, _)) = l.prescribed(&ring, i, &road) {
-                    assert_eq!(out.snapshots[s * 72 + i], x, "snapshot {s} element {i}");
+                    assert_eq!(out.snapshots()[s * 72 + i], x, "snapshot {s} element {i}");
                 }
             }
         }
-        assert!(out.contact_force.iter().all(|f| f.is_nan()));
+        assert!(out.contact_force().iter().all(|f| f.is_nan()));
     }
 
     #[test]
@@ -314,8 +317,8 @@ mod moving_load {
             &Control::new(),
         )
         .unwrap();
-        assert!(out.contact_force.iter().all(|&f| f >= 0.0));
-        let last = *out.contact_force.last().unwrap();
+        assert!(out.contact_force().iter().all(|&f| f >= 0.0));
+        let last = *out.contact_force().last().unwrap();
         assert!(last > 10.0, "the road carries the deflected ring: {last} N");
     }
 
@@ -365,10 +368,10 @@ mod moving_load {
         let both = simulate_batch(&rings, &excs, &c, Some(2), &Control::new()).unwrap();
         for (k, e) in excs.iter().enumerate() {
             let one = simulate(&ring, e, &c, &Control::new()).unwrap();
-            let per = one.displacement.len();
+            let per = one.displacement().len();
             assert_eq!(
-                one.displacement[..],
-                both.displacement[k * per..(k + 1) * per]
+                one.displacement()[..],
+                both.displacement()[k * per..(k + 1) * per]
             );
         }
         let three = vec![excs[0].clone(), excs[0].clone(), excs[1].clone()];

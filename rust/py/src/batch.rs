@@ -1,7 +1,7 @@
 //! Batch runs: check the arguments, run the kernel with the GIL released (watching for Ctrl-C and
 //! reporting progress), and hand back its output as one typed object.
 
-use crate::convert::{array, Pick};
+use crate::convert::{array, views, Pick};
 use crate::errors::{invalid, to_py, TyreRingError};
 use crate::ring::{Excitation, Ring, RingBatch};
 use numpy::{PyArray1, PyArrayDyn, PyUntypedArrayMethods};
@@ -124,7 +124,11 @@ pub(crate) struct BatchOutput {
 }
 
 impl BatchOutput {
-    fn new(py: Python<'_>, out: core::BatchOutput, cfg: &core::RunConfig) -> PyResult<BatchOutput> {
+    fn new(
+        py: Python<'_>,
+        mut out: core::BatchOutput,
+        cfg: &core::RunConfig,
+    ) -> PyResult<BatchOutput> {
         let b = out.batch;
         let (nr, ns, nn, nsnap) = (
             out.plan.n_records,
@@ -137,29 +141,53 @@ impl BatchOutput {
         let r = cfg.record;
         let (nd, nv, na) = (rows(r.displacement), rows(r.velocity), rows(r.acceleration));
         let (n_angle, n_force) = (
-            rows(!out.load_angle.is_empty()),
-            rows(!out.contact_force.is_empty()),
+            rows(!out.load_angle().is_empty()),
+            rows(!out.contact_force().is_empty()),
         );
-        let own = |data: Vec<f64>, shape: &[usize]| array(py, data, shape).map(Bound::unbind);
+        let shapes: [&[usize]; 9] = [
+            &[nr],
+            &[b, nd, ns],
+            &[b, nv, ns],
+            &[b, na, ns],
+            &[nsnap],
+            &[b, nsnap, nn],
+            &[b, n_angle],
+            &[b, nsnap],
+            &[b, n_force],
+        ];
         let sensors = out.plan.sensors.iter().map(|&s| s as i64).collect();
+        let (integrator, dt, n_steps) = (cfg.integrator.name(), out.plan.dt, out.plan.n_steps);
+        let own = |data: &mut Vec<f64>, shape: &[usize]| {
+            array(py, std::mem::take(data), shape).map(Bound::unbind)
+        };
+        let (arrival_time, front_speed, half_delay, stability_limit) = (
+            own(&mut out.arrival_time, &[b, ns])?,
+            own(&mut out.front_speed, &[b])?,
+            own(&mut out.half_delay, &[b])?,
+            own(&mut out.stability_limit, &[b])?,
+        );
+        // the series stay in the kernel's one buffer: views of one array that owns it (no copy)
+        let (data, ranges) = out.into_buffer();
+        let [t, displacement, velocity, acceleration, snapshot_t, snapshots, load_angle, snapshot_load_angle, contact_force] =
+            views(py, data, ranges, shapes)?;
         Ok(BatchOutput {
-            integrator: cfg.integrator.name(),
-            dt: out.plan.dt,
-            n_steps: out.plan.n_steps,
+            integrator,
+            dt,
+            n_steps,
             sensors: PyArray1::from_vec(py, sensors).unbind(),
-            t: own(out.t, &[nr])?,
-            displacement: own(out.displacement, &[b, nd, ns])?,
-            velocity: own(out.velocity, &[b, nv, ns])?,
-            acceleration: own(out.acceleration, &[b, na, ns])?,
-            snapshot_t: own(out.snapshot_t, &[nsnap])?,
-            snapshots: own(out.snapshots, &[b, nsnap, nn])?,
-            arrival_time: own(out.arrival_time, &[b, ns])?,
-            front_speed: own(out.front_speed, &[b])?,
-            half_delay: own(out.half_delay, &[b])?,
-            stability_limit: own(out.stability_limit, &[b])?,
-            load_angle: own(out.load_angle, &[b, n_angle])?,
-            snapshot_load_angle: own(out.snapshot_load_angle, &[b, nsnap])?,
-            contact_force: own(out.contact_force, &[b, n_force])?,
+            t,
+            displacement,
+            velocity,
+            acceleration,
+            snapshot_t,
+            snapshots,
+            arrival_time,
+            front_speed,
+            half_delay,
+            stability_limit,
+            load_angle,
+            snapshot_load_angle,
+            contact_force,
         })
     }
 }

@@ -1,9 +1,9 @@
 //! Arguments in, arrays out: numpy arrays to vectors, names to the kernel's enums, vectors to numpy.
 
-use crate::errors::invalid;
+use crate::errors::{invalid, TyreRingError};
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyString, PyTuple};
+use pyo3::types::{PySlice, PyString, PyTuple};
 use tyre_ring_core as core;
 
 /// A 1-D float64 numpy array (nothing else is accepted: no lists, no other dtype), or
@@ -36,6 +36,31 @@ pub(crate) fn array<'py>(
     shape: &[usize],
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     PyArray1::from_vec(py, data).reshape(shape.to_vec())
+}
+
+/// Row-major views of `data`, one per range with its shape, all of one numpy array that owns
+/// `data` (no copy): each keeps the whole buffer alive.
+pub(crate) fn views<const K: usize>(
+    py: Python<'_>,
+    data: Vec<f64>,
+    ranges: [std::ops::Range<usize>; K],
+    shapes: [&[usize]; K],
+) -> PyResult<[Py<PyArrayDyn<f64>>; K]> {
+    let base = PyArray1::from_vec(py, data);
+    let mut views = Vec::with_capacity(K);
+    for (range, shape) in ranges.into_iter().zip(shapes) {
+        let part = base.get_item(PySlice::new(
+            py,
+            range.start as isize,
+            range.end as isize,
+            1,
+        ))?;
+        let view = part.call_method1("reshape", (PyTuple::new(py, shape)?,))?;
+        views.push(view.cast_into::<PyArrayDyn<f64>>()?.unbind());
+    }
+    views
+        .try_into()
+        .map_err(|_| TyreRingError::new_err("internal error: fewer views than ranges"))
 }
 
 /// One of a fixed set of names: a kernel enum as Python spells it.
