@@ -16,7 +16,7 @@ from ..identify import Identification
 from ..modal import critical_speed, resolved_orders, wave_speed_table
 from ..model import Tyre
 from ..paper import TABLE1 as PAPER_TABLE1
-from .style import COLORS, FONT_SIZE, SMALL_FONT_SIZE, check_ax, check_tyre, figure_of, new_figure, style_axes
+from .style import COLORS, FONT_SIZE, SMALL_FONT_SIZE, check_ax, check_tyre, main_panel, style_axes
 
 __all__ = ["identification_fit", "table1"]
 
@@ -62,13 +62,7 @@ def table1(
     fhz = np.array([r.frequency_hz for r in rows])
     v_cr = 3.6 * critical_speed(tyre)
     top = resolved_orders(tyre).stop - 1
-    if ax is None:
-        fig = new_figure(fig, 9.0, 4.0)
-        ax, ax_tab = fig.subplots(1, 2, width_ratios=[1.2, 1.0])
-    else:
-        ax_tab = None
-        fig = figure_of(ax)
-    assert fig is not None
+    fig, ax, ax_tab = main_panel(ax, fig, 9.0, 4.0, 1, 2, width_ratios=[1.2, 1.0])
     ax.plot(n, v, "o-", color=COLORS["model"], linewidth=1.4, markersize=4.5, label="model", zorder=3)
     if paper:
         pn = np.array([r[0] for r in PAPER_TABLE1])
@@ -116,7 +110,7 @@ def table1(
             cellText=cells,
             colLabels=["n", "paper\nf [Hz]", "model\nf [Hz]", "paper\nV [km/h]", "model\nV [km/h]"],
             cellLoc="center",
-            bbox=(0.0, 0.02, 1.0, 0.9),
+            bbox=(0.0, 0.02, 1.0, 0.9),  # type: ignore[arg-type]  # documented; the stub has only Bbox
         )
         table.auto_set_font_size(False)
         table.set_fontsize(SMALL_FONT_SIZE)
@@ -183,13 +177,7 @@ def identification_fit(
     alts = identification.alternatives[: max(0, int(max_alternatives))]
     top_order = int(max([orders.max(), *(max(c.orders) for c in alts)])) + 2
     grid = np.linspace(0.0, top_order, 400)
-    if ax is None:
-        fig = new_figure(fig, 7.0, 5.2)
-        ax, ax_res = fig.subplots(2, 1, height_ratios=[2.4, 1.0])
-    else:
-        ax_res = None
-        fig = figure_of(ax)
-    assert fig is not None
+    fig, ax, ax_res = main_panel(ax, fig, 7.0, 5.2, 2, 1, height_ratios=[2.4, 1.0])
     alt_colors = ("#7f8c8d", "#a569bd", "#48c9b0", "#f5b041", "#ec7063")
     for i, c in enumerate(alts):
         col = alt_colors[i % len(alt_colors)]

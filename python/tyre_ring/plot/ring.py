@@ -24,9 +24,10 @@ from .style import (
     SMALL_FONT_SIZE,
     FloatArray,
     auto_exaggeration,
+    axes_of,
     check_ax,
     check_tyre,
-    figure_of,
+    corner_note,
     new_figure,
 )
 
@@ -337,10 +338,7 @@ def ring_shape(
     if not (math.isfinite(scale) and scale > 0):
         raise InvalidParameterError(f"exaggeration must be positive, got {exaggeration!r}")
 
-    if ax is None:
-        fig = new_figure(None, 3.6, 3.6)
-        ax = fig.add_subplot()
-    fig_out = figure_of(ax)
+    ax, fig_out = axes_of(ax, 3.6, 3.6)
     xy = ring_xy(x, radius, scale, zero_angle_deg)
     line_color = color or COLORS["model"]
     (ring_line,) = ax.plot(
@@ -362,18 +360,7 @@ def ring_shape(
         draw_rotation(ax, radius, rotation)
     if hit_element is not None:
         draw_hammer(ax, radius + scale * float(x[hit_element % x.size]), page0 + 360.0 * hit_element / x.size)
-    note = ax.text(
-        0.0,
-        0.0,
-        f"radial ×{scale:.3g}\nmax |x| {1e3 * peak:.2g} mm",
-        transform=ax.transAxes,
-        fontsize=SMALL_FONT_SIZE - 1.5,
-        color="#555555",
-        ha="left",
-        va="bottom",
-        gid="scale-note",
-    )
-    note.set_in_layout(False)
+    corner_note(ax, f"radial ×{scale:.3g}\nmax |x| {1e3 * peak:.2g} mm", gid="scale-note")
     if title:
         ax.set_title(title, fontsize=FONT_SIZE)
     reach = max(radius + scale * float(np.max(x)), radius) * 1.06

@@ -23,9 +23,11 @@ from .style import (
     FONT_SIZE,
     SMALL_FONT_SIZE,
     auto_exaggeration,
+    axes_of,
     check_ax,
     check_tyre,
-    figure_of,
+    corner_note,
+    label_points,
     new_figure,
     sensor_color,
     style_axes,
@@ -100,9 +102,7 @@ def fig6_steady_wave(
         title = f"{wave.speed_kmh:.0f} km/h, {side} the critical {v_cr:.0f} km/h\n{verdict}"
     profile = wave.resolved_profile if resolved else wave.profile
     radius = tyre.radius
-    if ax is None:
-        fig = new_figure(None, 4.2, 4.4)
-        ax = fig.add_subplot()
+    ax, fig = axes_of(ax, 4.2, 4.4)
     fig = ring_shape(
         profile,
         tyre,
@@ -123,16 +123,7 @@ def fig6_steady_wave(
     draw_travel(ax, radius, road_y)
     lim = ax.get_xlim()[1]
     ax.set_ylim(min(-lim, road_y - 0.5 * radius), lim)
-    ax.text(
-        1.0,
-        0.0,
-        f"load {wave.load:.0f} N\n{1e3 * wave.depth:.0f} mm deep",
-        transform=ax.transAxes,
-        fontsize=SMALL_FONT_SIZE - 1.5,
-        color="#555555",
-        ha="right",
-        va="bottom",
-    ).set_in_layout(False)
+    corner_note(ax, f"load {wave.load:.0f} N\n{1e3 * wave.depth:.0f} mm deep", right=True)
     return fig
 
 
@@ -163,10 +154,7 @@ def steady_wave_profiles(
         raise InvalidParameterError("waves is empty")
     if runs is not None and len(runs) != len(ws):
         raise InvalidParameterError(f"give one run per wave (or None): {len(runs)} runs for {len(ws)} waves")
-    if ax is None:
-        fig = new_figure(None, 7.5, 4.0)
-        ax = fig.add_subplot()
-    fig = figure_of(ax)
+    ax, fig = axes_of(ax, 7.5, 4.0)
     ax.axhline(0.0, color=COLORS["reference"], linewidth=0.8)
     for i, w in enumerate(ws):
         alpha = np.linspace(-np.pi, np.pi, 721)
@@ -248,10 +236,7 @@ def speed_response(sweep: SpeedSweep, *, tyre: Tyre | None = None, ax: Axes | No
     standing = np.asarray(sweep.standing_wave, dtype=bool)[order]
     dominant = np.asarray(sweep.dominant_order, dtype=np.int64)[order]
     v_cr = 3.6 * sweep.critical_speed
-    if ax is None:
-        fig = new_figure(None, 7.5, 3.8)
-        ax = fig.add_subplot()
-    fig = figure_of(ax)
+    ax, fig = axes_of(ax, 7.5, 3.8)
     if standing.any():
         ax.fill_between(
             v,
@@ -392,16 +377,8 @@ def critical_speed_vs_pressure(
     v_t = np.array([3.6 * r.half_delay_speed for r in rows])
     fig = new_figure(fig, 8.5, 3.6)
     ax_v, ax_t = fig.subplots(1, 2)
-    ax_v.plot(
-        p,
-        v_cr,
-        "o-",
-        color=COLORS["model"],
-        linewidth=1.5,
-        markersize=5,
-        label="critical speed (model)",
-        gid="critical",
-    )
+    model = {"color": COLORS["model"], "linewidth": 1.5, "markersize": 5}
+    ax_v.plot(p, v_cr, "o-", **model, label="critical speed (model)", gid="critical")
     ax_v.plot(
         p,
         v_t,
@@ -413,45 +390,24 @@ def critical_speed_vs_pressure(
         label="πD/(2T) from the simulated hammer delay",
         gid="delay-speed",
     )
-    for x, y in zip(p, v_cr, strict=True):
-        ax_v.annotate(
-            f"{y:.0f}",
-            (x, y),
-            xytext=(8, -4),
-            textcoords="offset points",
-            ha="left",
-            va="top",
-            fontsize=SMALL_FONT_SIZE,
-        )
-    ax_t.plot(
-        p,
-        t_ms,
-        "o-",
-        color=COLORS["model"],
-        linewidth=1.5,
-        markersize=5,
-        label="simulated (model)",
-        gid="half-delay",
-    )
-    for x, y in zip(p, t_ms, strict=True):
-        ax_t.annotate(
-            f"{y:.1f}",
-            (x, y),
-            xytext=(8, 2),
-            textcoords="offset points",
-            ha="left",
-            va="bottom",
-            fontsize=SMALL_FONT_SIZE,
-        )
+    ax_t.plot(p, t_ms, "o-", **model, label="simulated (model)", gid="half-delay")
+    # each model value beside its point: the speeds below, the delays above
+    for ax, y, fmt, dy, va in ((ax_v, v_cr, "{:.0f}", -4, "top"), (ax_t, t_ms, "{:.1f}", 2, "bottom")):
+        label_points(ax, p, y, [fmt.format(q) for q in y], offset_pt=(8, dy), ha="left", va=va)
     if paper:
-        band = {"color": COLORS["paper"], "linewidth": 7, "alpha": 0.3, "solid_capstyle": "butt"}
+        band = {
+            "color": COLORS["paper"],
+            "linewidth": 7,
+            "alpha": 0.3,
+            "solid_capstyle": "butt",
+            "gid": "paper",
+        }
         p_mpa = 1e-6 * MEASURED_PRESSURE_PA
         t_lo, t_hi = (1e3 * t for t in MEASURED_HALF_DELAY_RANGE_S)
         ax_t.plot(
             [p_mpa, p_mpa],
             [t_lo, t_hi],
             label=f"paper, measured at {p_mpa:g} MPa: {t_lo:.0f}–{t_hi:.0f} ms",
-            gid="paper",
             **band,
         )
         v_fast, v_slow = (3.6 * delay_wave_speed(table.diameter, t) for t in MEASURED_HALF_DELAY_RANGE_S)
@@ -459,7 +415,6 @@ def critical_speed_vs_pressure(
             [p_mpa, p_mpa],
             [v_slow, v_fast],
             label=f"paper: πD/(2T) over {t_lo:.0f}–{t_hi:.0f} ms = {v_slow:.0f}–{v_fast:.0f} km/h",
-            gid="paper",
             **band,
         )
         ax_v.plot(

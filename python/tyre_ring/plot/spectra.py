@@ -26,7 +26,9 @@ from .style import (
     FloatArray,
     check_tyre,
     hit_element,
+    label_points,
     new_figure,
+    panel_label,
     sensor_color,
     style_axes,
 )
@@ -110,16 +112,7 @@ def fig3_spectra(
             ax.axvline(fm, color=COLORS["reference"], linestyle=":", linewidth=0.9, zorder=1)
         ax.plot(f[keep], db[keep, c], color=sensor_color(c), linewidth=1.1, zorder=3)
         ax.set_ylim(max(lo, hi - 60.0), hi + 8.0)
-        ax.text(
-            0.005,
-            0.95,
-            ch.labels[c],
-            transform=ax.transAxes,
-            fontsize=SMALL_FONT_SIZE,
-            va="top",
-            color=sensor_color(c),
-            fontweight="bold",
-        )
+        panel_label(ax, ch.labels[c], sensor_color(c))
         marks = [fm for fm, cc in node_pairs if cc == c]
         if marks:
             kk = [int(np.argmin(np.abs(f - fm))) for fm in marks]
@@ -269,16 +262,7 @@ def fig4_cross_correlation(
         lim = min(1.05, 1.3 * float(np.max(np.abs(cc[sel]))))
         ax.set_ylim(-lim, lim)
         ax.set_ylabel("correlation [-]", fontsize=SMALL_FONT_SIZE)
-        ax.text(
-            0.005,
-            0.95,
-            f"{ch.labels[reference]} → {ch.labels[c]}",
-            transform=ax.transAxes,
-            fontsize=SMALL_FONT_SIZE,
-            va="top",
-            color=sensor_color(c),
-            fontweight="bold",
-        )
+        panel_label(ax, f"{ch.labels[reference]} → {ch.labels[c]}", sensor_color(c))
         # the negative lags are quiet (nothing arrives before the hit): the legend goes there
         ax.legend(loc="lower left", fontsize=SMALL_FONT_SIZE - 0.5, framealpha=0.85)
         style_axes(ax)
@@ -374,29 +358,19 @@ def measured_spectra(
             ax.plot(
                 marks, at, "v", color=COLORS["mark"], markersize=4.5, linestyle="none", zorder=4, gid="peaks"
             )
-            for fm, y in zip(marks, at, strict=True):
-                ax.annotate(
-                    f"{fm:.1f}",
-                    (fm, y),
-                    xytext=(0, 6),
-                    textcoords="offset points",
-                    ha="center",
-                    va="bottom",
-                    rotation=90,
-                    fontsize=SMALL_FONT_SIZE - 1.5,
-                    color=COLORS["mark"],
-                )
-        ax.text(
-            0.995,
-            0.95,
-            channels[c] if c < len(channels) else f"channel {c}",
-            transform=ax.transAxes,
-            fontsize=SMALL_FONT_SIZE,
-            va="top",
-            ha="right",
-            color=sensor_color(c),
-            fontweight="bold",
-        )
+            label_points(
+                ax,
+                marks,
+                at,
+                [f"{fm:.1f}" for fm in marks],
+                offset_pt=(0, 6),
+                ha="center",
+                va="bottom",
+                rotation=90,
+                fontsize=SMALL_FONT_SIZE - 1.5,
+                color=COLORS["mark"],
+            )
+        panel_label(ax, channels[c] if c < len(channels) else f"channel {c}", sensor_color(c), right=True)
         ax.set_ylabel(label, fontsize=SMALL_FONT_SIZE)
         style_axes(ax)
     axes[-1].set_xlim(0.0, fmax)
@@ -470,14 +444,11 @@ def identified_frfs(
             ax.axvline(
                 m.model_frequency_hz, color=COLORS["reference"], linestyle=":", linewidth=0.7, zorder=1
             )
-        ax.text(
-            0.005,
-            0.95,
+        panel_label(
+            ax,
             f"{hit.names[c]} (element {hit.sensor_elements[c]}, hit at {hit.hit_element})",
-            transform=ax.transAxes,
-            fontsize=SMALL_FONT_SIZE,
-            va="top",
-            color=sensor_color(c),
+            sensor_color(c),
+            bold=False,
         )
         ax.set_ylabel(f"dB re 1 {unit[hit.quantity]}", fontsize=SMALL_FONT_SIZE)
         style_axes(ax)

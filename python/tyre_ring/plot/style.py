@@ -6,7 +6,7 @@ Public so that :mod:`tyre_ring.animate` and every figure family share one style.
 from __future__ import annotations
 
 import math
-from typing import TypeAlias
+from typing import Any, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
@@ -26,12 +26,17 @@ __all__ = [
     "FloatArray",
     "angle_from",
     "auto_exaggeration",
+    "axes_of",
     "check_ax",
     "check_run",
     "check_tyre",
+    "corner_note",
     "figure_of",
     "hit_element",
+    "label_points",
+    "main_panel",
     "new_figure",
+    "panel_label",
     "sensor_color",
     "style_axes",
 ]
@@ -101,6 +106,123 @@ def figure_of(ax: Axes) -> Figure:
     if not isinstance(fig, Figure):
         raise InvalidParameterError("ax belongs to no figure")
     return fig
+
+
+def axes_of(ax: Axes | None, width: float, height: float) -> tuple[Axes, Figure]:
+    """``ax`` and its figure, or the one axes of a new ``width`` × ``height`` inch figure when ``ax``
+    is None: the figures that draw into a given axes.
+
+    Example:
+        >>> ax, fig = axes_of(None, 4.0, 3.0)
+        >>> fig.axes == [ax], fig.get_size_inches().tolist()
+        (True, [4.0, 3.0])
+        >>> axes_of(ax, 1.0, 1.0) == (ax, fig)
+        True
+    """
+    if ax is None:
+        ax = new_figure(None, width, height).add_subplot()
+    return ax, figure_of(ax)
+
+
+def main_panel(
+    ax: Axes | None, fig: Figure | None, width: float, height: float, nrows: int, ncols: int, **grid: Any
+) -> tuple[Figure, Axes, Axes | None]:
+    """(figure, main axes, second axes) of a two-panel figure: a new (or the given empty) figure of
+    ``width`` × ``height`` inches with ``nrows`` × ``ncols`` = 2 panels (``grid``: their ratios); or,
+    when ``ax`` is given, only the main panel, drawn into it (no second axes).
+
+    Example:
+        >>> fig, main, side = main_panel(None, None, 6.0, 3.0, 1, 2, width_ratios=[2.0, 1.0])
+        >>> fig.axes == [main, side]
+        True
+        >>> main_panel(main, None, 6.0, 3.0, 1, 2) == (fig, main, None)
+        True
+    """
+    if ax is not None:
+        return figure_of(ax), ax, None
+    fig = new_figure(fig, width, height)
+    main, second = fig.subplots(nrows, ncols, **grid)
+    return fig, main, second
+
+
+def panel_label(ax: Axes, text: str, color: str, *, right: bool = False, bold: bool = True) -> None:
+    """What a panel shows (a sensor, a channel), in its upper left (or right) corner, in the colour
+    of its curve.
+
+    Example:
+        >>> ax = Figure().add_subplot()
+        >>> panel_label(ax, "sensor 1", sensor_color(0), right=True)
+        >>> ax.texts[0].get_text(), ax.texts[0].get_horizontalalignment()
+        ('sensor 1', 'right')
+    """
+    ax.text(
+        0.995 if right else 0.005,
+        0.95,
+        text,
+        transform=ax.transAxes,
+        fontsize=SMALL_FONT_SIZE,
+        va="top",
+        ha="right" if right else "left",
+        color=color,
+        fontweight="bold" if bold else "normal",
+    )
+
+
+def corner_note(ax: Axes, text: str, *, right: bool = False, gid: str | None = None) -> None:
+    """A small grey note (a scale, a load) in the lower left (or right) corner of an axes, left out
+    of the layout.
+
+    Example:
+        >>> ax = Figure().add_subplot()
+        >>> corner_note(ax, "radial ×20", gid="scale-note")
+        >>> ax.texts[0].get_gid(), ax.texts[0].get_in_layout()
+        ('scale-note', False)
+    """
+    ax.text(
+        1.0 if right else 0.0,
+        0.0,
+        text,
+        transform=ax.transAxes,
+        fontsize=SMALL_FONT_SIZE - 1.5,
+        color="#555555",
+        ha="right" if right else "left",
+        va="bottom",
+        gid=gid,
+    ).set_in_layout(False)
+
+
+def label_points(
+    ax: Axes,
+    x: npt.ArrayLike,
+    y: npt.ArrayLike,
+    labels: list[str],
+    *,
+    offset_pt: tuple[float, float],
+    ha: str,
+    va: str,
+    fontsize: float = SMALL_FONT_SIZE,
+    **text: Any,
+) -> None:
+    """Write ``labels[i]`` beside the point (x[i], y[i]), ``offset_pt`` (right, up) points away
+    (``text``: more text properties, e.g. ``color``).
+
+    Example:
+        >>> ax = Figure().add_subplot()
+        >>> label_points(ax, [1.0, 2.0], [3.0, 4.0], ["a", "b"], offset_pt=(0, 4), ha="center", va="bottom")
+        >>> [t.get_text() for t in ax.texts]
+        ['a', 'b']
+    """
+    for xi, yi, label in zip(np.asarray(x), np.asarray(y), labels, strict=True):
+        ax.annotate(
+            label,
+            (xi, yi),
+            xytext=offset_pt,
+            textcoords="offset points",
+            ha=ha,
+            va=va,
+            fontsize=fontsize,
+            **text,
+        )
 
 
 def style_axes(ax: Axes, *, grid: bool = True) -> None:

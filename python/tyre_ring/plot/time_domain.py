@@ -23,11 +23,12 @@ from .style import (
     FloatArray,
     angle_from,
     auto_exaggeration,
+    axes_of,
     check_ax,
     check_run,
-    figure_of,
     hit_element,
     new_figure,
+    panel_label,
     sensor_color,
     style_axes,
 )
@@ -86,10 +87,7 @@ def space_time(run: Run, *, ax: Axes | None = None, fronts: bool = True, colorba
     if n % 2 == 0:
         img = np.vstack([img, img[:1]])
         angles = np.append(angles, 180.0)
-    if ax is None:
-        fig = new_figure(None, 7.0, 4.2)
-        ax = fig.add_subplot()
-    fig_out = figure_of(ax)
+    ax, fig_out = axes_of(ax, 7.0, 4.2)
     # colour limit: the fronts, not the hit element's own first peak, should carry the contrast
     far = np.abs(rel[order]) > max(2, n // 24)
     lim_src = np.abs(snaps[:, order][:, far]) * 1e3
@@ -328,17 +326,7 @@ def fig5_time_records(
         peak = float(np.max(np.abs(y))) if y.size else 1.0
         ax.set_ylim(-1.15 * peak, 1.15 * peak)
         ax.set_ylabel(f"{symbol} [{unit}]", fontsize=SMALL_FONT_SIZE)
-        ax.text(
-            0.995,
-            0.95,
-            ch.labels[c],
-            transform=ax.transAxes,
-            fontsize=SMALL_FONT_SIZE,
-            va="top",
-            ha="right",
-            color=sensor_color(c),
-            fontweight="bold",
-        )
+        panel_label(ax, ch.labels[c], sensor_color(c), right=True)
         style_axes(ax)
     axes[-1].set_xlim(1e3 * float(ch.t[0]), 1e3 * t_max)
     hit = ch.run is not None and hit_element(ch.run) is not None
