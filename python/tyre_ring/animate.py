@@ -57,7 +57,8 @@ from .plot import (
     ring_xy,
     road_distance,
 )
-from .simulate import Hammer, MovingLoad, Run
+from .plot.style import check_tyre, hit_element
+from .simulate import MovingLoad, Run
 
 __all__ = ["FORMATS", "AnimationFile", "frame_plan", "ring"]
 
@@ -149,8 +150,8 @@ def _source(
             raise InvalidParameterError(
                 "the run has no snapshots to animate: simulate(..., snapshot_every=k)"
             )
-        hit = int(source.excitation.element) if isinstance(source.excitation, Hammer) else None
-        return snaps, np.asarray(source.snapshot_t, dtype=np.float64), source.tyre.diameter, hit
+        times = np.asarray(source.snapshot_t, dtype=np.float64)
+        return snaps, times, source.tyre.diameter, hit_element(source)
     try:
         snaps = np.array(source, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -167,8 +168,7 @@ def _source(
     if st.shape != (snaps.shape[0],):
         raise InvalidParameterError(f"snapshot_t has shape {st.shape}, expected ({snaps.shape[0]},)")
     if tyre is not None:
-        if not isinstance(tyre, Tyre):
-            raise InvalidParameterError(f"tyre must be a Tyre, got {type(tyre).__name__}")
+        check_tyre(tyre)
         if tyre.n_elements != snaps.shape[1]:
             raise InvalidParameterError(
                 f"snapshots have {snaps.shape[1]} elements but the tyre has {tyre.n_elements}"
