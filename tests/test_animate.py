@@ -8,6 +8,7 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
+import plot_helpers
 import pytest
 from PIL import Image
 
@@ -15,17 +16,11 @@ import tyre_ring as tr
 from tyre_ring import animate
 from tyre_ring.errors import InvalidParameterError
 
+# the fixtures this module shares with test_plot (each module gets its own)
+tyre = plot_helpers.tyre
+hit_run = plot_helpers.hit_run
+
 SIZE = 120  # small frames keep the tests fast
-
-
-@pytest.fixture(scope="module")
-def tyre() -> tr.Tyre:
-    return tr.Tyre.preset("pirelli-175-70-r13")
-
-
-@pytest.fixture(scope="module")
-def hit_run(tyre: tr.Tyre) -> tr.Run:
-    return tr.simulate(tyre, tr.Hammer(), duration=0.02, snapshot_every=50, record_every=100)
 
 
 def gif_frames(path: Path) -> tuple[int, tuple[int, int], list[int]]:

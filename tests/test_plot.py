@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import plot_helpers
 import pytest
 from matplotlib.figure import Figure
 from PIL import Image
@@ -19,16 +20,9 @@ from tyre_ring.errors import InvalidParameterError
 from tyre_ring.io import records_from_run
 from tyre_ring.pressure import pressure_table
 
-
-@pytest.fixture(scope="module")
-def tyre() -> tr.Tyre:
-    return tr.Tyre.preset("pirelli-175-70-r13")
-
-
-@pytest.fixture(scope="module")
-def hit_run(tyre: tr.Tyre) -> tr.Run:
-    """A short hammer run with snapshots (the fronts meet at ~17 ms)."""
-    return tr.simulate(tyre, tr.Hammer(), duration=0.024, snapshot_every=20, record_every=2)
+# the fixtures this module shares with test_animate (each module gets its own)
+tyre = plot_helpers.tyre
+hit_run = plot_helpers.hit_run
 
 
 @pytest.fixture(scope="module")

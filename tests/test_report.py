@@ -6,7 +6,6 @@ from __future__ import annotations
 import contextlib
 import io
 import re
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -14,6 +13,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from conftest import _chromium
 from tyre_ring.cli import main
 
 
@@ -79,14 +79,6 @@ def test_every_image_the_report_names_exists_and_is_not_blank(demo: tuple[Path, 
             im.seek(im.n_frames - 1)
             last = np.asarray(im.convert("L"), dtype=np.float64)
         assert np.mean(last < 200) > 0.01, name  # the last frame shows the ring too
-
-
-def _chromium() -> str | None:
-    for name in ("chromium", "chromium-browser", "google-chrome", "chrome"):
-        found = shutil.which(name)
-        if found:
-            return found
-    return None
 
 
 def test_the_report_renders_in_a_browser(demo: tuple[Path, str], tmp_path: Path) -> None:
