@@ -669,6 +669,34 @@ def _add_tyre(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_json(p: argparse.ArgumentParser, instead_of: str = "a table") -> None:
+    p.add_argument("--json", action="store_true", help=f"print JSON instead of {instead_of}")
+
+
+def _add_output(p: argparse.ArgumentParser, flag: str, help: str) -> None:
+    """A file to write (a figure or an animation), by its suffix: see :func:`_output`."""
+    p.add_argument(flag, type=Path, default=None, metavar="PATH", help=help)
+
+
+def _add_integrator(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--integrator",
+        default="symplectic_euler",
+        choices=["euler", "symplectic_euler", "exact"],
+        help="time integrator (default: %(default)s)",
+    )
+
+
+def _add_dt(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--dt-s", type=float, default=None, help="time step, s (default: a safe step)")
+
+
+def _add_depth(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--depth-m", type=float, default=None, help="static deflection of the load, m (default 0.005)"
+    )
+
+
 def cmd_live(args: argparse.Namespace) -> int:
     from .live import serve
 
@@ -734,7 +762,7 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("modes", help="eigenfrequencies, damping and wave speed of each order (Table 1)")
     _add_tyre(p)
     p.add_argument("--orders", default="1-9", help="orders, e.g. 1-9 or 1,2,4 (default: %(default)s)")
-    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    _add_json(p)
     p.add_argument(
         "--rotating",
         action="store_true",
@@ -748,13 +776,8 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("hammer", help="a hammer hit: arrival times, half delay and wave-front speed")
     _add_tyre(p)
     p.add_argument("--duration-s", type=float, default=0.05, help="simulated time, s (default: %(default)s)")
-    p.add_argument("--dt-s", type=float, default=None, help="time step, s (default: a safe step)")
-    p.add_argument(
-        "--integrator",
-        default="symplectic_euler",
-        choices=["euler", "symplectic_euler", "exact"],
-        help="time integrator (default: %(default)s)",
-    )
+    _add_dt(p)
+    _add_integrator(p)
     p.add_argument("--sensors", default=None, help="sensor elements, e.g. 0,18,36,54 (default: N/4 apart)")
     p.add_argument("--element", type=int, default=0, help="the element hit (default: %(default)s)")
     p.add_argument(
@@ -763,18 +786,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--pulse-s", type=float, default=0.0, help="hammer pulse duration, s; 0 is an ideal impulse"
     )
-    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    p.add_argument(
-        "--plot",
-        type=Path,
-        default=None,
-        metavar="PATH",
-        help="also draw the wave fronts (the paper's Fig. 2) to PATH (.png, .pdf or .svg)",
+    _add_json(p)
+    _add_output(p, "--plot", "also draw the wave fronts (the paper's Fig. 2) to PATH (.png, .pdf or .svg)")
+    _add_output(
+        p, "--animate", "also animate the hit to PATH (.gif, or .mp4 with ffmpeg): 4 s at 25 frames/s"
     )
-    p.add_argument(
-        "--animate", type=Path, default=None, metavar="PATH",
-        help="also animate the hit to PATH (.gif, or .mp4 with ffmpeg): 4 s at 25 frames/s",
-    )  # fmt: skip
     p.set_defaults(func=cmd_hammer)
 
     p = sub.add_parser(
@@ -802,17 +818,18 @@ def parser() -> argparse.ArgumentParser:
         help="with --records: fit S_b (yes), not (no), or when the data support it (auto, an F-test)",
     )  # fmt: skip
     p.add_argument("--fmax-hz", type=float, default=None, help="with --records: top of the fitted band, Hz")
-    p.add_argument(
-        "--plot", type=Path, default=None, metavar="PATH",
-        help="with --records: draw the measured FRFs against the fitted model's and the measured mode "
+    _add_output(
+        p,
+        "--plot",
+        "with --records: draw the measured FRFs against the fitted model's and the measured mode "
         "shapes to PATH (.png, .pdf, .svg)",
-    )  # fmt: skip
+    )
     p.add_argument("--delay-ms", type=float, default=None, help="measured hit-to-opposite delay, ms")
     p.add_argument("--orders", default=None, help="the order of each frequency, if known (e.g. 1,3,4,5)")
     p.add_argument("--diameter-m", type=float, default=0.6, help="tyre diameter, m (default: %(default)s)")
     p.add_argument("--n-elements", type=int, default=72, help="elements of the model (default: %(default)s)")
     p.add_argument("--mass-kg", type=float, default=None, help="element mass, kg (default: 3.6 kg / N)")
-    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    _add_json(p)
     p.add_argument("--save", type=Path, default=None, help="write the identified tyre to a .toml/.json file")
     p.set_defaults(func=cmd_identify)
 
@@ -847,33 +864,24 @@ def parser() -> argparse.ArgumentParser:
         help="sample rate, Hz, for files without a time axis (a bare .npy, a CSV without a time column); "
         "overrides the file's own",
     )
-    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    p.add_argument(
-        "--plot", type=Path, default=None, metavar="PATH",
-        help="also draw each channel's spectrum with its peaks to PATH (.png, .pdf or .svg)",
-    )  # fmt: skip
+    _add_json(p)
+    _add_output(p, "--plot", "also draw each channel's spectrum with its peaks to PATH (.png, .pdf or .svg)")
     p.set_defaults(func=cmd_analyze)
     p = sub.add_parser("roll", help="a rolling tyre: is there a standing wave, of which order (steady state)")
     _add_tyre(p)
     p.add_argument("--speed-kmh", type=float, required=True, help="rolling speed, km/h")
-    p.add_argument(
-        "--depth-m", type=float, default=None, help="static deflection of the load, m (default 0.005)"
-    )
+    _add_depth(p)
     p.add_argument("--pressure-mpa", type=float, default=None, help="inflate the tyre to this pressure, MPa")
-    p.add_argument("--json", action="store_true", help="print JSON instead of text")
-    p.add_argument(
+    _add_json(p, "text")
+    _add_output(
+        p,
         "--plot",
-        type=Path,
-        default=None,
-        metavar="PATH",
-        help="also draw the steady wave in the load frame (the paper's Fig. 6) to PATH (.png, .pdf, .svg)",
+        "also draw the steady wave in the load frame (the paper's Fig. 6) to PATH (.png, .pdf, .svg)",
     )
-    p.add_argument(
+    _add_output(
+        p,
         "--animate",
-        type=Path,
-        default=None,
-        metavar="PATH",
-        help="also time-step the rolling load and animate it in the load frame to PATH (.gif or .mp4)",
+        "also time-step the rolling load and animate it in the load frame to PATH (.gif or .mp4)",
     )
     p.add_argument(
         "--duration-s", type=float, default=0.3,
@@ -887,10 +895,8 @@ def parser() -> argparse.ArgumentParser:
         "--speeds-kmh", default="100:300:10", help="start:stop:step or a list (default: %(default)s)"
     )
     p.add_argument("--pressures-mpa", default=None, help="pressures to compare, e.g. 0.15,0.2,0.25")
-    p.add_argument(
-        "--depth-m", type=float, default=None, help="static deflection of the load, m (default 0.005)"
-    )
-    p.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    _add_depth(p)
+    _add_json(p, "tables")
     p.add_argument(
         "--config",
         type=Path,
@@ -921,13 +927,8 @@ def parser() -> argparse.ArgumentParser:
         help="address to bind (default: %(default)s, this machine only; another one warns)",
     )
     p.add_argument("--open", action="store_true", help="open the page in the default browser")
-    p.add_argument(
-        "--integrator",
-        default="symplectic_euler",
-        choices=["euler", "symplectic_euler", "exact"],
-        help="time integrator (default: %(default)s)",
-    )
-    p.add_argument("--dt-s", type=float, default=None, help="time step, s (default: a safe step)")
+    _add_integrator(p)
+    _add_dt(p)
     p.add_argument(
         "--allow-unstable",
         action="store_true",
@@ -945,7 +946,7 @@ def parser() -> argparse.ArgumentParser:
             "Prints a table, or JSON of the figures and their ratios. The full run takes about a minute."
         ),
     )
-    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    _add_json(p)
     p.add_argument("--quick", action="store_true", help="tiny sizes: a smoke test, not a measurement")
     p.set_defaults(func=cmd_bench)
     for command in sub.choices.values():
