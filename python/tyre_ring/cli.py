@@ -259,6 +259,11 @@ def cmd_hammer(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
+    """Run the paper's whole story on the embedded default tyre (the Pirelli 175/70 R13): Table 1
+    and the modes, a hammer hit and its wave speed, the measurement analysis, the identification
+    from the paper's measured peaks with and without the hammer delay, the rolling tyre at 150 and
+    230 km/h, a speed sweep and three pressures. Writes DIR/report.html with its PNG figures and GIF
+    animations beside it (about 20 s)."""
     _visual_modules()
     from .report import build_report
 
@@ -443,6 +448,11 @@ def _print_analysis(out: dict[str, Any]) -> None:
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
+    """Analyse the records of a hammer test (or any measurement) as the paper did with the LMS
+    software: the spectrum of each channel and its peaks (eigenfrequencies, half-power damping), the
+    cross-correlation delay of each channel after the first, the first arrivals, and the channels
+    near a node of a mode. Frequency records (FRFs, PSDs) give their peaks only. See
+    docs/measurement.md."""
     fs = args.fs_hz
     if fs is not None and not (math.isfinite(fs) and fs > 0.0):
         raise UsageError(f"--fs-hz must be a positive number, got {fs:g}")
@@ -698,6 +708,10 @@ def _add_depth(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_live(args: argparse.Namespace) -> int:
+    """Serve a local web page (printed URL) that draws the ring stepped live in the kernel: click to
+    hit it and time the wave fronts, start an eigenmode, roll it past the critical speed and watch
+    the standing wave, move the sliders for S_f/m, S_n/m, damping and pressure. Ctrl-C stops it.
+    docs/live.md."""
     from .live import serve
 
     serve(
@@ -713,6 +727,10 @@ def cmd_live(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    """Time the kernel (batched symplectic Euler, one ring end to end, exact, a moving load, 1
+    against 2 threads) next to references run in the same process: NumPy doing the same equations
+    vectorised over the batch, and the straightforward ring-by-ring Rust path. Prints a table, or
+    JSON of the figures and their ratios. The full run takes about a minute."""
     from .bench import run_bench, table
 
     result = run_bench(quick=args.quick)
@@ -721,6 +739,19 @@ def cmd_bench(args: argparse.Namespace) -> int:
     else:
         print(table(result))
     return 0
+
+
+def _command(
+    sub: argparse._SubParsersAction[argparse.ArgumentParser],
+    name: str,
+    run: Callable[[argparse.Namespace], int],
+    **options: Any,
+) -> argparse.ArgumentParser:
+    """The subcommand ``name`` that calls ``run``; run's docstring (one paragraph) is its description."""
+    about = None if run.__doc__ is None else " ".join(run.__doc__.split())
+    p = sub.add_parser(name, description=about, **options)
+    p.set_defaults(func=run)
+    return p
 
 
 def parser() -> argparse.ArgumentParser:
@@ -736,16 +767,11 @@ def parser() -> argparse.ArgumentParser:
     )
     sub = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser(
+    p = _command(
+        sub,
         "demo",
+        cmd_demo,
         help="the main job: the paper's story on the default tyre, as an HTML report",
-        description=(
-            "Run the paper's whole story on the embedded default tyre (the Pirelli 175/70 R13): "
-            "Table 1 and the modes, a hammer hit and its wave speed, the measurement analysis, the "
-            "identification from the paper's measured peaks with and without the hammer delay, the "
-            "rolling tyre at 150 and 230 km/h, a speed sweep and three pressures. Writes "
-            "DIR/report.html with its PNG figures and GIF animations beside it (about 20 s)."
-        ),
     )
     p.add_argument(
         "--out",
@@ -757,9 +783,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--quick", action="store_true", help="small, few-frame animations and coarse figures (a few seconds)"
     )
-    p.set_defaults(func=cmd_demo)
 
-    p = sub.add_parser("modes", help="eigenfrequencies, damping and wave speed of each order (Table 1)")
+    p = _command(
+        sub, "modes", cmd_modes, help="eigenfrequencies, damping and wave speed of each order (Table 1)"
+    )
     _add_tyre(p)
     p.add_argument("--orders", default="1-9", help="orders, e.g. 1-9 or 1,2,4 (default: %(default)s)")
     _add_json(p)
@@ -771,9 +798,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--speed-kmh", type=float, default=0.0, help="rolling speed for --rotating, km/h (default: 0)"
     )
-    p.set_defaults(func=cmd_modes)
 
-    p = sub.add_parser("hammer", help="a hammer hit: arrival times, half delay and wave-front speed")
+    p = _command(
+        sub, "hammer", cmd_hammer, help="a hammer hit: arrival times, half delay and wave-front speed"
+    )
     _add_tyre(p)
     p.add_argument("--duration-s", type=float, default=0.05, help="simulated time, s (default: %(default)s)")
     _add_dt(p)
@@ -791,10 +819,11 @@ def parser() -> argparse.ArgumentParser:
     _add_output(
         p, "--animate", "also animate the hit to PATH (.gif, or .mp4 with ffmpeg): 4 s at 25 frames/s"
     )
-    p.set_defaults(func=cmd_hammer)
 
-    p = sub.add_parser(
+    p = _command(
+        sub,
         "identify",
+        cmd_identify,
         help="identify the tyre: from hammer-test files (--records, the FRF fit) or from measured "
         "eigenfrequencies (--freqs-hz, and the hammer delay); rank order assignments",
     )
@@ -831,18 +860,12 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--mass-kg", type=float, default=None, help="element mass, kg (default: 3.6 kg / N)")
     _add_json(p)
     p.add_argument("--save", type=Path, default=None, help="write the identified tyre to a .toml/.json file")
-    p.set_defaults(func=cmd_identify)
 
-    p = sub.add_parser(
+    p = _command(
+        sub,
         "analyze",
+        cmd_analyze,
         help="spectra, peaks, damping and delays of measured records (the paper's LMS analysis)",
-        description=(
-            "Analyse the records of a hammer test (or any measurement) as the paper did with the LMS "
-            "software: the spectrum of each channel and its peaks (eigenfrequencies, half-power "
-            "damping), the cross-correlation delay of each channel after the first, the first "
-            "arrivals, and the channels near a node of a mode. Frequency records (FRFs, PSDs) give "
-            "their peaks only. See docs/measurement.md."
-        ),
         epilog=(
             "examples:  tyre-ring analyze hit.uff --json\n"
             "           tyre-ring analyze measurement.npy --fs-hz 256\n"
@@ -866,8 +889,9 @@ def parser() -> argparse.ArgumentParser:
     )
     _add_json(p)
     _add_output(p, "--plot", "also draw each channel's spectrum with its peaks to PATH (.png, .pdf or .svg)")
-    p.set_defaults(func=cmd_analyze)
-    p = sub.add_parser("roll", help="a rolling tyre: is there a standing wave, of which order (steady state)")
+    p = _command(
+        sub, "roll", cmd_roll, help="a rolling tyre: is there a standing wave, of which order (steady state)"
+    )
     _add_tyre(p)
     p.add_argument("--speed-kmh", type=float, required=True, help="rolling speed, km/h")
     _add_depth(p)
@@ -887,9 +911,10 @@ def parser() -> argparse.ArgumentParser:
         "--duration-s", type=float, default=0.3,
         help="simulated time of the --animate run, s (default: %(default)s; the load ramps on in 50 ms)",
     )  # fmt: skip
-    p.set_defaults(func=cmd_roll)
 
-    p = sub.add_parser("sweep", help="standing waves over rolling speeds (and pressures); the onset speed")
+    p = _command(
+        sub, "sweep", cmd_sweep, help="standing waves over rolling speeds (and pressures); the onset speed"
+    )
     _add_tyre(p)
     p.add_argument(
         "--speeds-kmh", default="100:300:10", help="start:stop:step or a list (default: %(default)s)"
@@ -908,16 +933,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--local-cluster", type=int, default=None, metavar="N", help="start N local Dask workers")
     p.add_argument("--threads", type=int, default=None, help="kernel threads per chunk (default: every core)")
     p.add_argument("--quiet", action="store_true", help="no progress bar or messages")
-    p.set_defaults(func=cmd_sweep)
-    p = sub.add_parser(
+    p = _command(
+        sub,
         "live",
+        cmd_live,
         help="the paper's real-time program in the browser: hit the ring, start modes, roll it",
-        description=(
-            "Serve a local web page (printed URL) that draws the ring stepped live in the kernel: "
-            "click to hit it and time the wave fronts, start an eigenmode, roll it past the critical "
-            "speed and watch the standing wave, move the sliders for S_f/m, S_n/m, damping and "
-            "pressure. Ctrl-C stops it. docs/live.md."
-        ),
     )
     _add_tyre(p)
     p.add_argument("--port", type=int, default=8016, help="port, 0 for any free one (default: %(default)s)")
@@ -934,21 +954,15 @@ def parser() -> argparse.ArgumentParser:
         action="store_true",
         help="keep the step when a slider makes it unstable, to watch the integrator blow up (it resets)",
     )
-    p.set_defaults(func=cmd_live)
 
-    p = sub.add_parser(
+    p = _command(
+        sub,
         "bench",
+        cmd_bench,
         help="kernel throughput in element-steps/s, against NumPy and the scalar path in the same process",
-        description=(
-            "Time the kernel (batched symplectic Euler, one ring end to end, exact, a moving load, "
-            "1 against 2 threads) next to references run in the same process: NumPy doing the same "
-            "equations vectorised over the batch, and the straightforward ring-by-ring Rust path. "
-            "Prints a table, or JSON of the figures and their ratios. The full run takes about a minute."
-        ),
     )
     _add_json(p)
     p.add_argument("--quick", action="store_true", help="tiny sizes: a smoke test, not a measurement")
-    p.set_defaults(func=cmd_bench)
     for command in sub.choices.values():
         # after the command too (tyre-ring modes --debug); SUPPRESS keeps the top-level value otherwise
         command.add_argument(
