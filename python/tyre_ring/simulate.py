@@ -80,6 +80,13 @@ def _record(record: object) -> list[Quantity] | None:
         raise InvalidParameterError(f"record must be a sequence of quantity names, got {record!r}") from None
 
 
+def _check_fields(excitation: object, what: str, **checks: Callable[[str, object], object]) -> None:
+    """Replace each named field of a frozen excitation by its checked value; a refusal names it
+    "<what> <field>"."""
+    for name, check in checks.items():
+        object.__setattr__(excitation, name, check(f"{what} {name}", getattr(excitation, name)))
+
+
 @dataclass(frozen=True)
 class Hammer:
     """A hammer hit on one element (docs/physics.md §5).
@@ -107,9 +114,7 @@ class Hammer:
     duration: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "element", whole_number("hammer element", self.element))
-        object.__setattr__(self, "impulse", real_number("hammer impulse", self.impulse))
-        object.__setattr__(self, "duration", real_number("hammer duration", self.duration))
+        _check_fields(self, "hammer", element=whole_number, impulse=real_number, duration=real_number)
 
     def _to_core(self, tyre: Tyre) -> _core.Excitation:
         return _core.Excitation.hammer(self.element, self.impulse, self.duration)
@@ -142,9 +147,7 @@ class ModeShape:
     phase: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "order", whole_number("mode order", self.order))
-        object.__setattr__(self, "amplitude", real_number("mode amplitude", self.amplitude))
-        object.__setattr__(self, "phase", real_number("mode phase", self.phase))
+        _check_fields(self, "mode", order=whole_number, amplitude=real_number, phase=real_number)
 
     def _to_core(self, tyre: Tyre) -> _core.Excitation:
         return _core.Excitation.mode_shape(self.order, self.amplitude, self.phase)

@@ -22,7 +22,7 @@ from . import _core
 from ._checks import real_number, whole_number
 from .errors import InvalidParameterError
 from .model import Tyre
-from .simulate import INTEGRATORS, ContactMode, IntegratorName, MovingLoad
+from .simulate import INTEGRATORS, ContactMode, Hammer, IntegratorName, ModeShape, MovingLoad
 
 __all__ = ["Front", "Road", "Stepper"]
 
@@ -210,20 +210,14 @@ class Stepper:
         """Hit ``element`` with ``impulse`` N·s on top of whatever moves (positive outward; a blow on
         the tread is negative). ``duration`` 0 s is an ideal impulse, > 0 a half-sine pulse of that
         length. The wave-front timer starts again from this hit."""
-        self._ring.hit(
-            whole_number("hammer element", element),
-            real_number("hammer impulse", impulse),
-            real_number("hammer duration", duration),
-        )
+        hammer = Hammer(element, impulse, duration)  # checks the values as simulate does
+        self._ring.hit(hammer.element, hammer.impulse, hammer.duration)
 
     def start_mode(self, order: int, amplitude: float = 1e-3, phase: float = 0.0) -> None:
         """Start from rest in x_i = amplitude·cos(order·θ_i − phase) (m, rad): the eigenmode of
         that order on a uniform tyre. A load that is on stays on."""
-        self._ring.start_mode(
-            whole_number("mode order", order),
-            real_number("mode amplitude", amplitude),
-            real_number("mode phase", phase),
-        )
+        mode = ModeShape(order, amplitude, phase)
+        self._ring.start_mode(mode.order, mode.amplitude, mode.phase)
 
     def set_load(
         self,
