@@ -44,7 +44,7 @@ from .dispersion import order_damping, order_stiffness
 from .model import Tyre
 from .simulate import Hammer, MovingLoad, TyreBatch, simulate
 
-__all__ = ["SIZES", "run_bench", "table"]
+__all__ = ["SIZES", "Size", "run_bench", "table"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -52,36 +52,39 @@ PRESET = "pirelli-175-70-r13"
 #: Time step of every figure, s: 20 µs, the preset's default step (well inside its stability limit).
 STEP_S = 2e-5
 
-# (full, quick): sizes of each figure and of its references
-SIZES: dict[str, tuple[dict[str, int], dict[str, int]]] = {
+
+@dataclass(frozen=True)
+class Size:
+    """How much work one figure and its references do: the timing repeats, tyres of the batch, time
+    steps of the figure and of its NumPy and scalar-path references, and the (rows, cols) grid of a
+    hammer analysis or a sweep. A count a figure does not use stays 0."""
+
+    repeats: int
+    tyres: int = 0
+    steps: int = 0
+    numpy_steps: int = 0
+    scalar_steps: int = 0
+    grid: tuple[int, int] = (0, 0)
+
+
+#: (full, quick) sizes of each figure and of its references.
+SIZES: dict[str, tuple[Size, Size]] = {
     "batch": (
-        {"tyres": 1024, "steps": 20_000, "numpy_steps": 300, "scalar_steps": 2_000, "repeats": 3},
-        {"tyres": 16, "steps": 200, "numpy_steps": 20, "scalar_steps": 50, "repeats": 1},
+        Size(tyres=1024, steps=20_000, numpy_steps=300, scalar_steps=2_000, repeats=3),
+        Size(tyres=16, steps=200, numpy_steps=20, scalar_steps=50, repeats=1),
     ),
-    "ring": (
-        {"steps": 25_000, "numpy_steps": 2_000, "repeats": 5},
-        {"steps": 200, "numpy_steps": 20, "repeats": 1},
-    ),
+    "ring": (Size(steps=25_000, numpy_steps=2_000, repeats=5), Size(steps=200, numpy_steps=20, repeats=1)),
     "exact": (
-        {"tyres": 64, "steps": 5_000, "numpy_steps": 500, "scalar_steps": 500, "repeats": 3},
-        {"tyres": 4, "steps": 100, "numpy_steps": 10, "scalar_steps": 20, "repeats": 1},
+        Size(tyres=64, steps=5_000, numpy_steps=500, scalar_steps=500, repeats=3),
+        Size(tyres=4, steps=100, numpy_steps=10, scalar_steps=20, repeats=1),
     ),
-    "hammer": (
-        {"rows": 16, "cols": 16, "repeats": 3},
-        {"rows": 2, "cols": 4, "repeats": 1},
-    ),
-    "sweep": (
-        {"rows": 40, "cols": 50, "repeats": 3},
-        {"rows": 2, "cols": 4, "repeats": 1},
-    ),
+    "hammer": (Size(grid=(16, 16), repeats=3), Size(grid=(2, 4), repeats=1)),
+    "sweep": (Size(grid=(40, 50), repeats=3), Size(grid=(2, 4), repeats=1)),
     "moving_load": (
-        {"tyres": 64, "steps": 5_000, "numpy_steps": 500, "repeats": 3},
-        {"tyres": 4, "steps": 100, "numpy_steps": 10, "repeats": 1},
+        Size(tyres=64, steps=5_000, numpy_steps=500, repeats=3),
+        Size(tyres=4, steps=100, numpy_steps=10, repeats=1),
     ),
-    "c_reference": (
-        {"tyres": 1024, "c_steps": 2_000, "repeats": 3},
-        {"tyres": 16, "c_steps": 50, "repeats": 1},
-    ),
+    "c_reference": (Size(tyres=1024, steps=2_000, repeats=3), Size(tyres=16, steps=50, repeats=1)),
 }
 
 
@@ -106,6 +109,7 @@ def _time(run: Callable[[], object], repeats: int) -> tuple[Timing, object]:
 
 def _rate(element_steps: float, t: Timing) -> dict[str, float]:
     return {
+        "element_steps": element_steps,
         "wall_s": t.wall,
         "cpu_s": t.cpu,
         "rate": element_steps / t.wall,
@@ -306,33 +310,33 @@ def _max_rel(a: FloatArray, b: FloatArray) -> float:
 # ---------------------------------------------------------------- the figures
 
 
-def _figure_batch(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
-    b, steps, n = s["tyres"], s["steps"], tyre.n_elements
+def _figure_batch(tyre: Tyre, s: Size) -> dict[str, Any]:
+    b, steps, n = s.tyres, s.steps, tyre.n_elements
     batch = _batch(tyre, b)
     rings = batch.rings()
     exc = [Hammer()._to_core(tyre)]
     rec: list[_core._Quantity] = ["displacement"]
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-    one, out = _time(lambda: _core_run(rings, exc, steps, sensors=[0], record=rec), s["repeats"])
+    one, out = _time(lambda: _core_run(rings, exc, steps, sensors=[0], record=rec), s.repeats)
     rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     assert isinstance(out, _core.BatchOutput)
     recorded = sum(int(getattr(out, q).nbytes) for q in ("displacement", "velocity", "acceleration"))
     others = sum(
         int(getattr(out, q).nbytes) for q in ("t", "load_angle", "contact_force", "arrival_time", "snapshots")
     )
-    two, _ = _time(lambda: _core_run(rings, exc, steps, sensors=[0], record=rec, threads=2), s["repeats"])
+    two, _ = _time(lambda: _core_run(rings, exc, steps, sensors=[0], record=rec, threads=2), s.repeats)
     all_three, out3 = _time(lambda: _core_run(rings, exc, steps, sensors=[0]), 1)
     assert isinstance(out3, _core.BatchOutput)
     np.testing.assert_array_equal(out3.displacement, out.displacement)
     del out3
-    ss = s["scalar_steps"]
+    ss = s.scalar_steps
     scalar, outs = _time(
-        lambda: _core_run(rings, exc, ss, sensors=[0], record=rec, kernel="scalar"), s["repeats"]
+        lambda: _core_run(rings, exc, ss, sensors=[0], record=rec, kernel="scalar"), s.repeats
     )
     assert isinstance(outs, _core.BatchOutput)
     same = bool(np.array_equal(outs.displacement, out.displacement[:, : ss + 1]))
     c = _coefficients(batch)
-    ns = s["numpy_steps"]
+    ns = s.numpy_steps
     x0 = np.zeros((b, n))
     v0 = np.zeros((b, n))
     v0[:, 0] = Hammer().impulse / c["mass"][:, 0]
@@ -346,14 +350,13 @@ def _figure_batch(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
             f"hammer), sensor 0, record=('displacement',), 1 thread, kernel 'auto' "
             f"(lanes, {_core.kernel_isa()})"
         ),
-        "element_steps": work,
         **_rate(work, one),
         "references": {
-            "numpy": {"element_steps": b * n * ns, **_rate(b * n * ns, ref), "max_rel_diff": numpy_diff},
-            "rust_scalar": {"element_steps": b * n * ss, **_rate(b * n * ss, scalar), "bit_identical": same},
+            "numpy": {**_rate(b * n * ns, ref), "max_rel_diff": numpy_diff},
+            "rust_scalar": {**_rate(b * n * ss, scalar), "bit_identical": same},
         },
-        "two_threads": {"element_steps": work, **_rate(work, two)},
-        "record_all_three": {"element_steps": work, **_rate(work, all_three)},
+        "two_threads": _rate(work, two),
+        "record_all_three": _rate(work, all_three),
         "memory": {
             "recorded_bytes": recorded,
             "other_output_bytes": others,
@@ -364,22 +367,22 @@ def _figure_batch(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
     return fig
 
 
-def _figure_ring(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
-    steps, n = s["steps"], tyre.n_elements
+def _figure_ring(tyre: Tyre, s: Size) -> dict[str, Any]:
+    steps, n = s.steps, tyre.n_elements
     hammer = Hammer()
-    end, _ = _time(lambda: simulate(tyre, hammer, duration=steps * STEP_S, dt=STEP_S), s["repeats"])
+    end, _ = _time(lambda: simulate(tyre, hammer, duration=steps * STEP_S, dt=STEP_S), s.repeats)
     # Python's share: the CPU time of the calling thread (Python, argument conversion, wrapping the
     # results) over the wall time of the call; the kernel runs on a worker thread meanwhile
     share = math.inf
-    for _ in range(max(1, s["repeats"])):
+    for _ in range(max(1, s.repeats)):
         w0, c0 = time.perf_counter(), time.thread_time()
         simulate(tyre, hammer, duration=steps * STEP_S, dt=STEP_S)
         share = min(share, (time.thread_time() - c0) / (time.perf_counter() - w0))
     rings, exc = [tyre.ring], [hammer._to_core(tyre)]
-    kernel, out = _time(lambda: _core_run(rings, exc, steps), s["repeats"])
+    kernel, out = _time(lambda: _core_run(rings, exc, steps), s.repeats)
     assert isinstance(out, _core.BatchOutput)
     c = _coefficients(TyreBatch.from_tyres([tyre]))
-    ns = s["numpy_steps"]
+    ns = s.numpy_steps
     sensors = [0, n // 4, n // 2, 3 * n // 4]
     v0 = np.zeros(n)
     v0[0] = hammer.impulse / float(c["mass"][0, 0])
@@ -392,51 +395,49 @@ def _figure_ring(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
             f"simulate(): the preset, N = {n}, {steps} steps of symplectic_euler, ideal hammer, "
             "the four default sensors, x, v and a recorded every step, from Python end to end"
         ),
-        "element_steps": work,
         **_rate(work, end),
-        "kernel": {"element_steps": work, **_rate(work, kernel)},
+        "kernel": _rate(work, kernel),
         "python_share": share,
         "python_share_how": "CPU time of the calling thread / wall time of simulate()",
         "references": {
-            "numpy": {"element_steps": n * ns, **_rate(n * ns, ref), "max_rel_diff": diff},
+            "numpy": {**_rate(n * ns, ref), "max_rel_diff": diff},
             "rust_scalar": {"note": "one ring runs the scalar path itself: ratio 1 by construction"},
         },
     }
 
 
-def _figure_exact(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
-    b, steps, n = s["tyres"], s["steps"], tyre.n_elements
+def _figure_exact(tyre: Tyre, s: Size) -> dict[str, Any]:
+    b, steps, n = s.tyres, s.steps, tyre.n_elements
     batch = _batch(tyre, b)
     rings, exc = batch.rings(), [Hammer()._to_core(tyre)]
-    t, out = _time(lambda: _core_run(rings, exc, steps, integrator="exact", sensors=[0]), s["repeats"])
+    t, out = _time(lambda: _core_run(rings, exc, steps, integrator="exact", sensors=[0]), s.repeats)
     assert isinstance(out, _core.BatchOutput)
     c = _coefficients(batch)
-    ns = s["numpy_steps"]
+    ns = s.numpy_steps
     v0 = np.zeros((b, n))
     v0[:, 0] = Hammer().impulse / c["mass"][:, 0]
     ref, x_np = _time(lambda: numpy_exact(c, v0, ns, STEP_S, [0]), 1)
     assert isinstance(x_np, np.ndarray)
     diff = _max_rel(x_np[:, :, 0].T, out.displacement[:, : ns + 1, 0])
-    ss = s["scalar_steps"]
+    ss = s.scalar_steps
     scalar, outs = _time(
-        lambda: _core_run(rings, exc, ss, integrator="exact", sensors=[0], kernel="scalar"), s["repeats"]
+        lambda: _core_run(rings, exc, ss, integrator="exact", sensors=[0], kernel="scalar"), s.repeats
     )
     assert isinstance(outs, _core.BatchOutput)
     same = bool(np.array_equal(outs.displacement, out.displacement[:, : ss + 1]))
     # symplectic Euler on the same tyres, steps, sensor and records, just after
-    symp, _ = _time(lambda: _core_run(rings, exc, steps, sensors=[0]), s["repeats"])
+    symp, _ = _time(lambda: _core_run(rings, exc, steps, sensors=[0]), s.repeats)
     work = b * n * steps
     return {
         "what": (
             f"simulate_batch: {b} tyres, N = {n}, {steps} steps of exact (dt = {STEP_S} s, hammer), "
             "sensor 0, x, v and a recorded, 1 thread, kernel 'auto' (the batched modal kernel)"
         ),
-        "element_steps": work,
         **_rate(work, t),
-        "symplectic_euler_same_run": {"element_steps": work, **_rate(work, symp)},
+        "symplectic_euler_same_run": _rate(work, symp),
         "references": {
-            "numpy": {"element_steps": b * n * ns, **_rate(b * n * ns, ref), "max_rel_diff": diff},
-            "rust_scalar": {"element_steps": b * n * ss, **_rate(b * n * ss, scalar), "equal": same},
+            "numpy": {**_rate(b * n * ns, ref), "max_rel_diff": diff},
+            "rust_scalar": {**_rate(b * n * ss, scalar), "equal": same},
         },
     }
 
@@ -447,12 +448,41 @@ def _hammer_grid(tyre: Tyre, rows: int, cols: int) -> TyreBatch:
     return TyreBatch.from_tyre(tyre, s_n=sn.ravel() * tyre.mass, s_f=sf.ravel() * tyre.mass)
 
 
-def _figure_hammer(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
+def _fronts_only(
+    rings: _core.RingBatch | list[_core.Ring],
+    excitations: list[_core.Excitation],
+    n: int,
+    duration: float,
+    dt: float,
+    integrator: _core._Integrator,
+    detection: _core._FrontDetection,
+) -> _core.BatchOutput:
+    """The kernel call of a hammer analysis: the wave front at the four default sensors, nothing
+    recorded per step, one thread."""
+    return _core.simulate_batch(
+        rings,
+        excitations,
+        duration=duration,
+        dt=dt,
+        integrator=integrator,
+        sensors=[0, n // 4, n // 2, 3 * n // 4],
+        record_every=10**9,
+        snapshot_every=None,
+        front_fraction=0.05,
+        allow_unstable=False,
+        threads=1,
+        record=["displacement"],
+        kernel="auto",
+        front_detection=detection,
+    )
+
+
+def _figure_hammer(tyre: Tyre, s: Size) -> dict[str, Any]:
     """A hammer analysis (half delay and front speed only) by the sweep's default (exact at 1/ω_max)
     against exact and symplectic Euler at the explicit step, on the same tyres."""
     from .sweep import ANALYSES, hammer_integrator
 
-    batch = _hammer_grid(tyre, s["rows"], s["cols"])
+    batch = _hammer_grid(tyre, *s.grid)
     opts = ANALYSES["hammer"]["options"]
     integrator, dt, _ = hammer_integrator(batch, opts)
     assert integrator == "exact" and dt is not None
@@ -462,26 +492,11 @@ def _figure_hammer(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
     def run(
         integrator: _core._Integrator, step: float, detection: _core._FrontDetection = "steps"
     ) -> _core.BatchOutput:
-        return _core.simulate_batch(
-            rings,
-            exc,
-            duration=duration,
-            dt=step,
-            integrator=integrator,
-            sensors=[0, n // 4, n // 2, 3 * n // 4],
-            record_every=10**9,
-            snapshot_every=None,
-            front_fraction=0.05,
-            allow_unstable=False,
-            threads=1,
-            record=["displacement"],
-            kernel="auto",
-            front_detection=detection,
-        )
+        return _fronts_only(rings, exc, n, duration, step, integrator, detection)
 
-    coarse, c = _time(lambda: run("exact", dt, "continuous"), s["repeats"])
-    fine, f = _time(lambda: run("exact", STEP_S), s["repeats"])
-    symp, e = _time(lambda: run("symplectic_euler", STEP_S), s["repeats"])
+    coarse, c = _time(lambda: run("exact", dt, "continuous"), s.repeats)
+    fine, f = _time(lambda: run("exact", STEP_S), s.repeats)
+    symp, e = _time(lambda: run("symplectic_euler", STEP_S), s.repeats)
     assert isinstance(c, _core.BatchOutput) and isinstance(f, _core.BatchOutput)
     assert isinstance(e, _core.BatchOutput)
 
@@ -511,21 +526,22 @@ def _figure_hammer(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
     }
 
 
-def _figure_sweep(s: dict[str, int]) -> dict[str, Any]:
+def _figure_sweep(s: Size) -> dict[str, Any]:
     """One chunk of a hammer sweep end to end (grid to arrays, kernel, results) against the kernel
     call alone on the same tyres, one thread."""
     from .sweep import hammer_integrator, parse_config, run_chunk
 
+    rows, cols = s.grid
     config = {
-        "sweep": {"analysis": "hammer", "chunk_size": s["rows"] * s["cols"]},
+        "sweep": {"analysis": "hammer", "chunk_size": rows * cols},
         "grid": {
-            "s_n_per_mass": {"start": 2.0e6, "stop": 8.0e6, "num": s["rows"]},
-            "s_f_per_mass": {"start": 1.0e5, "stop": 4.0e5, "num": s["cols"]},
+            "s_n_per_mass": {"start": 2.0e6, "stop": 8.0e6, "num": rows},
+            "s_f_per_mass": {"start": 1.0e5, "stop": 4.0e5, "num": cols},
         },
     }
     spec = parse_config(config)
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-    end, _ = _time(lambda: run_chunk(spec, 0, threads=1), s["repeats"])
+    end, _ = _time(lambda: run_chunk(spec, 0, threads=1), s.repeats)
     rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     columns = spec.columns(0, spec.shape[0])
     assert columns
@@ -533,29 +549,15 @@ def _figure_sweep(s: dict[str, int]) -> dict[str, Any]:
     integrator, dt, detection = hammer_integrator(batch, spec.options, spec.omega_max())
     rings, n = batch.rings(), spec.base.n_elements
     exc = [Hammer(impulse=float(spec.options["impulse_ns"]))._to_core(spec.base)]
+    duration = float(spec.options["duration_s"])
     kernel, _ = _time(
-        lambda: _core.simulate_batch(
-            rings,
-            exc,
-            duration=float(spec.options["duration_s"]),
-            dt=dt,
-            integrator=integrator,  # type: ignore[arg-type]
-            sensors=[0, n // 4, n // 2, 3 * n // 4],
-            record_every=10**9,
-            snapshot_every=None,
-            front_fraction=0.05,
-            allow_unstable=False,
-            threads=1,
-            record=["displacement"],
-            kernel="auto",
-            front_detection=detection,  # type: ignore[arg-type]
-        ),
-        s["repeats"],
+        lambda: _fronts_only(rings, exc, n, duration, dt, integrator, detection),  # type: ignore[arg-type]
+        s.repeats,
     )
     runs = spec.n_runs
     return {
         "what": (
-            f"sweep.run_chunk: a hammer sweep chunk of {runs} runs ({s['rows']} x {s['cols']} of "
+            f"sweep.run_chunk: a hammer sweep chunk of {runs} runs ({rows} x {cols} of "
             f"S_n/m, S_f/m), {integrator} at dt = {dt:.3g} s, 1 thread, end to end, against the kernel "
             "call alone on the same tyres"
         ),
@@ -568,18 +570,18 @@ def _figure_sweep(s: dict[str, int]) -> dict[str, Any]:
     }
 
 
-def _figure_moving_load(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
-    b, steps, n = s["tyres"], s["steps"], tyre.n_elements
+def _figure_moving_load(tyre: Tyre, s: Size) -> dict[str, Any]:
+    b, steps, n = s.tyres, s.steps, tyre.n_elements
     speeds = np.linspace(100.0, 300.0, b) / 3.6
     ramps = (0.01, 0.05)
     loads = [MovingLoad(speed=float(sp), load_ramp=ramps[0], speed_ramp=ramps[1]) for sp in speeds]
     rings = [tyre.ring] * b
     exc = [m._to_core(tyre) for m in loads]
-    t, out = _time(lambda: _core_run(rings, exc, steps, sensors=[0], threads=1), s["repeats"])
+    t, out = _time(lambda: _core_run(rings, exc, steps, sensors=[0], threads=1), s.repeats)
     assert isinstance(out, _core.BatchOutput)
     c = _coefficients(TyreBatch.from_tyres([tyre] * b))
     c["n"] = np.array([[n]], dtype=np.float64)
-    ns = s["numpy_steps"]
+    ns = s.numpy_steps
     depth = loads[0].depth_for(tyre.radius)
     ref, x_np = _time(lambda: numpy_moving_load(c, tyre.radius, speeds, depth, ramps, ns, STEP_S, [0]), 1)
     assert isinstance(x_np, np.ndarray)
@@ -590,10 +592,9 @@ def _figure_moving_load(tyre: Tyre, s: dict[str, int]) -> dict[str, Any]:
             f"simulate_batch: {b} tyres under prescribed moving loads of 100-300 km/h, N = {n}, "
             f"{steps} steps of symplectic_euler, sensor 0, 1 thread"
         ),
-        "element_steps": work,
         **_rate(work, t),
         "references": {
-            "numpy": {"element_steps": b * n * ns, **_rate(b * n * ns, ref), "max_rel_diff": diff},
+            "numpy": {**_rate(b * n * ns, ref), "max_rel_diff": diff},
             "rust_scalar": {"note": "moving loads run each ring alone: ratio 1 by construction"},
         },
     }
@@ -670,19 +671,19 @@ def _c_run(
     return out
 
 
-def _figure_c_reference(tyre: Tyre, s: dict[str, int], kernel_cpu_rate: float) -> dict[str, Any]:
+def _figure_c_reference(tyre: Tyre, s: Size, kernel_cpu_rate: float) -> dict[str, Any]:
     """The C loops on the batch figure's tyres, run next to the lane kernel (one thread each)."""
     lib, how = c_reference()
     if lib is None:
         return {"omitted": how}
-    b, steps, n = s["tyres"], s["c_steps"], tyre.n_elements
+    b, steps, n = s.tyres, s.steps, tyre.n_elements
     batch = _batch(tyre, b)
     c = _coefficients(batch)
     v0 = np.zeros((b, n))
     v0[:, 0] = Hammer().impulse / c["mass"][:, 0]
     rings, exc = batch.rings(), [Hammer()._to_core(tyre)]
     rec: list[_core._Quantity] = ["displacement"]
-    kernel, out = _time(lambda: _core_run(rings, exc, steps, sensors=[0], record=rec), s["repeats"])
+    kernel, out = _time(lambda: _core_run(rings, exc, steps, sensors=[0], record=rec), s.repeats)
     assert isinstance(out, _core.BatchOutput)
     work = b * n * steps
     loops: dict[str, Any] = {}
@@ -691,10 +692,9 @@ def _figure_c_reference(tyre: Tyre, s: dict[str, int], kernel_cpu_rate: float) -
         def run_c(loop: str = loop) -> FloatArray:
             return _c_run(lib, loop, c, v0, steps, STEP_S)
 
-        t, x = _time(run_c, s["repeats"])
+        t, x = _time(run_c, s.repeats)
         assert isinstance(x, np.ndarray)
         loops[loop.removeprefix("ring_")] = {
-            "element_steps": work,
             **_rate(work, t),
             "bit_identical": bool(np.array_equal(x, out.displacement[:, :, 0])),
         }
@@ -706,7 +706,7 @@ def _figure_c_reference(tyre: Tyre, s: dict[str, int], kernel_cpu_rate: float) -
             "'interleaved' eight tyres per row like the lane kernel; 'kernel' is simulate_batch on the "
             "same batch just before"
         ),
-        "kernel": {"element_steps": work, **kernel_rate},
+        "kernel": kernel_rate,
         **loops,
         "kernel_vs_straight": kernel_rate["cpu_rate"] / loops["straight"]["cpu_rate"],
         "kernel_vs_interleaved": kernel_rate["cpu_rate"] / loops["interleaved"]["cpu_rate"],
@@ -722,6 +722,11 @@ TARGETS = {
     "python_share_max": 0.10,
     "kernel_vs_c_interleaved": 0.9,
 }
+
+
+def _target(target: float, measured: float, met: bool | None = None) -> dict[str, Any]:
+    """A target, what was measured, and whether it was met (by default: measured ≥ target)."""
+    return {"target": target, "measured": measured, "met": measured >= target if met is None else met}
 
 
 def run_bench(quick: bool = False) -> dict[str, Any]:
@@ -772,55 +777,27 @@ def run_bench(quick: bool = False) -> dict[str, Any]:
     if "omitted" not in c_ref:
         ratios["kernel_vs_c_straight"] = float(c_ref["kernel_vs_straight"])
         ratios["kernel_vs_c_interleaved"] = float(c_ref["kernel_vs_interleaved"])
-    targets = {
-        "batch_rate_g_per_s": {
-            "target": TARGETS["batch_rate_g"],
-            "measured": batch["cpu_rate"] / 1e9,
-            "met": batch["cpu_rate"] / 1e9 >= TARGETS["batch_rate_g"],
-        },
-        "threads_2_vs_1": {
-            "target": TARGETS["threads_speedup"],
-            "measured": ratios["threads_2_vs_1"],
-            "met": ratios["threads_2_vs_1"] >= TARGETS["threads_speedup"],
-        },
-        "batch_vs_numpy": {
-            "target": TARGETS["batch_vs_numpy"],
-            "measured": ratios["batch_vs_numpy"],
-            "met": ratios["batch_vs_numpy"] >= TARGETS["batch_vs_numpy"],
-        },
-        "ring_vs_numpy": {
-            "target": TARGETS["ring_vs_numpy"],
-            "measured": ratios["ring_vs_numpy"],
-            "met": ratios["ring_vs_numpy"] >= TARGETS["ring_vs_numpy"],
-        },
-        "python_share": {
-            "target": TARGETS["python_share_max"],
-            "measured": ring["python_share"],
-            "met": ring["python_share"] < TARGETS["python_share_max"],
-        },
-    }
-    targets["exact_vs_symplectic_euler"] = {
-        "target": 1.0,
-        "measured": ratios["exact_vs_symplectic_euler"],
-        "met": ratios["exact_vs_symplectic_euler"] >= 1.0,
-    }
     worst = max(hammer["max_rel_diff_vs_fine_exact"].values())
-    targets["hammer_coarse_vs_fine"] = {
-        "target": 1e-3,
-        "measured": worst,
-        "met": worst <= 1e-3 and hammer["less_work_than_fine_symplectic"] >= 5.0,
-    }
-    targets["sweep_end_to_end_vs_kernel"] = {
-        "target": 0.8,
-        "measured": ratios["sweep_end_to_end_vs_kernel"],
-        "met": ratios["sweep_end_to_end_vs_kernel"] >= 0.8,
+    targets = {
+        "batch_rate_g_per_s": _target(TARGETS["batch_rate_g"], batch["cpu_rate"] / 1e9),
+        "threads_2_vs_1": _target(TARGETS["threads_speedup"], ratios["threads_2_vs_1"]),
+        "batch_vs_numpy": _target(TARGETS["batch_vs_numpy"], ratios["batch_vs_numpy"]),
+        "ring_vs_numpy": _target(TARGETS["ring_vs_numpy"], ratios["ring_vs_numpy"]),
+        "python_share": _target(
+            TARGETS["python_share_max"],
+            ring["python_share"],
+            met=ring["python_share"] < TARGETS["python_share_max"],
+        ),
+        "exact_vs_symplectic_euler": _target(1.0, ratios["exact_vs_symplectic_euler"]),
+        "hammer_coarse_vs_fine": _target(
+            1e-3, worst, met=worst <= 1e-3 and hammer["less_work_than_fine_symplectic"] >= 5.0
+        ),
+        "sweep_end_to_end_vs_kernel": _target(0.8, ratios["sweep_end_to_end_vs_kernel"]),
     }
     if "omitted" not in c_ref:
-        targets["kernel_vs_c_interleaved"] = {
-            "target": TARGETS["kernel_vs_c_interleaved"],
-            "measured": ratios["kernel_vs_c_interleaved"],
-            "met": ratios["kernel_vs_c_interleaved"] >= TARGETS["kernel_vs_c_interleaved"],
-        }
+        targets["kernel_vs_c_interleaved"] = _target(
+            TARGETS["kernel_vs_c_interleaved"], ratios["kernel_vs_c_interleaved"]
+        )
     return {
         "unit": "element-steps per second (one element of one ring advanced one time step)",
         "quick": quick,
