@@ -163,12 +163,19 @@ def _coefficients(batch: TyreBatch) -> dict[str, FloatArray]:
 
 
 def numpy_symplectic(
-    c: dict[str, FloatArray], x: FloatArray, v: FloatArray, steps: int, dt: float, sensors: list[int]
+    c: dict[str, FloatArray],
+    x: FloatArray,
+    v: FloatArray,
+    steps: int,
+    dt: float,
+    sensors: list[int],
+    after_step: Callable[[float], None] | None = None,
 ) -> FloatArray:
     """Symplectic Euler of uniform rings (B, N) with NumPy; the displacement of the sensors at every step.
 
     The kernel's equations (docs/physics.md §1, §4) in the kernel's order of operations, so on uniform
-    rings without bending the result is the kernel's to the bit.
+    rings without bending the result is the kernel's to the bit. ``after_step(t)``, if given, may
+    change x and v in place after each step (a constraint), t the time reached.
     """
     neg_s_f, d_f, s_n, d_n = -c["s_f"], c["d_f"], c["s_n"], c["d_n"]
     inv_m = 1.0 / c["mass"]
@@ -183,6 +190,8 @@ def numpy_symplectic(
         a = f * inv_m
         v += dt * a
         x += dt * v
+        if after_step is not None:
+            after_step((k + 1) * dt)
     return out
 
 
@@ -263,9 +272,6 @@ def numpy_moving_load(
     omega_final = (speeds / radius).reshape(-1, 1)
     x = np.zeros((b, n))
     v = np.zeros((b, n))
-    neg_s_f, d_f, s_n, d_n = -c["s_f"], c["d_f"], c["s_n"], c["d_n"]
-    inv_m = 1.0 / c["mass"]
-    out = np.empty((steps + 1, b, len(sensors)))
 
     def constrain(t: float) -> None:
         u = t / speed_ramp
@@ -289,17 +295,7 @@ def numpy_moving_load(
         x[inside] = xr[inside]
         v[inside] = vr[inside]
 
-    for k in range(steps + 1):
-        out[k] = x[:, sensors]
-        if k == steps:
-            break
-        near_x = np.roll(x, 1, axis=1) + np.roll(x, -1, axis=1)
-        near_v = np.roll(v, 1, axis=1) + np.roll(v, -1, axis=1)
-        a = (neg_s_f * x - d_f * v - s_n * (2.0 * x - near_x) - d_n * (2.0 * v - near_v)) * inv_m
-        v += dt * a
-        x += dt * v
-        constrain((k + 1) * dt)
-    return out
+    return numpy_symplectic(c, x, v, steps, dt, sensors, after_step=constrain)
 
 
 def _max_rel(a: FloatArray, b: FloatArray) -> float:
