@@ -13,21 +13,37 @@ Sizes are a middle way between ``tyre-ring bench`` and its ``--quick`` mode.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 from tyre_ring import bench
+from tyre_ring.bench import Size
 from tyre_ring.model import Tyre
 
 TYRE = Tyre.preset(bench.PRESET)
 
+Figure = dict[str, Any]
 
-def _figure(name: str, **sizes: int) -> dict[str, Any]:
-    make = {
-        "batch": bench._figure_batch,
-        "ring": bench._figure_ring,
-        "exact": bench._figure_exact,
-    }[name]
-    return make(TYRE, sizes)
+
+def _track(read: Callable[[Figure], float], unit: str) -> Callable[[Any], float]:
+    """A ``track_`` benchmark reading one number of the figure that ``setup`` measured."""
+
+    def track(self: Any) -> float:
+        return float(read(self.fig))
+
+    track.unit = unit  # type: ignore[attr-defined]
+    return track
+
+
+def _rate(fig: Figure) -> float:
+    return float(fig["cpu_rate"]) / 1e9
+
+
+def _vs_numpy(fig: Figure) -> float:
+    return float(fig["cpu_rate"] / fig["references"]["numpy"]["cpu_rate"])
+
+
+RATE = "G element-steps/s"
 
 
 class Batch:
@@ -36,20 +52,12 @@ class Batch:
     timeout = 300
 
     def setup(self) -> None:
-        self.fig = _figure("batch", tyres=256, steps=4000, numpy_steps=100, scalar_steps=400, repeats=2)
+        size = Size(tyres=256, steps=4000, numpy_steps=100, scalar_steps=400, repeats=2)
+        self.fig = bench._figure_batch(TYRE, size)
 
-    def track_rate(self) -> float:
-        return float(self.fig["cpu_rate"]) / 1e9
-
-    def track_vs_numpy(self) -> float:
-        return float(self.fig["cpu_rate"] / self.fig["references"]["numpy"]["cpu_rate"])
-
-    def track_two_threads_vs_one(self) -> float:
-        return float(self.fig["two_threads"]["rate"] / self.fig["rate"])
-
-    track_rate.unit = "G element-steps/s"  # type: ignore[attr-defined]
-    track_vs_numpy.unit = "ratio"  # type: ignore[attr-defined]
-    track_two_threads_vs_one.unit = "ratio"  # type: ignore[attr-defined]
+    track_rate = _track(_rate, RATE)
+    track_vs_numpy = _track(_vs_numpy, "ratio")
+    track_two_threads_vs_one = _track(lambda fig: fig["two_threads"]["rate"] / fig["rate"], "ratio")
 
 
 class Ring:
@@ -58,16 +66,10 @@ class Ring:
     timeout = 300
 
     def setup(self) -> None:
-        self.fig = _figure("ring", steps=10_000, numpy_steps=1_000, repeats=3)
+        self.fig = bench._figure_ring(TYRE, Size(steps=10_000, numpy_steps=1_000, repeats=3))
 
-    def track_vs_numpy(self) -> float:
-        return float(self.fig["cpu_rate"] / self.fig["references"]["numpy"]["cpu_rate"])
-
-    def track_python_share(self) -> float:
-        return float(self.fig["python_share"])
-
-    track_vs_numpy.unit = "ratio"  # type: ignore[attr-defined]
-    track_python_share.unit = "share"  # type: ignore[attr-defined]
+    track_vs_numpy = _track(_vs_numpy, "ratio")
+    track_python_share = _track(lambda fig: fig["python_share"], "share")
 
 
 class Exact:
@@ -76,20 +78,14 @@ class Exact:
     timeout = 300
 
     def setup(self) -> None:
-        self.fig = _figure("exact", tyres=64, steps=2000, numpy_steps=200, scalar_steps=200, repeats=2)
+        size = Size(tyres=64, steps=2000, numpy_steps=200, scalar_steps=200, repeats=2)
+        self.fig = bench._figure_exact(TYRE, size)
 
-    def track_rate(self) -> float:
-        return float(self.fig["cpu_rate"]) / 1e9
-
-    def track_vs_numpy(self) -> float:
-        return float(self.fig["cpu_rate"] / self.fig["references"]["numpy"]["cpu_rate"])
-
-    def track_vs_symplectic_euler(self) -> float:
-        return float(self.fig["cpu_rate"] / self.fig["symplectic_euler_same_run"]["cpu_rate"])
-
-    track_rate.unit = "G element-steps/s"  # type: ignore[attr-defined]
-    track_vs_numpy.unit = "ratio"  # type: ignore[attr-defined]
-    track_vs_symplectic_euler.unit = "ratio"  # type: ignore[attr-defined]
+    track_rate = _track(_rate, RATE)
+    track_vs_numpy = _track(_vs_numpy, "ratio")
+    track_vs_symplectic_euler = _track(
+        lambda fig: fig["cpu_rate"] / fig["symplectic_euler_same_run"]["cpu_rate"], "ratio"
+    )
 
 
 class HammerAnalysis:
@@ -98,16 +94,12 @@ class HammerAnalysis:
     timeout = 300
 
     def setup(self) -> None:
-        self.fig = bench._figure_hammer(TYRE, {"rows": 16, "cols": 16, "repeats": 2})
+        self.fig = bench._figure_hammer(TYRE, Size(grid=(16, 16), repeats=2))
 
-    def track_less_work_than_fine_symplectic(self) -> float:
-        return float(self.fig["less_work_than_fine_symplectic"])
-
-    def track_largest_difference_from_fine_exact(self) -> float:
-        return float(max(self.fig["max_rel_diff_vs_fine_exact"].values()))
-
-    track_less_work_than_fine_symplectic.unit = "ratio"  # type: ignore[attr-defined]
-    track_largest_difference_from_fine_exact.unit = "relative"  # type: ignore[attr-defined]
+    track_less_work_than_fine_symplectic = _track(lambda fig: fig["less_work_than_fine_symplectic"], "ratio")
+    track_largest_difference_from_fine_exact = _track(
+        lambda fig: max(fig["max_rel_diff_vs_fine_exact"].values()), "relative"
+    )
 
 
 class Sweep:
@@ -116,12 +108,9 @@ class Sweep:
     timeout = 300
 
     def setup(self) -> None:
-        self.fig = bench._figure_sweep({"rows": 40, "cols": 50, "repeats": 2})
+        self.fig = bench._figure_sweep(Size(grid=(40, 50), repeats=2))
 
-    def track_end_to_end_vs_kernel(self) -> float:
-        return float(self.fig["end_to_end_vs_kernel"])
-
-    track_end_to_end_vs_kernel.unit = "ratio"  # type: ignore[attr-defined]
+    track_end_to_end_vs_kernel = _track(lambda fig: fig["end_to_end_vs_kernel"], "ratio")
 
 
 class CReference:
@@ -130,15 +119,9 @@ class CReference:
     timeout = 300
 
     def setup(self) -> None:
-        self.fig = bench._figure_c_reference(TYRE, {"tyres": 256, "c_steps": 1000, "repeats": 2}, 0.0)
+        self.fig = bench._figure_c_reference(TYRE, Size(tyres=256, steps=1000, repeats=2), 0.0)
         if "omitted" in self.fig:
             raise NotImplementedError(self.fig["omitted"])
 
-    def track_vs_straight(self) -> float:
-        return float(self.fig["kernel_vs_straight"])
-
-    def track_vs_interleaved(self) -> float:
-        return float(self.fig["kernel_vs_interleaved"])
-
-    track_vs_straight.unit = "ratio"  # type: ignore[attr-defined]
-    track_vs_interleaved.unit = "ratio"  # type: ignore[attr-defined]
+    track_vs_straight = _track(lambda fig: fig["kernel_vs_straight"], "ratio")
+    track_vs_interleaved = _track(lambda fig: fig["kernel_vs_interleaved"], "ratio")
