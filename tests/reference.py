@@ -82,34 +82,32 @@ def acceleration(ring: Ring, x: FloatArray, v: FloatArray, f: FloatArray) -> Flo
     return out
 
 
-def stiffness_matrix(ring: Ring) -> FloatArray:
-    """K with force = −K x (without the dampers), assembled link by link."""
-    n = ring.n
-    k = np.zeros((n, n))
+def _assembled(to_rim: FloatArray, link: FloatArray, bending: float = 0.0) -> FloatArray:
+    """The matrix of springs (or dampers) ``to_rim`` at each element, ``link`` between elements i and
+    i+1 and the bending stencil, assembled link by link."""
+    n = to_rim.shape[0]
+    m = np.zeros((n, n))
     for i in range(n):
-        k[i, i] += ring.s_f[i]
+        m[i, i] += to_rim[i]
         j = (i + 1) % n
-        k[i, i] += ring.s_n[i]
-        k[j, j] += ring.s_n[i]
-        k[i, j] -= ring.s_n[i]
-        k[j, i] -= ring.s_n[i]
-        for offset, weight in ((-2, 1.0), (-1, -4.0), (0, 6.0), (1, -4.0), (2, 1.0)):
-            k[i, (i + offset) % n] += ring.s_b * weight
-    return k
+        m[i, i] += link[i]
+        m[j, j] += link[i]
+        m[i, j] -= link[i]
+        m[j, i] -= link[i]
+        if bending:
+            for offset, weight in ((-2, 1.0), (-1, -4.0), (0, 6.0), (1, -4.0), (2, 1.0)):
+                m[i, (i + offset) % n] += bending * weight
+    return m
+
+
+def stiffness_matrix(ring: Ring) -> FloatArray:
+    """K with force = −K x (without the dampers)."""
+    return _assembled(ring.s_f, ring.s_n, ring.s_b)
 
 
 def damping_matrix(ring: Ring) -> FloatArray:
     """C with force = −C v."""
-    n = ring.n
-    c = np.zeros((n, n))
-    for i in range(n):
-        c[i, i] += ring.d_f[i]
-        j = (i + 1) % n
-        c[i, i] += ring.d_n[i]
-        c[j, j] += ring.d_n[i]
-        c[i, j] -= ring.d_n[i]
-        c[j, i] -= ring.d_n[i]
-    return c
+    return _assembled(ring.d_f, ring.d_n)
 
 
 def energy(ring: Ring, x: FloatArray, v: FloatArray) -> FloatArray:
