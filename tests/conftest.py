@@ -86,21 +86,48 @@ def shared_data() -> Path:
     return DATA
 
 
-def random_ring(seed: int, n: int = 16, s_b: float = 40.0) -> tr.Tyre:
-    """A non-uniform damped ring with bending, parameters scattered ±30 % round the preset's."""
+def scattered_ring(
+    seed: int,
+    n: int,
+    spread: float,
+    *,
+    mass: float,
+    s_f: float,
+    d_f: float,
+    s_n: float,
+    d_n: float,
+    s_b: float,
+) -> tr.Tyre:
+    """A non-uniform ring (D = 0.6 m): each element's mass, s_f, d_f and each link's s_n, d_n the value
+    given times a factor drawn uniformly in 1 ± spread (in that order, from ``seed``)."""
     rng = np.random.default_rng(seed)
-    base = tr.Tyre.preset("pirelli-175-70-r13")
 
     def scatter(value: float) -> np.ndarray:
-        return value * rng.uniform(0.7, 1.3, n)
+        return value * rng.uniform(1.0 - spread, 1.0 + spread, n)
 
     return tr.Tyre(
         n_elements=n,
         diameter=0.6,
-        mass=scatter(0.05),
-        s_f=scatter(float(base.s_f)),
-        d_f=scatter(float(base.d_f)),
-        s_n=scatter(float(base.s_n)),
-        d_n=scatter(float(base.d_n)),
+        mass=scatter(mass),
+        s_f=scatter(s_f),
+        d_f=scatter(d_f),
+        s_n=scatter(s_n),
+        d_n=scatter(d_n),
+        s_b=s_b,
+    )
+
+
+def random_ring(seed: int, n: int = 16, s_b: float = 40.0) -> tr.Tyre:
+    """A non-uniform damped ring with bending, parameters scattered ±30 % round the preset's."""
+    base = tr.Tyre.preset("pirelli-175-70-r13")
+    return scattered_ring(
+        seed,
+        n,
+        0.3,
+        mass=0.05,
+        s_f=float(base.s_f),
+        d_f=float(base.d_f),
+        s_n=float(base.s_n),
+        d_n=float(base.d_n),
         s_b=s_b,
     )

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 import reference as ref
 import tyre_ring as tr
-from conftest import random_ring
+from conftest import random_ring, scattered_ring
 
 INTEGRATORS = ("euler", "symplectic_euler", "exact")
 PROPERTY = settings(max_examples=15, deadline=None)
@@ -99,21 +99,7 @@ def uniform_tyre(n: int = 24, *, damped: bool = True, s_b: float = 2.0e3) -> tr.
 
 def nonuniform_tyre(seed: int = 20240611, n: int = 20) -> tr.Tyre:
     """A non-uniform damped ring with bending: every per-element and per-link parameter scattered ±40 %."""
-    rng = np.random.default_rng(seed)
-
-    def scatter(value: float) -> np.ndarray:
-        return value * rng.uniform(0.6, 1.4, n)
-
-    return tr.Tyre(
-        n_elements=n,
-        diameter=0.6,
-        mass=scatter(0.05),
-        s_f=scatter(1.2e4),
-        d_f=scatter(2.0),
-        s_n=scatter(2.0e5),
-        d_n=scatter(20.0),
-        s_b=1.0e4,
-    )
+    return scattered_ring(seed, n, 0.4, mass=0.05, s_f=1.2e4, d_f=2.0, s_n=2.0e5, d_n=20.0, s_b=1.0e4)
 
 
 def mirror(index: int, about: int, n: int) -> int:
