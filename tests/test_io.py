@@ -30,15 +30,20 @@ def _n_function_sets(path: Path) -> int:
     return int(np.sum(np.atleast_1d(pyuff.UFF(str(path)).get_set_types()) == 58))
 
 
+def _single_record(name: str) -> tuple[Records, Record]:
+    """The records read from a UFF sample that holds one function set, and that record."""
+    path = UFF_DIR / name
+    recs = read_records(path)
+    assert len(recs) == _n_function_sets(path) == 1
+    return recs, recs[0]
+
+
 # ----------------------------------------------------------------------------------------------
 # real files
 # ----------------------------------------------------------------------------------------------
 @needs_uff
 def test_binary_uff58b_time_record() -> None:
-    path = UFF_DIR / "Sample_UFF58b_bin.uff"
-    recs = read_records(path)
-    assert len(recs) == _n_function_sets(path) == 1
-    r = recs[0]
+    recs, r = _single_record("Sample_UFF58b_bin.uff")
     assert r.kind == "time" and r.name == "Mic 01" and r.unit == "Pa" and not r.is_complex
     assert len(r) == 79292
     assert r.fs_hz == pytest.approx(1 / 1.52588e-05)
@@ -48,10 +53,7 @@ def test_binary_uff58b_time_record() -> None:
 
 @needs_uff
 def test_ascii_uff58_psd_records() -> None:
-    path = UFF_DIR / "sample_dataset58_psd.uff"
-    recs = read_records(path)
-    assert len(recs) == _n_function_sets(path) == 1
-    r = recs[0]
+    _, r = _single_record("sample_dataset58_psd.uff")
     assert r.kind == "psd" and not r.is_complex  # stored complex with zero imaginary part
     assert r.abscissa_unit == "Hz" and r.abscissa[0] == 0.0 and r.abscissa[-1] == 3200.0
     assert r.unit.startswith("g") and r.unit.endswith("/Hz")
