@@ -14,7 +14,7 @@ Sizes are a middle way between ``tyre-ring bench`` and its ``--quick`` mode.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, ClassVar
 
 from tyre_ring import bench
 from tyre_ring.bench import Size
@@ -46,56 +46,56 @@ def _vs_numpy(fig: Figure) -> float:
 RATE = "G element-steps/s"
 
 
-class Batch:
-    """Batched symplectic Euler: 256 tyres, N = 72, one thread, sensor 0 (the lane kernel)."""
+class _Figure:
+    """A figure of ``tyre-ring bench``, measured once in ``setup``: ``figure(TYRE, size)``."""
 
     timeout = 300
+    figure: ClassVar[Callable[[Tyre, Size], Figure]]
+    size: ClassVar[Size]
 
     def setup(self) -> None:
-        size = Size(tyres=256, steps=4000, numpy_steps=100, scalar_steps=400, repeats=2)
-        self.fig = bench._figure_batch(TYRE, size)
+        self.fig = type(self).figure(TYRE, self.size)
+
+
+class _BatchFigure(_Figure):
+    """A batch figure: its rate and its ratio to the NumPy reference."""
 
     track_rate = _track(_rate, RATE)
     track_vs_numpy = _track(_vs_numpy, "ratio")
+
+
+class Batch(_BatchFigure):
+    """Batched symplectic Euler: 256 tyres, N = 72, one thread, sensor 0 (the lane kernel)."""
+
+    figure = bench._figure_batch
+    size = Size(tyres=256, steps=4000, numpy_steps=100, scalar_steps=400, repeats=2)
     track_two_threads_vs_one = _track(lambda fig: fig["two_threads"]["rate"] / fig["rate"], "ratio")
 
 
-class Ring:
+class Ring(_Figure):
     """One ring from Python end to end against the NumPy single-ring reference."""
 
-    timeout = 300
-
-    def setup(self) -> None:
-        self.fig = bench._figure_ring(TYRE, Size(steps=10_000, numpy_steps=1_000, repeats=3))
-
+    figure = bench._figure_ring
+    size = Size(steps=10_000, numpy_steps=1_000, repeats=3)
     track_vs_numpy = _track(_vs_numpy, "ratio")
     track_python_share = _track(lambda fig: fig["python_share"], "share")
 
 
-class Exact:
+class Exact(_BatchFigure):
     """`exact` on a batch of 64 tyres at the explicit integrators' step."""
 
-    timeout = 300
-
-    def setup(self) -> None:
-        size = Size(tyres=64, steps=2000, numpy_steps=200, scalar_steps=200, repeats=2)
-        self.fig = bench._figure_exact(TYRE, size)
-
-    track_rate = _track(_rate, RATE)
-    track_vs_numpy = _track(_vs_numpy, "ratio")
+    figure = bench._figure_exact
+    size = Size(tyres=64, steps=2000, numpy_steps=200, scalar_steps=200, repeats=2)
     track_vs_symplectic_euler = _track(
         lambda fig: fig["cpu_rate"] / fig["symplectic_euler_same_run"]["cpu_rate"], "ratio"
     )
 
 
-class HammerAnalysis:
+class HammerAnalysis(_Figure):
     """A hammer analysis by exact at 1/omega_max (continuous fronts) against fine steps."""
 
-    timeout = 300
-
-    def setup(self) -> None:
-        self.fig = bench._figure_hammer(TYRE, Size(grid=(16, 16), repeats=2))
-
+    figure = bench._figure_hammer
+    size = Size(grid=(16, 16), repeats=2)
     track_less_work_than_fine_symplectic = _track(lambda fig: fig["less_work_than_fine_symplectic"], "ratio")
     track_largest_difference_from_fine_exact = _track(
         lambda fig: max(fig["max_rel_diff_vs_fine_exact"].values()), "relative"
