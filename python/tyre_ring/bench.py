@@ -57,7 +57,13 @@ STEP_S = 2e-5
 class Size:
     """How much work one figure and its references do: the timing repeats, tyres of the batch, time
     steps of the figure and of its NumPy and scalar-path references, and the (rows, cols) grid of a
-    hammer analysis or a sweep. A count a figure does not use stays 0."""
+    hammer analysis or a sweep. A count a figure does not use stays 0.
+
+    Example:
+        >>> full, quick = SIZES["batch"]   # each figure's sizes: the full run and ``--quick``
+        >>> quick.tyres, quick.steps < full.steps, quick.grid
+        (16, True, (0, 0))
+    """
 
     repeats: int
     tyres: int = 0

@@ -137,7 +137,17 @@ class HitFit:
         pulse_s: the hammer pulse duration estimated from the force record, s.
         quality: the hit's check (:func:`tyre_ring.signal.hit_quality`: clipped, double hit).
 
-    Example: ``fit.hits`` in the example of :class:`RecordsIdentification`.
+    Example (a small ring, a noiseless virtual hit):
+        >>> import tyre_ring as tr
+        >>> truth = tr.Tyre(n_elements=24, diameter=0.6, mass=0.15, s_f=0.15 * 2.5e5, s_n=0.15 * 5e5,
+        ...                 d_f=3.0, d_n=0.1)
+        >>> run = tr.simulate(truth, tr.Hammer(duration=3e-4), duration=0.25, integrator="exact",
+        ...                   sensors=[0, 3, 6, 12])
+        >>> fit = tr.identify_records(tr.measure.virtual_measurement(run, 4096.0, pretrigger_s=0.01),
+        ...                           diameter=0.6)
+        >>> hit = fit.hits[0]
+        >>> hit.hit_element, hit.sensor_elements, hit.measured.shape == hit.model.shape
+        (0, (0, 3, 6, 12), True)
     """
 
     source: str
@@ -170,7 +180,17 @@ class ModeEvidence:
         pattern_order: the order whose shape fits ``shape`` best (the lowest of its aliases).
         aliases: other orders (0..N/2) whose shapes the arrangement cannot tell from ``order``'s.
 
-    Example: ``fit.modes`` in the example of :class:`RecordsIdentification`.
+    Example (a small ring, a noiseless virtual hit: the clearest mode's measured shape is the model's):
+        >>> import tyre_ring as tr
+        >>> truth = tr.Tyre(n_elements=24, diameter=0.6, mass=0.15, s_f=0.15 * 2.5e5, s_n=0.15 * 5e5,
+        ...                 d_f=3.0, d_n=0.1)
+        >>> run = tr.simulate(truth, tr.Hammer(duration=3e-4), duration=0.25, integrator="exact",
+        ...                   sensors=[0, 3, 6, 12])
+        >>> fit = tr.identify_records(tr.measure.virtual_measurement(run, 4096.0, pretrigger_s=0.01),
+        ...                           diameter=0.6)
+        >>> clearest = max(fit.modes, key=lambda m: m.mac)
+        >>> clearest.mac > 0.9, clearest.order in fit.orders
+        (True, True)
     """
 
     order: int
@@ -204,16 +224,6 @@ class RecordsIdentification(Identification):
         ...                           diameter=0.6)
         >>> isinstance(fit, tr.Identification), abs(fit.s_n_per_mass / 5e5 - 1) < 0.01, len(fit.hits)
         (True, True, 1)
-
-    Each hit (a :class:`HitFit`) has its measured FRFs and the model's on the same bins:
-        >>> hit = fit.hits[0]
-        >>> hit.hit_element, hit.sensor_elements, hit.measured.shape == hit.model.shape
-        (0, (0, 3, 6, 12), True)
-
-    Each mode (a :class:`ModeEvidence`): the clearest one's measured shape is the model's:
-        >>> clearest = max(fit.modes, key=lambda m: m.mac)
-        >>> clearest.mac > 0.9, clearest.order in fit.orders
-        (True, True)
     """
 
     hits: tuple[HitFit, ...] = ()
