@@ -51,6 +51,8 @@ from scipy import stats
 from scipy.optimize import least_squares, linear_sum_assignment
 
 from .dispersion import (
+    ComplexArray,
+    FloatArray,
     FrfQuantity,
     order_damping,
     order_frequency_hz,
@@ -83,9 +85,6 @@ __all__ = [
     "RecordsIdentification",
     "identify_records",
 ]
-
-FloatArray = npt.NDArray[np.float64]
-ComplexArray = npt.NDArray[np.complex128]
 
 #: Candidates whose χ² lies within this of the best one's are as good as the data can tell (5 σ).
 AMBIGUITY_CHI2 = 25.0
