@@ -62,6 +62,51 @@ impl Isa {
     }
 }
 
+/// One kernel compiled per instruction set and picked at run time by an [`Isa`] argument.
+///
+/// `isa_variants! { fn name<V>(isa: Isa, a: A, ...) { body } }` defines `fn name(isa: Isa, a: A, ...)`
+/// that runs `body` compiled for the baseline target or, on x86-64, in a
+/// `#[target_feature(enable = "avx2")]` or `#[target_feature(enable = "avx512f")]` copy. Inside
+/// `body`, `V` (optional) names the [`Vector`] of that instruction set. The copies are the same
+/// operations in the same order (Rust never fuses multiply and add on its own), so every variant
+/// gives the same bits.
+macro_rules! isa_variants {
+    (
+        $(#[$attr:meta])*
+        $vis:vis fn $name:ident $(<$v:ident>)? ($isa:ident: Isa $(, $arg:ident: $ty:ty)* $(,)?) $body:block
+    ) => {
+        $(#[$attr])*
+        $vis fn $name($isa: $crate::lanes::Isa $(, $arg: $ty)*) {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx512f")]
+            fn avx512($($arg: $ty),*) {
+                $(type $v = $crate::lanes::x86::Avx512;)?
+                $body
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2")]
+            fn avx2($($arg: $ty),*) {
+                $(type $v = $crate::lanes::x86::Avx2;)?
+                $body
+            }
+            fn baseline($($arg: $ty),*) {
+                $(type $v = $crate::lanes::Baseline;)?
+                $body
+            }
+            match $isa {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: Isa::Avx512 is only chosen (Isa::detect) when the CPU has AVX-512F
+                $crate::lanes::Isa::Avx512 => unsafe { avx512($($arg),*) },
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: Isa::Avx2 is only chosen when the CPU has AVX2
+                $crate::lanes::Isa::Avx2 => unsafe { avx2($($arg),*) },
+                _ => baseline($($arg),*),
+            }
+        }
+    };
+}
+pub(crate) use isa_variants;
+
 /// The coefficients of each lane.
 #[derive(Debug, Clone)]
 pub struct LaneCoefficients {
@@ -163,16 +208,7 @@ impl LaneState {
 
     /// Evaluate the accelerations of the current state (springs and dampers only).
     pub fn evaluate(&mut self, c: &LaneCoefficients, isa: Isa) {
-        let (x, v, a) = (&self.x, &self.v, &mut self.a);
-        match isa {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: Isa::Avx512 is only chosen when the CPU has AVX-512F
-            Isa::Avx512 => unsafe { accelerations_avx512(c, x, v, a) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: Isa::Avx2 is only chosen when the CPU has AVX2
-            Isa::Avx2 => unsafe { accelerations_avx2(c, x, v, a) },
-            _ => accelerations(c, x, v, a),
-        }
+        accelerations(isa, c, &self.x, &self.v, &mut self.a);
     }
 
     /// Advance one step from the accelerations of the last [`LaneState::evaluate`] plus f/m of the
@@ -193,16 +229,7 @@ impl LaneState {
                 }
             }
         }
-        let (x, v, a) = (&mut self.x, &mut self.v, &self.a);
-        match isa {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as in evaluate
-            Isa::Avx512 => unsafe { update_avx512(symplectic, dt, x, v, a) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as in evaluate
-            Isa::Avx2 => unsafe { update_avx2(symplectic, dt, x, v, a) },
-            _ => update(symplectic, dt, x, v, a),
-        }
+        update(isa, symplectic, dt, &mut self.x, &mut self.v, &self.a);
         self.wrap();
     }
 
@@ -281,6 +308,28 @@ pub(crate) mod x86 {
     use super::{Row, Vector};
     use std::arch::x86_64::*;
 
+    /// `add`, `sub` and `mul` of [`Vector`] for a type that holds an array of registers: the given
+    /// intrinsics, register by register. Where it is used, a SAFETY comment says why they may run.
+    macro_rules! registerwise {
+        ($add:ident, $sub:ident, $mul:ident) => {
+            #[inline(always)]
+            fn add(self, o: Self) -> Self {
+                // SAFETY: said where the macro is used
+                Self(std::array::from_fn(|k| unsafe { $add(self.0[k], o.0[k]) }))
+            }
+            #[inline(always)]
+            fn sub(self, o: Self) -> Self {
+                // SAFETY: said where the macro is used
+                Self(std::array::from_fn(|k| unsafe { $sub(self.0[k], o.0[k]) }))
+            }
+            #[inline(always)]
+            fn mul(self, o: Self) -> Self {
+                // SAFETY: said where the macro is used
+                Self(std::array::from_fn(|k| unsafe { $mul(self.0[k], o.0[k]) }))
+            }
+        };
+    }
+
     /// SSE2 (every x86-64): four registers of two lanes.
     #[derive(Clone, Copy)]
     pub struct Sse2([__m128d; 4]);
@@ -314,27 +363,8 @@ pub(crate) mod x86 {
             // SAFETY: SSE2 is part of x86-64
             unsafe { Sse2([_mm_set1_pd(x); 4]) }
         }
-        #[inline(always)]
-        fn add(self, o: Self) -> Self {
-            // SAFETY: SSE2 is part of x86-64
-            Sse2(std::array::from_fn(|k| unsafe {
-                _mm_add_pd(self.0[k], o.0[k])
-            }))
-        }
-        #[inline(always)]
-        fn sub(self, o: Self) -> Self {
-            // SAFETY: SSE2 is part of x86-64
-            Sse2(std::array::from_fn(|k| unsafe {
-                _mm_sub_pd(self.0[k], o.0[k])
-            }))
-        }
-        #[inline(always)]
-        fn mul(self, o: Self) -> Self {
-            // SAFETY: SSE2 is part of x86-64
-            Sse2(std::array::from_fn(|k| unsafe {
-                _mm_mul_pd(self.0[k], o.0[k])
-            }))
-        }
+        // SAFETY (of the intrinsics): SSE2 is part of x86-64
+        registerwise!(_mm_add_pd, _mm_sub_pd, _mm_mul_pd);
     }
 
     /// AVX2: two registers of four lanes. Only inlined into `#[target_feature(enable = "avx2")]`
@@ -363,73 +393,33 @@ pub(crate) mod x86 {
             // SAFETY: AVX2 was detected
             unsafe { Avx2([_mm256_set1_pd(x); 2]) }
         }
-        #[inline(always)]
-        fn add(self, o: Self) -> Self {
-            // SAFETY: AVX2 was detected
-            unsafe {
-                Avx2([
-                    _mm256_add_pd(self.0[0], o.0[0]),
-                    _mm256_add_pd(self.0[1], o.0[1]),
-                ])
-            }
-        }
-        #[inline(always)]
-        fn sub(self, o: Self) -> Self {
-            // SAFETY: AVX2 was detected
-            unsafe {
-                Avx2([
-                    _mm256_sub_pd(self.0[0], o.0[0]),
-                    _mm256_sub_pd(self.0[1], o.0[1]),
-                ])
-            }
-        }
-        #[inline(always)]
-        fn mul(self, o: Self) -> Self {
-            // SAFETY: AVX2 was detected
-            unsafe {
-                Avx2([
-                    _mm256_mul_pd(self.0[0], o.0[0]),
-                    _mm256_mul_pd(self.0[1], o.0[1]),
-                ])
-            }
-        }
+        // SAFETY (of the intrinsics): AVX2 was detected
+        registerwise!(_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
     }
 
-    /// AVX-512F: one register of eight lanes; inlined only where AVX-512F was detected.
+    /// AVX-512F: one register of eight lanes (an array of one, like the others); inlined only where
+    /// AVX-512F was detected.
     #[derive(Clone, Copy)]
-    pub struct Avx512(__m512d);
+    pub struct Avx512([__m512d; 1]);
 
     impl Vector for Avx512 {
         #[inline(always)]
         fn load(r: &Row) -> Self {
             // SAFETY: AVX-512F was detected (see the type); `r` holds 8 f64, read unaligned
-            unsafe { Avx512(_mm512_loadu_pd(r.as_ptr())) }
+            unsafe { Avx512([_mm512_loadu_pd(r.as_ptr())]) }
         }
         #[inline(always)]
         fn store(self, r: &mut Row) {
             // SAFETY: as in load
-            unsafe { _mm512_storeu_pd(r.as_mut_ptr(), self.0) }
+            unsafe { _mm512_storeu_pd(r.as_mut_ptr(), self.0[0]) }
         }
         #[inline(always)]
         fn splat(x: f64) -> Self {
             // SAFETY: AVX-512F was detected
-            unsafe { Avx512(_mm512_set1_pd(x)) }
+            unsafe { Avx512([_mm512_set1_pd(x)]) }
         }
-        #[inline(always)]
-        fn add(self, o: Self) -> Self {
-            // SAFETY: AVX-512F was detected
-            unsafe { Avx512(_mm512_add_pd(self.0, o.0)) }
-        }
-        #[inline(always)]
-        fn sub(self, o: Self) -> Self {
-            // SAFETY: AVX-512F was detected
-            unsafe { Avx512(_mm512_sub_pd(self.0, o.0)) }
-        }
-        #[inline(always)]
-        fn mul(self, o: Self) -> Self {
-            // SAFETY: AVX-512F was detected
-            unsafe { Avx512(_mm512_mul_pd(self.0, o.0)) }
-        }
+        // SAFETY (of the intrinsics): AVX-512F was detected
+        registerwise!(_mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd);
     }
 }
 
@@ -483,65 +473,40 @@ fn accelerations_inline<V: Vector>(c: &LaneCoefficients, x: &[Row], v: &[Row], a
     }
 }
 
-#[inline(always)]
-fn update_inline<V: Vector>(symplectic: bool, dt: f64, x: &mut [Row], v: &mut [Row], a: &[Row]) {
-    let n = a.len();
-    let (x, v) = (&mut x[2..n + 2], &mut v[2..n + 2]);
-    let dt = V::splat(dt);
-    for ((xr, vr), ar) in x.iter_mut().zip(v.iter_mut()).zip(a) {
-        let (xo, vo, ao) = (V::load(xr), V::load(vr), V::load(ar));
-        if symplectic {
-            let vn = vo.add(dt.mul(ao));
-            vn.store(vr);
-            xo.add(dt.mul(vn)).store(xr);
-        } else {
-            xo.add(dt.mul(vo)).store(xr);
-            vo.add(dt.mul(ao)).store(vr);
-        }
-    }
-}
-
 #[cfg(target_arch = "x86_64")]
 pub(crate) type Baseline = x86::Sse2;
 #[cfg(not(target_arch = "x86_64"))]
 pub(crate) type Baseline = Portable;
 
-fn accelerations(c: &LaneCoefficients, x: &[Row], v: &[Row], a: &mut [Row]) {
-    accelerations_inline::<Baseline>(c, x, v, a)
+isa_variants! {
+    fn accelerations<V>(isa: Isa, c: &LaneCoefficients, x: &[Row], v: &[Row], a: &mut [Row]) {
+        accelerations_inline::<V>(c, x, v, a)
+    }
 }
 
-fn update(symplectic: bool, dt: f64, x: &mut [Row], v: &mut [Row], a: &[Row]) {
-    update_inline::<Baseline>(symplectic, dt, x, v, a)
+isa_variants! {
+    fn update<V>(isa: Isa, symplectic: bool, dt: f64, x: &mut [Row], v: &mut [Row], a: &[Row]) {
+        let n = a.len();
+        let (x, v) = (&mut x[2..n + 2], &mut v[2..n + 2]);
+        let dt = V::splat(dt);
+        for ((xr, vr), ar) in x.iter_mut().zip(v.iter_mut()).zip(a) {
+            let (xo, vo, ao) = (V::load(xr), V::load(vr), V::load(ar));
+            if symplectic {
+                let vn = vo.add(dt.mul(ao));
+                vn.store(vr);
+                xo.add(dt.mul(vn)).store(xr);
+            } else {
+                xo.add(dt.mul(vo)).store(xr);
+                vo.add(dt.mul(ao)).store(vr);
+            }
+        }
+    }
 }
 
 /// The portable variant (arrays only), kept to test the others against.
 #[cfg_attr(not(test), allow(dead_code))]
 fn accelerations_portable(c: &LaneCoefficients, x: &[Row], v: &[Row], a: &mut [Row]) {
     accelerations_inline::<Portable>(c, x, v, a)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn accelerations_avx2(c: &LaneCoefficients, x: &[Row], v: &[Row], a: &mut [Row]) {
-    accelerations_inline::<x86::Avx2>(c, x, v, a)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn update_avx2(symplectic: bool, dt: f64, x: &mut [Row], v: &mut [Row], a: &[Row]) {
-    update_inline::<x86::Avx2>(symplectic, dt, x, v, a)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn accelerations_avx512(c: &LaneCoefficients, x: &[Row], v: &[Row], a: &mut [Row]) {
-    accelerations_inline::<x86::Avx512>(c, x, v, a)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn update_avx512(symplectic: bool, dt: f64, x: &mut [Row], v: &mut [Row], a: &[Row]) {
-    update_inline::<x86::Avx512>(symplectic, dt, x, v, a)
 }
 
 #[cfg(test)]

@@ -31,7 +31,7 @@ use crate::detector::{
 use crate::exact::{oscillator_phi, oscillator_step};
 use crate::excitation::Excitation;
 use crate::integrator::Integrator;
-use crate::lanes::{Isa, Row, Vector, LANES};
+use crate::lanes::{isa_variants, Isa, Row, Vector, LANES};
 use crate::modal::{fourier_basis, order_sin2, uniform_order_at};
 use crate::ring::{Ring, Uniform};
 use crate::simulate::{Plan, RingOut, RunConfig};
@@ -307,76 +307,6 @@ impl ModalGroup {
         }
     }
 
-    /// Advance one full step (or one detector sub-step) under the held force.
-    fn step(&mut self, isa: Isa, sub: bool) {
-        std::mem::swap(&mut self.q, &mut self.q0);
-        std::mem::swap(&mut self.p, &mut self.p0);
-        let coef = if sub { &self.sub } else { &self.full };
-        let (q0, p0, g) = (&self.q0, &self.p0, &self.g);
-        let (q, p) = (&mut self.q, &mut self.p);
-        match (isa, self.forced) {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: Isa::Avx512 is only chosen when the CPU has AVX-512F
-            (Isa::Avx512, true) => unsafe { step_avx512::<true>(coef, q0, p0, g, q, p) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as above
-            (Isa::Avx512, false) => unsafe { step_avx512::<false>(coef, q0, p0, g, q, p) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: Isa::Avx2 is only chosen when the CPU has AVX2
-            (Isa::Avx2, true) => unsafe { step_avx2::<true>(coef, q0, p0, g, q, p) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as above
-            (Isa::Avx2, false) => unsafe { step_avx2::<false>(coef, q0, p0, g, q, p) },
-            (_, true) => step_body::<crate::lanes::Baseline, true>(coef, q0, p0, g, q, p),
-            (_, false) => step_body::<crate::lanes::Baseline, false>(coef, q0, p0, g, q, p),
-        }
-    }
-
-    /// x (and v, if `velocity`) of `elements` (every lane) from the current state, summed over the
-    /// columns in order.
-    fn synthesize(
-        &self,
-        isa: Isa,
-        elements: &[usize],
-        velocity: bool,
-        x: &mut [Row],
-        v: &mut [Row],
-    ) {
-        let (c, na, q, p) = (&self.compact, self.na(), &self.q, &self.p);
-        match (isa, velocity) {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as in step
-            (Isa::Avx512, true) => unsafe { synth_avx512::<true>(c, na, elements, q, p, x, v) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as in step
-            (Isa::Avx512, false) => unsafe { synth_avx512::<false>(c, na, elements, q, p, x, v) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as in step
-            (Isa::Avx2, true) => unsafe { synth_avx2::<true>(c, na, elements, q, p, x, v) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as in step
-            (Isa::Avx2, false) => unsafe { synth_avx2::<false>(c, na, elements, q, p, x, v) },
-            (_, true) => synth_body::<crate::lanes::Baseline, true>(c, na, elements, q, p, x, v),
-            (_, false) => synth_body::<crate::lanes::Baseline, false>(c, na, elements, q, p, x, v),
-        }
-    }
-
-    /// Acceleration of `elements` (every lane) in the current state under the held force, with the
-    /// arithmetic of [`crate::exact::ModalPropagator::acceleration`].
-    fn accelerations(&self, isa: Isa, elements: &[usize], a: &mut [Row]) {
-        let (c, na) = (&self.compact, self.na());
-        let s = (&self.q[..], &self.p[..], &self.rates[..], &self.g[..]);
-        match isa {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as in step
-            Isa::Avx512 => unsafe { accel_avx512(c, na, elements, s, a) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as in step
-            Isa::Avx2 => unsafe { accel_avx2(c, na, elements, s, a) },
-            _ => accel_body::<crate::lanes::Baseline>(c, na, elements, s, a),
-        }
-    }
-
     /// Displacement of every element of lane l into `x`.
     fn displacements(&self, l: usize, x: &mut [f64]) {
         let na = self.na();
@@ -604,70 +534,50 @@ fn accel_body<V: Vector>(
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn accel_avx512(compact: &[f64], na: usize, elements: &[usize], s: AccelState<'_>, a: &mut [Row]) {
-    accel_body::<crate::lanes::x86::Avx512>(compact, na, elements, s, a)
+isa_variants! {
+    /// Advance one full step (or one detector sub-step) of the group under the held force.
+    fn step<V>(isa: Isa, group: &mut ModalGroup, sub: bool) {
+        std::mem::swap(&mut group.q, &mut group.q0);
+        std::mem::swap(&mut group.p, &mut group.p0);
+        let coef = if sub { &group.sub } else { &group.full };
+        let (q0, p0, g) = (&group.q0, &group.p0, &group.g);
+        let (q, p) = (&mut group.q, &mut group.p);
+        if group.forced {
+            step_body::<V, true>(coef, q0, p0, g, q, p)
+        } else {
+            step_body::<V, false>(coef, q0, p0, g, q, p)
+        }
+    }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn accel_avx2(compact: &[f64], na: usize, elements: &[usize], s: AccelState<'_>, a: &mut [Row]) {
-    accel_body::<crate::lanes::x86::Avx2>(compact, na, elements, s, a)
+isa_variants! {
+    /// x (and v, if `velocity`) of `elements` (every lane) from the group's current state, summed
+    /// over the columns in order.
+    fn synthesize<V>(
+        isa: Isa,
+        group: &ModalGroup,
+        elements: &[usize],
+        velocity: bool,
+        x: &mut [Row],
+        v: &mut [Row],
+    ) {
+        let (c, na, q, p) = (&group.compact, group.na(), &group.q, &group.p);
+        if velocity {
+            synth_body::<V, true>(c, na, elements, q, p, x, v)
+        } else {
+            synth_body::<V, false>(c, na, elements, q, p, x, v)
+        }
+    }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn step_avx512<const FORCED: bool>(
-    coef: &[[Row; 6]],
-    q0: &[Row],
-    p0: &[Row],
-    g: &[Row],
-    q: &mut [Row],
-    p: &mut [Row],
-) {
-    step_body::<crate::lanes::x86::Avx512, FORCED>(coef, q0, p0, g, q, p)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn step_avx2<const FORCED: bool>(
-    coef: &[[Row; 6]],
-    q0: &[Row],
-    p0: &[Row],
-    g: &[Row],
-    q: &mut [Row],
-    p: &mut [Row],
-) {
-    step_body::<crate::lanes::x86::Avx2, FORCED>(coef, q0, p0, g, q, p)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn synth_avx512<const VEL: bool>(
-    compact: &[f64],
-    na: usize,
-    elements: &[usize],
-    q: &[Row],
-    p: &[Row],
-    x: &mut [Row],
-    v: &mut [Row],
-) {
-    synth_body::<crate::lanes::x86::Avx512, VEL>(compact, na, elements, q, p, x, v)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn synth_avx2<const VEL: bool>(
-    compact: &[f64],
-    na: usize,
-    elements: &[usize],
-    q: &[Row],
-    p: &[Row],
-    x: &mut [Row],
-    v: &mut [Row],
-) {
-    synth_body::<crate::lanes::x86::Avx2, VEL>(compact, na, elements, q, p, x, v)
+isa_variants! {
+    /// Acceleration of `elements` (every lane) in the group's current state under the held force,
+    /// with the arithmetic of [`crate::exact::ModalPropagator::acceleration`].
+    fn accelerations<V>(isa: Isa, group: &ModalGroup, elements: &[usize], a: &mut [Row]) {
+        let (c, na) = (&group.compact, group.na());
+        let s = (&group.q[..], &group.p[..], &group.rates[..], &group.g[..]);
+        accel_body::<V>(c, na, elements, s, a)
+    }
 }
 
 /// The cubic Hermite interpolant over one step, on u ∈ [0, 1]: H(u) = a₀ + a₁u + a₂u² + a₃u³.
@@ -1072,7 +982,7 @@ impl ModalRun<'_> {
                 || sampled.waiting()
         };
         if nw > 0 {
-            group.synthesize(self.isa, &watched, continuous, &mut wx1, &mut wv1);
+            synthesize(self.isa, &group, &watched, continuous, &mut wx1, &mut wv1);
             for (l, f) in fronts.iter_mut().enumerate() {
                 if let Some(f) = f {
                     f.start(l, &wx1);
@@ -1097,10 +1007,17 @@ impl ModalRun<'_> {
             if k % record_every == 0 {
                 let row = rec * n_sens;
                 if record.displacement || record.velocity {
-                    group.synthesize(self.isa, &plan.sensors, record.velocity, &mut sx, &mut sv);
+                    synthesize(
+                        self.isa,
+                        &group,
+                        &plan.sensors,
+                        record.velocity,
+                        &mut sx,
+                        &mut sv,
+                    );
                 }
                 if record.acceleration {
-                    group.accelerations(self.isa, &plan.sensors, &mut sa);
+                    accelerations(self.isa, &group, &plan.sensors, &mut sa);
                 }
                 for (l, (_, out)) in members.iter_mut().enumerate() {
                     for s in 0..n_sens {
@@ -1139,18 +1056,18 @@ impl ModalRun<'_> {
                 break;
             }
             if waiting && !continuous {
-                group.step(self.isa, false);
-                group.synthesize(self.isa, &watched, false, &mut wx1, &mut wv1);
+                step(self.isa, &mut group, false);
+                synthesize(self.isa, &group, &watched, false, &mut wx1, &mut wv1);
                 sampled.update((k + 1) as f64 * dt, dt, &wx1, &slot_of);
                 waiting = pending(&fronts, &sampled);
             } else if waiting {
                 let subs = group.substeps;
                 let h = dt / subs as f64;
                 for j in 0..subs {
-                    group.step(self.isa, subs > 1);
+                    step(self.isa, &mut group, subs > 1);
                     std::mem::swap(&mut wx0, &mut wx1);
                     std::mem::swap(&mut wv0, &mut wv1);
-                    group.synthesize(self.isa, &watched, true, &mut wx1, &mut wv1);
+                    synthesize(self.isa, &group, &watched, true, &mut wx1, &mut wv1);
                     let w = Watch {
                         x0: &wx0,
                         v0: &wv0,
@@ -1166,7 +1083,7 @@ impl ModalRun<'_> {
                 }
                 waiting = pending(&fronts, &sampled);
             } else {
-                group.step(self.isa, false);
+                step(self.isa, &mut group, false);
             }
             since_control += 1;
             if since_control >= CONTROL_EVERY {

@@ -2,7 +2,7 @@
 
 use crate::exact::{DensePropagator, ModalPropagator};
 use crate::integrator::Integrator;
-use crate::lanes::Isa;
+use crate::lanes::{isa_variants, Isa};
 use crate::ring::{ForceLaw, Ring};
 
 enum Engine<'a> {
@@ -100,14 +100,7 @@ impl<'a> Stepper<'a> {
                 dt,
                 phase,
             };
-            match isa {
-                // SAFETY: Isa::detect chose these only where the CPU has the feature
-                #[cfg(target_arch = "x86_64")]
-                Isa::Avx512 => unsafe { explicit_step_avx512(&s, x, v, f, a) },
-                #[cfg(target_arch = "x86_64")]
-                Isa::Avx2 => unsafe { explicit_step_avx2(&s, x, v, f, a) },
-                _ => explicit_step(&s, x, v, f, a),
-            }
+            explicit_step(*isa, &s, x, v, f, a);
         }
     }
 
@@ -291,66 +284,34 @@ struct Explicit<'s, 'a> {
     phase: Phase,
 }
 
-/// One explicit step; compiled for the baseline target and, on x86-64, for AVX2 and AVX-512F (the
-/// same operations in the same order, no fused multiply-add: every variant gives the same bits).
-#[inline(always)]
-fn explicit_step_body(
-    s: &Explicit<'_, '_>,
-    x: &mut [f64],
-    v: &mut [f64],
-    f: Option<&[f64]>,
-    a: &mut [f64],
-) {
-    let dt = s.dt;
-    if s.phase != Phase::Update {
-        s.law.acceleration(s.ring, x, v, f, a);
-    }
-    if s.phase == Phase::Acceleration {
-        return;
-    }
-    if s.symplectic {
-        for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(a.iter()) {
-            *vi += dt * ai;
-            *xi += dt * *vi;
+isa_variants! {
+    /// One explicit step; compiled for the baseline target and, on x86-64, for AVX2 and AVX-512F
+    /// (the compiler vectorises the loops for each).
+    fn explicit_step(
+        isa: Isa,
+        s: &Explicit<'_, '_>,
+        x: &mut [f64],
+        v: &mut [f64],
+        f: Option<&[f64]>,
+        a: &mut [f64],
+    ) {
+        let dt = s.dt;
+        if s.phase != Phase::Update {
+            s.law.acceleration(s.ring, x, v, f, a);
         }
-    } else {
-        for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(a.iter()) {
-            *xi += dt * *vi;
-            *vi += dt * ai;
+        if s.phase == Phase::Acceleration {
+            return;
+        }
+        if s.symplectic {
+            for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(a.iter()) {
+                *vi += dt * ai;
+                *xi += dt * *vi;
+            }
+        } else {
+            for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(a.iter()) {
+                *xi += dt * *vi;
+                *vi += dt * ai;
+            }
         }
     }
-}
-
-fn explicit_step(
-    s: &Explicit<'_, '_>,
-    x: &mut [f64],
-    v: &mut [f64],
-    f: Option<&[f64]>,
-    a: &mut [f64],
-) {
-    explicit_step_body(s, x, v, f, a)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn explicit_step_avx2(
-    s: &Explicit<'_, '_>,
-    x: &mut [f64],
-    v: &mut [f64],
-    f: Option<&[f64]>,
-    a: &mut [f64],
-) {
-    explicit_step_body(s, x, v, f, a)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn explicit_step_avx512(
-    s: &Explicit<'_, '_>,
-    x: &mut [f64],
-    v: &mut [f64],
-    f: Option<&[f64]>,
-    a: &mut [f64],
-) {
-    explicit_step_body(s, x, v, f, a)
 }
