@@ -1,7 +1,8 @@
 //! Physics oracles for the kernel: closed forms, the exact integrator, symmetry, batches.
 
 use tyre_ring_core::{
-    simulate, simulate_batch, Control, Error, Excitation, Integrator, Ring, RunConfig, Uniform,
+    simulate, simulate_batch, BatchOutput, Control, Error, Excitation, Integrator, Ring, RunConfig,
+    Uniform,
 };
 
 fn preset() -> Uniform {
@@ -34,6 +35,20 @@ fn undamped() -> Uniform {
     }
 }
 
+/// A hit of 10 mN·s on `element`, spread over `duration` s.
+fn hammer(element: usize, duration: f64) -> Excitation {
+    Excitation::Hammer {
+        element,
+        impulse: 1e-2,
+        duration,
+    }
+}
+
+/// One run that nothing cancels.
+fn run(ring: &Ring, exc: &Excitation, c: &RunConfig) -> tyre_ring_core::Result<BatchOutput> {
+    simulate(ring, exc, c, &Control::new())
+}
+
 fn cfg(integrator: Integrator, duration: f64, dt: f64) -> RunConfig {
     RunConfig {
         duration,
@@ -57,7 +72,7 @@ fn exact_follows_the_closed_form_mode_even_at_a_large_step() {
             };
             let mut c = cfg(Integrator::Exact, 200.0 * dt, dt);
             c.sensors = Some((0..72).collect());
-            let out = simulate(&ring, &exc, &c, &Control::new()).unwrap();
+            let out = run(&ring, &exc, &c).unwrap();
             let (omega, sigma) = order_by_hand(&u, 72, order);
             let wd = (omega * omega - sigma * sigma).sqrt();
             let mut worst: f64 = 0.0;
@@ -80,20 +95,10 @@ fn exact_follows_the_closed_form_mode_even_at_a_large_step() {
 
 fn hammer_error(integrator: Integrator, dt: f64) -> f64 {
     let ring = Ring::uniform(72, 0.6, preset()).unwrap();
-    let exc = Excitation::Hammer {
-        element: 0,
-        impulse: 1e-2,
-        duration: 0.0,
-    };
+    let exc = hammer(0, 0.0);
     let c = cfg(integrator, 0.01, dt);
-    let reference = simulate(
-        &ring,
-        &exc,
-        &cfg(Integrator::Exact, 0.01, dt),
-        &Control::new(),
-    )
-    .unwrap();
-    let out = simulate(&ring, &exc, &c, &Control::new()).unwrap();
+    let reference = run(&ring, &exc, &cfg(Integrator::Exact, 0.01, dt)).unwrap();
+    let out = run(&ring, &exc, &c).unwrap();
     let scale = reference
         .displacement
         .iter()
@@ -121,14 +126,10 @@ fn euler_and_symplectic_converge_at_first_order() {
 #[test]
 fn hammer_fronts_meet_at_the_opposite_point_together() {
     let ring = Ring::uniform(72, 0.6, preset()).unwrap();
-    let exc = Excitation::Hammer {
-        element: 5,
-        impulse: 1e-2,
-        duration: 0.0,
-    };
+    let exc = hammer(5, 0.0);
     let mut c = cfg(Integrator::SymplecticEuler, 0.03, 2e-6);
     c.sensors = Some(vec![5, 23, 41, 64, 59, 18]); // 23|59 and 18|64 mirror about the hit point
-    let out = simulate(&ring, &exc, &c, &Control::new()).unwrap();
+    let out = run(&ring, &exc, &c).unwrap();
     let a = &out.arrival_time;
     assert_eq!(a[1], a[4], "mirror sensors agree");
     assert_eq!(a[3], a[5], "mirror sensors agree");
@@ -163,29 +164,20 @@ fn batch_equals_single_runs_and_threads_do_not_change_bits() {
             .unwrap()
         })
         .collect();
-    let exc = Excitation::Hammer {
-        element: 3,
-        impulse: 1e-2,
-        duration: 2e-4,
-    };
+    let exc = hammer(3, 2e-4);
     let mut c = cfg(Integrator::SymplecticEuler, 0.01, 5e-6);
     c.snapshot_every = Some(100);
-    let one = simulate_batch(
-        &rings,
-        std::slice::from_ref(&exc),
-        &c,
-        Some(1),
-        &Control::new(),
-    )
-    .unwrap();
-    let two = simulate_batch(
-        &rings,
-        std::slice::from_ref(&exc),
-        &c,
-        Some(2),
-        &Control::new(),
-    )
-    .unwrap();
+    let on_threads = |threads| {
+        simulate_batch(
+            &rings,
+            std::slice::from_ref(&exc),
+            &c,
+            Some(threads),
+            &Control::new(),
+        )
+        .unwrap()
+    };
+    let (one, two) = (on_threads(1), on_threads(2));
     // Debug prints every float in its shortest round-trip form (NaN too): equal text, equal bits
     assert!(
         format!("{one:?}") == format!("{two:?}"),
@@ -193,7 +185,7 @@ fn batch_equals_single_runs_and_threads_do_not_change_bits() {
     );
     let per = one.plan.n_records * 4;
     for (k, r) in rings.iter().enumerate() {
-        let s = simulate(r, &exc, &c, &Control::new()).unwrap();
+        let s = run(r, &exc, &c).unwrap();
         assert_eq!(s.displacement[..], one.displacement[k * per..(k + 1) * per]);
         assert_eq!(s.front_speed[0].to_bits(), one.front_speed[k].to_bits());
     }
@@ -202,52 +194,32 @@ fn batch_equals_single_runs_and_threads_do_not_change_bits() {
 #[test]
 fn unstable_steps_are_refused_and_blow_ups_reported() {
     let ring = Ring::uniform(72, 0.6, undamped()).unwrap();
-    let exc = Excitation::Hammer {
-        element: 0,
-        impulse: 1e-2,
-        duration: 0.0,
-    };
-    let e = simulate(
-        &ring,
-        &exc,
-        &cfg(Integrator::Euler, 0.01, 1e-7),
-        &Control::new(),
-    )
-    .unwrap_err();
+    let exc = hammer(0, 0.0);
+    let e = run(&ring, &exc, &cfg(Integrator::Euler, 0.01, 1e-7)).unwrap_err();
     assert!(
         matches!(e, Error::UnstableStep { limit, .. } if limit == 0.0),
         "{e}"
     );
-    let e = simulate(
-        &ring,
-        &exc,
-        &cfg(Integrator::SymplecticEuler, 0.01, 1e-3),
-        &Control::new(),
-    )
-    .unwrap_err();
+    let e = run(&ring, &exc, &cfg(Integrator::SymplecticEuler, 0.01, 1e-3)).unwrap_err();
     assert!(
         matches!(e, Error::UnstableStep { limit, .. } if limit > 4e-4 && limit < 5e-4),
         "{e}"
     );
     let mut c = cfg(Integrator::SymplecticEuler, 1.0, 1e-3);
     c.allow_unstable = true;
-    let e = simulate(&ring, &exc, &c, &Control::new()).unwrap_err();
+    let e = run(&ring, &exc, &c).unwrap_err();
     assert!(matches!(e, Error::Divergence { .. }), "{e}");
     assert!(e.to_string().contains("step"), "{e}");
     // the paper's explicit Euler, allowed: grows, but a short run finishes and shows it
     let mut c = cfg(Integrator::Euler, 0.01, 2e-6);
     c.allow_unstable = true;
-    assert!(simulate(&ring, &exc, &c, &Control::new()).is_ok());
+    assert!(run(&ring, &exc, &c).is_ok());
 }
 
 #[test]
 fn cancelled_runs_stop() {
     let ring = Ring::uniform(72, 0.6, preset()).unwrap();
-    let exc = Excitation::Hammer {
-        element: 0,
-        impulse: 1e-2,
-        duration: 0.0,
-    };
+    let exc = hammer(0, 0.0);
     let control = Control::new();
     control.cancel();
     let e = simulate(
@@ -263,6 +235,10 @@ fn cancelled_runs_stop() {
 mod moving_load {
     use super::*;
     use tyre_ring_core::rolling::{Contact, MovingLoad};
+
+    fn penalty(speed: f64, stiffness: f64, damping: f64) -> Excitation {
+        load(speed, Contact::Penalty { stiffness, damping })
+    }
 
     fn load(speed: f64, contact: Contact) -> Excitation {
         Excitation::MovingLoad(MovingLoad {
@@ -281,7 +257,7 @@ mod moving_load {
         let exc = load(30.0, Contact::Prescribed);
         let mut c = cfg(Integrator::SymplecticEuler, 0.2, 1e-5);
         c.snapshot_every = Some(1000);
-        let out = simulate(&ring, &exc, &c, &Control::new()).unwrap();
+        let out = run(&ring, &exc, &c).unwrap();
         let Excitation::MovingLoad(l) = exc else {
             unreachable!()
         };
@@ -300,20 +276,8 @@ mod moving_load {
     #[test]
     fn penalty_contact_carries_a_load_and_never_pulls() {
         let ring = Ring::uniform(72, 0.6, preset()).unwrap();
-        let exc = load(
-            20.0,
-            Contact::Penalty {
-                stiffness: 2e5,
-                damping: 5.0,
-            },
-        );
-        let out = simulate(
-            &ring,
-            &exc,
-            &cfg(Integrator::SymplecticEuler, 0.3, 1e-5),
-            &Control::new(),
-        )
-        .unwrap();
+        let exc = penalty(20.0, 2e5, 5.0);
+        let out = run(&ring, &exc, &cfg(Integrator::SymplecticEuler, 0.3, 1e-5)).unwrap();
         assert!(out.contact_force.iter().all(|&f| f >= 0.0));
         let last = *out.contact_force.last().unwrap();
         assert!(last > 10.0, "the road carries the deflected ring: {last} N");
@@ -322,34 +286,16 @@ mod moving_load {
     #[test]
     fn a_stiff_contact_lowers_the_stability_limit() {
         let ring = Ring::uniform(72, 0.6, preset()).unwrap();
-        let soft = load(
-            20.0,
-            Contact::Penalty {
-                stiffness: 1e3,
-                damping: 0.0,
-            },
-        );
-        let stiff = load(
-            20.0,
-            Contact::Penalty {
-                stiffness: 1e9,
-                damping: 0.0,
-            },
-        );
+        let soft = penalty(20.0, 1e3, 0.0);
+        let stiff = penalty(20.0, 1e9, 0.0);
         let c = cfg(Integrator::SymplecticEuler, 0.01, 2e-5);
-        assert!(simulate(&ring, &soft, &c, &Control::new()).is_ok());
-        let e = simulate(&ring, &stiff, &c, &Control::new()).unwrap_err();
+        assert!(run(&ring, &soft, &c).is_ok());
+        let e = run(&ring, &stiff, &c).unwrap_err();
         assert!(
             matches!(e, Error::UnstableStep { limit, .. } if limit < 2e-5),
             "{e}"
         );
-        let e = simulate(
-            &ring,
-            &stiff,
-            &cfg(Integrator::Exact, 0.01, 2e-5),
-            &Control::new(),
-        )
-        .unwrap_err();
+        let e = run(&ring, &stiff, &cfg(Integrator::Exact, 0.01, 2e-5)).unwrap_err();
         assert!(matches!(e, Error::UnstableStep { .. }), "{e}");
     }
 
@@ -364,7 +310,7 @@ mod moving_load {
         let c = cfg(Integrator::SymplecticEuler, 0.1, 1e-5);
         let both = simulate_batch(&rings, &excs, &c, Some(2), &Control::new()).unwrap();
         for (k, e) in excs.iter().enumerate() {
-            let one = simulate(&ring, e, &c, &Control::new()).unwrap();
+            let one = run(&ring, e, &c).unwrap();
             let per = one.displacement.len();
             assert_eq!(
                 one.displacement[..],
