@@ -23,18 +23,12 @@ use tyre_ring_core::ring::uniform_acceleration;
 use tyre_ring_core::simulate::{Kernel, Record};
 use tyre_ring_core::{simulate_batch, Control, Excitation, Integrator, Ring, RunConfig, Uniform};
 
-const N: usize = 72;
+#[path = "../tests/common/mod.rs"]
+mod common;
 
-fn preset() -> Uniform {
-    Uniform {
-        mass: 0.05,
-        s_f: 11654.1,
-        d_f: 0.999496,
-        s_n: 207545.0,
-        d_n: 3.86701,
-        s_b: 0.0,
-    }
-}
+use common::preset;
+
+const N: usize = 72;
 
 fn rings(batch: usize) -> Vec<Ring> {
     (0..batch)
@@ -56,13 +50,12 @@ fn hammer() -> Excitation {
     }
 }
 
-fn batch(c: &mut Criterion) {
-    let (b, steps) = (64usize, 2000u64);
-    let rings = rings(b);
-    let cfg = |kernel| RunConfig {
-        duration: steps as f64 * 2e-5,
-        dt: Some(2e-5),
-        integrator: Integrator::SymplecticEuler,
+/// `steps` steps of `dt` by `kernel`, recording the displacement of element 0 only.
+fn one_sensor(integrator: Integrator, steps: u64, dt: f64, kernel: Kernel) -> RunConfig {
+    RunConfig {
+        duration: steps as f64 * dt,
+        dt: Some(dt),
+        integrator,
         sensors: Some(vec![0]),
         record: Record {
             displacement: true,
@@ -71,7 +64,13 @@ fn batch(c: &mut Criterion) {
         },
         kernel,
         ..RunConfig::default()
-    };
+    }
+}
+
+fn batch(c: &mut Criterion) {
+    let (b, steps) = (64usize, 2000u64);
+    let rings = rings(b);
+    let cfg = |kernel| one_sensor(Integrator::SymplecticEuler, steps, 2e-5, kernel);
     let mut g = c.benchmark_group("batch");
     g.sample_size(10);
     g.throughput(Throughput::Elements(b as u64 * N as u64 * steps));
@@ -169,19 +168,7 @@ fn kernel(c: &mut Criterion) {
 fn exact(c: &mut Criterion) {
     let (b, steps, dt) = (64usize, 2000u64, 2e-5);
     let rings = rings(b);
-    let cfg = |kernel| RunConfig {
-        duration: steps as f64 * dt,
-        dt: Some(dt),
-        integrator: Integrator::Exact,
-        sensors: Some(vec![0]),
-        record: Record {
-            displacement: true,
-            velocity: false,
-            acceleration: false,
-        },
-        kernel,
-        ..RunConfig::default()
-    };
+    let cfg = |kernel| one_sensor(Integrator::Exact, steps, dt, kernel);
     let mut g = c.benchmark_group("exact");
     g.sample_size(10);
     g.throughput(Throughput::Elements(b as u64 * N as u64 * steps));

@@ -288,20 +288,41 @@ fn bit_identical_for_one_and_two_threads() {
 
 fn same_for_one_and_two_threads(rings: &[Ring], e: &[Excitation], cfg: &RunConfig) {
     let one = modal(rings, e, cfg, 1);
-    let two = modal(rings, e, cfg, 2);
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-    for (a, b) in [
-        (&one.displacement, &two.displacement),
-        (&one.velocity, &two.velocity),
-        (&one.acceleration, &two.acceleration),
-        (&one.snapshots, &two.snapshots),
-        (&one.arrival_time, &two.arrival_time),
-        (&one.front_speed, &two.front_speed),
-        (&one.half_delay, &two.half_delay),
-    ] {
-        assert_eq!(bits(a), bits(b));
-    }
+    assert_same_bits(&one, &modal(rings, e, cfg, 2));
     assert!(one.half_delay.iter().any(|t| t.is_finite()));
+}
+
+/// Every record and every front of two runs, bit for bit.
+fn assert_same_bits(a: &BatchOutput, b: &BatchOutput) {
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for (x, y) in [
+        (&a.displacement, &b.displacement),
+        (&a.velocity, &b.velocity),
+        (&a.acceleration, &b.acceleration),
+        (&a.snapshots, &b.snapshots),
+        (&a.arrival_time, &b.arrival_time),
+        (&a.front_speed, &b.front_speed),
+        (&a.half_delay, &b.half_delay),
+    ] {
+        assert_eq!(bits(x), bits(y));
+    }
+}
+
+/// The preset ring of n elements with one neighbour spring half as stiff again: not uniform.
+fn not_uniform(n: usize) -> Ring {
+    let u = preset();
+    let mut s_n = vec![u.s_n; n];
+    s_n[4] *= 1.5;
+    Ring::new(
+        0.6,
+        vec![u.mass; n],
+        vec![u.s_f; n],
+        vec![u.d_f; n],
+        s_n,
+        vec![u.d_n; n],
+        0.0,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -329,19 +350,7 @@ fn continuous_detection_needs_the_modal_kernel() {
             .to_string();
         assert!(err.contains("continuous"), "{err}");
     }
-    let u = preset();
-    let mut s_n = vec![u.s_n; 12];
-    s_n[4] *= 1.5;
-    rings[3] = Ring::new(
-        0.6,
-        vec![u.mass; 12],
-        vec![u.s_f; 12],
-        vec![u.d_f; 12],
-        s_n,
-        vec![u.d_n; 12],
-        0.0,
-    )
-    .unwrap();
+    rings[3] = not_uniform(12);
     assert!(run(&rings, &cfg(Integrator::Exact, Kernel::Auto)).is_err());
 }
 
@@ -349,35 +358,15 @@ fn continuous_detection_needs_the_modal_kernel() {
 fn a_ring_that_is_not_uniform_runs_alone() {
     // the modal kernel needs uniform rings: with one that is not, the batch takes the scalar path
     let mut rings = rings(9, 12);
-    let u = preset();
-    let mut s_n = vec![u.s_n; 12];
-    s_n[4] *= 1.5;
-    rings[3] = Ring::new(
-        0.6,
-        vec![u.mass; 12],
-        vec![u.s_f; 12],
-        vec![u.d_f; 12],
-        s_n,
-        vec![u.d_n; 12],
-        0.0,
-    )
-    .unwrap();
+    rings[3] = not_uniform(12);
     let hammer = [Excitation::Hammer {
         element: 2,
         impulse: 1e-2,
         duration: 0.0,
     }];
     let cfg = cfg(2e-5, 200, Kernel::Auto);
-    let a = scalar(&rings, &hammer, &cfg);
-    let b = modal(&rings, &hammer, &cfg, 2);
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-    for (x, y) in [
-        (&a.displacement, &b.displacement),
-        (&a.acceleration, &b.acceleration),
-        (&a.snapshots, &b.snapshots),
-        (&a.arrival_time, &b.arrival_time),
-        (&a.half_delay, &b.half_delay),
-    ] {
-        assert_eq!(bits(x), bits(y));
-    }
+    assert_same_bits(
+        &scalar(&rings, &hammer, &cfg),
+        &modal(&rings, &hammer, &cfg, 2),
+    );
 }
