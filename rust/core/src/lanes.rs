@@ -305,121 +305,93 @@ impl Vector for Portable {
 
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod x86 {
-    use super::{Row, Vector};
+    use super::{Row, Vector, LANES};
     use std::arch::x86_64::*;
 
-    /// `add`, `sub` and `mul` of [`Vector`] for a type that holds an array of registers: the given
-    /// intrinsics, register by register. Where it is used, a SAFETY comment says why they may run.
-    macro_rules! registerwise {
-        ($add:ident, $sub:ident, $mul:ident) => {
-            #[inline(always)]
-            fn add(self, o: Self) -> Self {
-                // SAFETY: said where the macro is used
-                Self(std::array::from_fn(|k| unsafe { $add(self.0[k], o.0[k]) }))
+    /// A [`Vector`] type that holds a row in an array of registers, each operation the given
+    /// intrinsic register by register. Where it is used, a SAFETY comment says why the intrinsics
+    /// may run.
+    macro_rules! vector_type {
+        (
+            $(#[$attr:meta])*
+            $name:ident([$reg:ty; $count:literal]) {
+                load: $load:ident, store: $store:ident, splat: $splat:ident,
+                add: $add:ident, sub: $sub:ident, mul: $mul:ident $(,)?
             }
-            #[inline(always)]
-            fn sub(self, o: Self) -> Self {
-                // SAFETY: said where the macro is used
-                Self(std::array::from_fn(|k| unsafe { $sub(self.0[k], o.0[k]) }))
-            }
-            #[inline(always)]
-            fn mul(self, o: Self) -> Self {
-                // SAFETY: said where the macro is used
-                Self(std::array::from_fn(|k| unsafe { $mul(self.0[k], o.0[k]) }))
+        ) => {
+            $(#[$attr])*
+            #[derive(Clone, Copy)]
+            pub struct $name([$reg; $count]);
+
+            // the registers hold exactly one row: loads and stores stay inside it
+            const _: () = assert!($count * std::mem::size_of::<$reg>() == std::mem::size_of::<Row>());
+
+            impl Vector for $name {
+                #[inline(always)]
+                fn load(r: &Row) -> Self {
+                    let p = r.as_ptr();
+                    // SAFETY: said where the macro is used; register k reads its lanes of the
+                    // row (asserted above to fill it), unaligned
+                    $name(std::array::from_fn(|k| unsafe { $load(p.add(k * (LANES / $count))) }))
+                }
+                #[inline(always)]
+                fn store(self, r: &mut Row) {
+                    let p = r.as_mut_ptr();
+                    for (k, v) in self.0.iter().enumerate() {
+                        // SAFETY: as in load
+                        unsafe { $store(p.add(k * (LANES / $count)), *v) }
+                    }
+                }
+                #[inline(always)]
+                fn splat(x: f64) -> Self {
+                    // SAFETY: said where the macro is used
+                    $name([unsafe { $splat(x) }; $count])
+                }
+                #[inline(always)]
+                fn add(self, o: Self) -> Self {
+                    // SAFETY: said where the macro is used
+                    $name(std::array::from_fn(|k| unsafe { $add(self.0[k], o.0[k]) }))
+                }
+                #[inline(always)]
+                fn sub(self, o: Self) -> Self {
+                    // SAFETY: said where the macro is used
+                    $name(std::array::from_fn(|k| unsafe { $sub(self.0[k], o.0[k]) }))
+                }
+                #[inline(always)]
+                fn mul(self, o: Self) -> Self {
+                    // SAFETY: said where the macro is used
+                    $name(std::array::from_fn(|k| unsafe { $mul(self.0[k], o.0[k]) }))
+                }
             }
         };
     }
 
-    /// SSE2 (every x86-64): four registers of two lanes.
-    #[derive(Clone, Copy)]
-    pub struct Sse2([__m128d; 4]);
-
-    impl Vector for Sse2 {
-        #[inline(always)]
-        fn load(r: &Row) -> Self {
-            let p = r.as_ptr();
-            // SAFETY: SSE2 is part of x86-64; `r` holds 8 f64, read unaligned in four pairs
-            unsafe {
-                Sse2([
-                    _mm_loadu_pd(p),
-                    _mm_loadu_pd(p.add(2)),
-                    _mm_loadu_pd(p.add(4)),
-                    _mm_loadu_pd(p.add(6)),
-                ])
-            }
+    // SAFETY (of the intrinsics): SSE2 is part of x86-64
+    vector_type! {
+        /// SSE2 (every x86-64): four registers of two lanes.
+        Sse2([__m128d; 4]) {
+            load: _mm_loadu_pd, store: _mm_storeu_pd, splat: _mm_set1_pd,
+            add: _mm_add_pd, sub: _mm_sub_pd, mul: _mm_mul_pd,
         }
-        #[inline(always)]
-        fn store(self, r: &mut Row) {
-            let p = r.as_mut_ptr();
-            // SAFETY: as in load
-            unsafe {
-                for (k, v) in self.0.iter().enumerate() {
-                    _mm_storeu_pd(p.add(2 * k), *v);
-                }
-            }
-        }
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            // SAFETY: SSE2 is part of x86-64
-            unsafe { Sse2([_mm_set1_pd(x); 4]) }
-        }
-        // SAFETY (of the intrinsics): SSE2 is part of x86-64
-        registerwise!(_mm_add_pd, _mm_sub_pd, _mm_mul_pd);
     }
 
-    /// AVX2: two registers of four lanes. Only inlined into `#[target_feature(enable = "avx2")]`
-    /// functions, which run after the CPU was seen to have AVX2.
-    #[derive(Clone, Copy)]
-    pub struct Avx2([__m256d; 2]);
-
-    impl Vector for Avx2 {
-        #[inline(always)]
-        fn load(r: &Row) -> Self {
-            let p = r.as_ptr();
-            // SAFETY: AVX2 was detected (see the type); `r` holds 8 f64, read unaligned
-            unsafe { Avx2([_mm256_loadu_pd(p), _mm256_loadu_pd(p.add(4))]) }
+    // SAFETY (of the intrinsics): AVX2 was detected (see the type)
+    vector_type! {
+        /// AVX2: two registers of four lanes. Only inlined into `#[target_feature(enable = "avx2")]`
+        /// functions, which run after the CPU was seen to have AVX2.
+        Avx2([__m256d; 2]) {
+            load: _mm256_loadu_pd, store: _mm256_storeu_pd, splat: _mm256_set1_pd,
+            add: _mm256_add_pd, sub: _mm256_sub_pd, mul: _mm256_mul_pd,
         }
-        #[inline(always)]
-        fn store(self, r: &mut Row) {
-            let p = r.as_mut_ptr();
-            // SAFETY: as in load
-            unsafe {
-                _mm256_storeu_pd(p, self.0[0]);
-                _mm256_storeu_pd(p.add(4), self.0[1]);
-            }
-        }
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            // SAFETY: AVX2 was detected
-            unsafe { Avx2([_mm256_set1_pd(x); 2]) }
-        }
-        // SAFETY (of the intrinsics): AVX2 was detected
-        registerwise!(_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
     }
 
-    /// AVX-512F: one register of eight lanes (an array of one, like the others); inlined only where
-    /// AVX-512F was detected.
-    #[derive(Clone, Copy)]
-    pub struct Avx512([__m512d; 1]);
-
-    impl Vector for Avx512 {
-        #[inline(always)]
-        fn load(r: &Row) -> Self {
-            // SAFETY: AVX-512F was detected (see the type); `r` holds 8 f64, read unaligned
-            unsafe { Avx512([_mm512_loadu_pd(r.as_ptr())]) }
+    // SAFETY (of the intrinsics): AVX-512F was detected (see the type)
+    vector_type! {
+        /// AVX-512F: one register of eight lanes; inlined only where AVX-512F was detected.
+        Avx512([__m512d; 1]) {
+            load: _mm512_loadu_pd, store: _mm512_storeu_pd, splat: _mm512_set1_pd,
+            add: _mm512_add_pd, sub: _mm512_sub_pd, mul: _mm512_mul_pd,
         }
-        #[inline(always)]
-        fn store(self, r: &mut Row) {
-            // SAFETY: as in load
-            unsafe { _mm512_storeu_pd(r.as_mut_ptr(), self.0[0]) }
-        }
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            // SAFETY: AVX-512F was detected
-            unsafe { Avx512([_mm512_set1_pd(x)]) }
-        }
-        // SAFETY (of the intrinsics): AVX-512F was detected
-        registerwise!(_mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd);
     }
 }
 

@@ -49,44 +49,25 @@ const SERIES_U: f64 = 2.6;
 /// ... and that of [`series_exp`] for σ τ up to this.
 const SERIES_Z: f64 = 0.5;
 
-/// cos √u = Σ (−u)^k/(2k)! on eight values (Horner, 12 terms: below 1e-16 for |u| ≤ 2.6; u < 0
-/// gives cosh, the overdamped case).
+/// Σ_{k < terms} coef(k) (−u)^k on eight values, by Horner's rule from the last term.
+fn alternating_series(u: &[f64; 8], terms: usize, coef: impl Fn(usize) -> f64) -> [f64; 8] {
+    std::array::from_fn(|c| (0..terms).rev().fold(0.0, |acc, k| acc * -u[c] + coef(k)))
+}
+
+/// cos √u = Σ (−u)^k/(2k)! on eight values (12 terms: below 1e-16 for |u| ≤ 2.6; u < 0 gives
+/// cosh, the overdamped case).
 fn series_c(u: &[f64; 8]) -> [f64; 8] {
-    let mut r = [0.0; 8];
-    for c in 0..8 {
-        let mut acc = 0.0;
-        for k in (0..12).rev() {
-            acc = acc * -u[c] + INV_FACT[2 * k];
-        }
-        r[c] = acc;
-    }
-    r
+    alternating_series(u, 12, |k| INV_FACT[2 * k])
 }
 
 /// sin √u / √u = Σ (−u)^k/(2k+1)! on eight values (as [`series_c`]).
 fn series_s(u: &[f64; 8]) -> [f64; 8] {
-    let mut r = [0.0; 8];
-    for c in 0..8 {
-        let mut acc = 0.0;
-        for k in (0..12).rev() {
-            acc = acc * -u[c] + INV_FACT[2 * k + 1];
-        }
-        r[c] = acc;
-    }
-    r
+    alternating_series(u, 12, |k| INV_FACT[2 * k + 1])
 }
 
 /// e^{−z} = Σ (−z)^k/k! on eight values (17 terms: below 1e-16 for 0 ≤ z ≤ 0.5).
 fn series_exp(z: &[f64; 8]) -> [f64; 8] {
-    let mut r = [0.0; 8];
-    for c in 0..8 {
-        let mut acc = 0.0;
-        for k in (0..17).rev() {
-            acc = acc * -z[c] + INV_FACT[k];
-        }
-        r[c] = acc;
-    }
-    r
+    alternating_series(z, 17, |k| INV_FACT[k])
 }
 
 /// 1/k! for k = 0..24.
