@@ -283,19 +283,21 @@ impl LiveRing {
             None => (None, None),
         };
         engine.with_dependent_mut(|ring, stepper| {
+            let health = |stepper: &Stepper<'_>, k: u64| {
+                let bound = displacement_bound(ring, energy, x_start, (k - bound_since) as f64, dt);
+                check_health(
+                    stepper,
+                    k,
+                    dt,
+                    check_growth.then_some(bound),
+                    integrator,
+                    limit,
+                )
+            };
             let mut forcings = Forcings::new(ring, hit_clock, load.as_ref());
             for j in 0..n {
                 if *k % HEALTH_EVERY == 0 || j == 0 {
-                    let steps = (*k - bound_since) as f64;
-                    let bound = displacement_bound(ring, energy, x_start, steps, dt);
-                    check_health(
-                        stepper,
-                        *k,
-                        dt,
-                        check_growth.then_some(bound),
-                        integrator,
-                        limit,
-                    )?;
+                    health(stepper, *k)?;
                 }
                 let f = forcings.at(ring, stepper, *k, dt, combined);
                 stepper.step(f);
@@ -305,16 +307,7 @@ impl LiveRing {
                     d.update(clock.time(*k, dt), dt, |i| stepper.displacement(i));
                 }
             }
-            let steps = (*k - bound_since) as f64;
-            let bound = displacement_bound(ring, energy, x_start, steps, dt);
-            check_health(
-                stepper,
-                *k,
-                dt,
-                check_growth.then_some(bound),
-                integrator,
-                limit,
-            )
+            health(stepper, *k)
         })
     }
 
@@ -759,20 +752,11 @@ mod tests {
             };
             let e = Excitation::MovingLoad(load);
             let integrator = Integrator::SymplecticEuler;
-            let dt = default_dt(&ring, integrator, None);
             let mut l = live(&ring, integrator);
             l.set_load(load).unwrap();
             let n = 2000;
             step_in_chunks(&mut l, n);
-            let cfg = RunConfig {
-                duration: n as f64 * dt,
-                dt: Some(dt),
-                integrator,
-                sensors: Some((0..ring.n()).collect()),
-                record_every: n as usize,
-                ..RunConfig::default()
-            };
-            let run = simulate(&ring, &e, &cfg, &Control::default()).unwrap();
+            let run = reference(&ring, &e, integrator, n);
             assert_same_state(&l, &run);
             let (_, road, normal) = l.load().unwrap();
             assert_eq!(road.angle, run.load_angle[1]);
