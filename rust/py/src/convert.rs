@@ -102,48 +102,35 @@ impl<'a, 'py, T: Choice> FromPyObject<'a, 'py> for Pick<T> {
     }
 }
 
-impl Choice for core::Integrator {
-    const ALL: &'static [Self] = &core::Integrator::ALL;
-    const WHAT: &'static str = "integrator";
-    fn name(self) -> &'static str {
-        core::Integrator::name(&self)
-    }
+/// [`Choice`] for a kernel enum that has `ALL` and `name()`: what is chosen, then any method of
+/// the trait it words differently.
+macro_rules! kernel_choice {
+    ($ty:ty, $what:literal $(, $custom:item)*) => {
+        impl Choice for $ty {
+            const ALL: &'static [Self] = &<$ty>::ALL;
+            const WHAT: &'static str = $what;
+            fn name(self) -> &'static str {
+                <$ty>::name(&self)
+            }
+            $($custom)*
+        }
+    };
 }
 
-impl Choice for core::Kernel {
-    const ALL: &'static [Self] = &core::Kernel::ALL;
-    const WHAT: &'static str = "kernel";
-    fn name(self) -> &'static str {
-        core::Kernel::name(&self)
-    }
-}
-
-impl Choice for core::FrontDetection {
-    const ALL: &'static [Self] = &core::FrontDetection::ALL;
-    const WHAT: &'static str = "front detection";
-    fn name(self) -> &'static str {
-        core::FrontDetection::name(&self)
-    }
-}
-
-impl Choice for core::Quantity {
-    const ALL: &'static [Self] = &core::Quantity::ALL;
-    const WHAT: &'static str = "quantity";
-    fn name(self) -> &'static str {
-        core::Quantity::name(&self)
-    }
+kernel_choice!(core::Integrator, "integrator");
+kernel_choice!(core::Kernel, "kernel");
+kernel_choice!(core::FrontDetection, "front detection");
+kernel_choice!(
+    core::Quantity,
+    "quantity",
     fn refusal(got: &str) -> String {
         format!("cannot record {got}: choose among {}", Self::choices())
     }
-}
-
-impl Choice for core::rotating::RotatingIntegrator {
-    const ALL: &'static [Self] = &core::rotating::RotatingIntegrator::ALL;
-    const WHAT: &'static str = "rotating-ring integrator";
-    fn name(self) -> &'static str {
-        core::rotating::RotatingIntegrator::name(&self)
-    }
-}
+);
+kernel_choice!(
+    core::rotating::RotatingIntegrator,
+    "rotating-ring integrator"
+);
 
 /// How the road acts on the ring of a moving load (the kernel's `Contact` without its numbers).
 #[derive(Clone, Copy, PartialEq, Eq)]

@@ -129,22 +129,17 @@ impl RotatingRing {
             .map_err(to_py)?;
         let out = PyDict::new(py);
         let k = u.len();
-        out.set_item(
-            "w_re",
-            array(py, u.iter().map(|z| z[0].re).collect(), &[k])?,
-        )?;
-        out.set_item(
-            "w_im",
-            array(py, u.iter().map(|z| z[0].im).collect(), &[k])?,
-        )?;
-        out.set_item(
-            "v_re",
-            array(py, u.iter().map(|z| z[1].re).collect(), &[k])?,
-        )?;
-        out.set_item(
-            "v_im",
-            array(py, u.iter().map(|z| z[1].im).collect(), &[k])?,
-        )?;
+        // (name, 0 for w or 1 for v, imaginary part)
+        for (name, wave, imaginary) in [
+            ("w_re", 0, false),
+            ("w_im", 0, true),
+            ("v_re", 1, false),
+            ("v_im", 1, true),
+        ] {
+            let part =
+                |z: &[core::rotating::C64; 2]| if imaginary { z[wave].im } else { z[wave].re };
+            out.set_item(name, array(py, u.iter().map(part).collect(), &[k])?)?;
+        }
         Ok(out)
     }
 
