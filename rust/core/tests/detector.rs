@@ -26,6 +26,12 @@ fn ramp(t: f64, start: f64, sign: f64) -> f64 {
     sign * SLOPE * (t - start).max(0.0)
 }
 
+/// The field of a hit on `hit`: that element holds 1 (its peak) from the start, the others follow
+/// `rest(i, t)`.
+fn hit_held_at_one(hit: usize, rest: impl Fn(usize, f64) -> f64) -> impl Fn(usize, f64) -> f64 {
+    move |i, t| if i == hit { 1.0 } else { rest(i, t) }
+}
+
 /// Feed `steps` steps of the field `x(i, t)` into a detector tracking `sensors` of `ring`.
 fn run(
     ring: &Ring,
@@ -48,17 +54,13 @@ fn arrival_times_front_speed_and_half_delay_of_a_known_front() {
     let hit = 2;
     let sensors = [2, 3, 4, 5, 0];
     // hit element: 1 from the start (its peak); the others: ramps from d/c (downward for element 4)
-    let x = |i: usize, t: f64| {
-        if i == hit {
-            1.0
-        } else {
-            ramp(
-                t,
-                r.arc_distance(i, hit) / speed,
-                if i == 4 { -1.0 } else { 1.0 },
-            )
-        }
-    };
+    let x = hit_held_at_one(hit, |i, t| {
+        ramp(
+            t,
+            r.arc_distance(i, hit) / speed,
+            if i == 4 { -1.0 } else { 1.0 },
+        )
+    });
     let out = run(&r, hit, &sensors, x);
     let expected = |i: usize| r.arc_distance(i, hit) / speed + 3.0 * DT;
     // the hit element itself reaches the threshold at once: arrival 0 (not half a step before 0)
@@ -96,13 +98,7 @@ fn odd_ring_averages_the_two_opposite_elements_and_no_front_gives_nan() {
         1 => Some(0.001),
         _ => None,
     };
-    let x = |i: usize, t: f64| {
-        if i == hit {
-            1.0
-        } else {
-            start(i).map_or(0.0, |s| ramp(t, s, 1.0))
-        }
-    };
+    let x = hit_held_at_one(hit, |i, t| start(i).map_or(0.0, |s| ramp(t, s, 1.0)));
     let out = run(&r, hit, &[1, 3], x);
     let mean = 0.5 * (0.010 + 0.020) + 3.0 * DT;
     assert!((out.half_delay - mean).abs() < 1e-9, "{}", out.half_delay);
@@ -140,15 +136,9 @@ fn a_sensor_at_the_hit_is_used_only_when_the_others_give_one_distance() {
     let r = ring(12);
     let hit = 0;
     let speed = 40.0;
-    let x = |i: usize, t: f64| {
-        if i == hit {
-            1.0
-        } else {
-            ramp(t, r.arc_distance(i, hit) / speed, 1.0)
-        }
-    };
+    let x = hit_held_at_one(hit, |i, t| ramp(t, r.arc_distance(i, hit) / speed, 1.0));
     // sensors 0 (the hit) and 2: the hit's arrival (0) and sensor 2's make the only line
-    let out = run(&r, hit, &[0, 2], x);
+    let out = run(&r, hit, &[0, 2], &x);
     let t2 = r.arc_distance(2, hit) / speed + 3.0 * DT;
     let expected = r.arc_distance(2, hit) / t2;
     assert!(
@@ -157,7 +147,7 @@ fn a_sensor_at_the_hit_is_used_only_when_the_others_give_one_distance() {
         out.front_speed
     );
     // sensors 2 and 10 lie at the same distance: only the hit makes a second distance
-    let out = run(&r, hit, &[2, 10, 0], x);
+    let out = run(&r, hit, &[2, 10, 0], &x);
     assert!(
         (out.front_speed - expected).abs() < 1e-9 * expected,
         "{}",
@@ -169,13 +159,7 @@ fn a_sensor_at_the_hit_is_used_only_when_the_others_give_one_distance() {
 fn two_sensors_one_and_two_cells_away_give_the_speed() {
     let r = ring(12);
     let speed = 60.0;
-    let x = |i: usize, t: f64| {
-        if i == 0 {
-            1.0
-        } else {
-            ramp(t, r.arc_distance(i, 0) / speed, 1.0)
-        }
-    };
+    let x = hit_held_at_one(0, |i, t| ramp(t, r.arc_distance(i, 0) / speed, 1.0));
     let out = run(&r, 0, &[1, 2], x);
     assert!(
         (out.front_speed - speed).abs() < 1e-6 * speed,
