@@ -244,17 +244,11 @@ impl LiveRing {
 
     /// The acceleration of every element in the current state under the forces acting now, m/s².
     pub fn acceleration(&mut self, a: &mut [f64]) {
-        let dt = self.dt;
-        let k = self.k;
-        let LiveRing {
-            engine,
-            hit,
-            load,
-            combined,
-            ..
-        } = self;
-        engine.with_dependent_mut(|ring, stepper| {
-            let mut forcings = Forcings::new(ring, hit.as_ref().map(|h| &h.timed), load.as_ref());
+        let (dt, k) = (self.dt, self.k);
+        let (hit, load) = (self.hit.as_ref().map(|h| &h.timed), self.load.as_ref());
+        let combined = &mut self.combined;
+        self.engine.with_dependent_mut(|ring, stepper| {
+            let mut forcings = Forcings::new(ring, hit, load);
             let f = forcings.at(ring, stepper, k, dt, combined);
             for (i, ai) in a.iter_mut().enumerate() {
                 *ai = stepper.acceleration(i, f);
