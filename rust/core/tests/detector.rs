@@ -26,6 +26,11 @@ fn ramp(t: f64, start: f64, sign: f64) -> f64 {
     sign * SLOPE * (t - start).max(0.0)
 }
 
+/// |got − want| < tol.
+fn assert_near(got: f64, want: f64, tol: f64) {
+    assert!((got - want).abs() < tol, "{got} vs {want}");
+}
+
 /// The field of a hit on `hit`: that element holds 1 (its peak) from the start, the others follow
 /// `rest(i, t)`.
 fn hit_held_at_one(hit: usize, rest: impl Fn(usize, f64) -> f64) -> impl Fn(usize, f64) -> f64 {
@@ -74,17 +79,9 @@ fn arrival_times_front_speed_and_half_delay_of_a_known_front() {
         );
     }
     // the slope over the sensors away from the hit (the hit's own arrival at 0 is off the line)
-    assert!(
-        (out.front_speed - speed).abs() < 1e-6 * speed,
-        "{}",
-        out.front_speed
-    );
+    assert_near(out.front_speed, speed, 1e-6 * speed);
     let opposite = (hit + 6) % 12;
-    assert!(
-        (out.half_delay - expected(opposite)).abs() < 1e-9,
-        "{}",
-        out.half_delay
-    );
+    assert_near(out.half_delay, expected(opposite), 1e-9);
 }
 
 #[test]
@@ -101,8 +98,8 @@ fn odd_ring_averages_the_two_opposite_elements_and_no_front_gives_nan() {
     let x = hit_held_at_one(hit, |i, t| start(i).map_or(0.0, |s| ramp(t, s, 1.0)));
     let out = run(&r, hit, &[1, 3], x);
     let mean = 0.5 * (0.010 + 0.020) + 3.0 * DT;
-    assert!((out.half_delay - mean).abs() < 1e-9, "{}", out.half_delay);
-    assert!((out.arrival_time[0] - (0.001 + 3.0 * DT)).abs() < 1e-9);
+    assert_near(out.half_delay, mean, 1e-9);
+    assert_near(out.arrival_time[0], 0.001 + 3.0 * DT, 1e-9);
     assert!(out.arrival_time[1].is_nan(), "no front reached sensor 3");
     // one sensor with a front and the hit excluded: no slope
     assert!(out.front_speed.is_nan());
@@ -124,11 +121,7 @@ fn threshold_follows_the_peak_seen_so_far_at_the_hit() {
         }
     };
     let out = run(&r, hit, &[3], x);
-    assert!(
-        (out.arrival_time[0] - (0.002 + 6.0 * DT)).abs() < 1e-9,
-        "{}",
-        out.arrival_time[0]
-    );
+    assert_near(out.arrival_time[0], 0.002 + 6.0 * DT, 1e-9);
 }
 
 #[test]
@@ -141,18 +134,10 @@ fn a_sensor_at_the_hit_is_used_only_when_the_others_give_one_distance() {
     let out = run(&r, hit, &[0, 2], &x);
     let t2 = r.arc_distance(2, hit) / speed + 3.0 * DT;
     let expected = r.arc_distance(2, hit) / t2;
-    assert!(
-        (out.front_speed - expected).abs() < 1e-9 * expected,
-        "{}",
-        out.front_speed
-    );
+    assert_near(out.front_speed, expected, 1e-9 * expected);
     // sensors 2 and 10 lie at the same distance: only the hit makes a second distance
     let out = run(&r, hit, &[2, 10, 0], &x);
-    assert!(
-        (out.front_speed - expected).abs() < 1e-9 * expected,
-        "{}",
-        out.front_speed
-    );
+    assert_near(out.front_speed, expected, 1e-9 * expected);
 }
 
 #[test]
@@ -161,9 +146,5 @@ fn two_sensors_one_and_two_cells_away_give_the_speed() {
     let speed = 60.0;
     let x = hit_held_at_one(0, |i, t| ramp(t, r.arc_distance(i, 0) / speed, 1.0));
     let out = run(&r, 0, &[1, 2], x);
-    assert!(
-        (out.front_speed - speed).abs() < 1e-6 * speed,
-        "{}",
-        out.front_speed
-    );
+    assert_near(out.front_speed, speed, 1e-6 * speed);
 }
