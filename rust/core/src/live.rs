@@ -767,17 +767,14 @@ mod tests {
     fn a_hit_on_a_rolling_ring_adds_to_the_load() {
         // linear ring, force load: the response to both is the sum of the responses to each
         let ring = uniform();
-        let load = MovingLoad {
-            speed: 20.0,
-            depth: 0.005,
-            start_angle: 0.0,
-            load_ramp: 0.0,
-            speed_ramp: 0.0,
-            contact: Contact::Force {
+        let load = MovingLoad::at_once(
+            20.0,
+            0.005,
+            Contact::Force {
                 force: 300.0,
                 half_angle: 0.2,
             },
-        };
+        );
         let run = |hit: bool, rolling: bool| {
             let mut l = live(&ring, Integrator::Exact);
             if rolling {
@@ -834,17 +831,14 @@ mod tests {
     fn a_penalty_contact_lowers_the_limit_and_can_be_refused() {
         let ring = uniform();
         let mut l = live(&ring, Integrator::SymplecticEuler);
-        let load = MovingLoad {
-            speed: 20.0,
-            depth: 0.005,
-            start_angle: 0.0,
-            load_ramp: 0.0,
-            speed_ramp: 0.0,
-            contact: Contact::Penalty {
+        let load = MovingLoad::at_once(
+            20.0,
+            0.005,
+            Contact::Penalty {
                 stiffness: 1e9,
                 damping: 0.0,
             },
-        };
+        );
         assert!(matches!(l.set_load(load), Err(Error::UnstableStep { .. })));
         assert!(l.load().is_none());
         l.step(10).unwrap();
@@ -899,14 +893,7 @@ mod tests {
         assert!(l.hit(0, 1e-2, -1.0).is_err());
         assert!(l.start_mode(37, 1e-3, 0.0).is_err());
         assert!(l.set_ring(ring.clone(), Some(-1.0)).is_err());
-        let bad = MovingLoad {
-            speed: -1.0,
-            depth: 0.005,
-            start_angle: 0.0,
-            load_ramp: 0.0,
-            speed_ramp: 0.0,
-            contact: Contact::Prescribed,
-        };
+        let bad = MovingLoad::at_once(-1.0, 0.005, Contact::Prescribed);
         assert!(l.set_load(bad).is_err());
         assert_eq!(state(&l), before);
         for cfg in [

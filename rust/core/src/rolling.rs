@@ -239,6 +239,21 @@ fn wrap_angle(a: f64) -> f64 {
 }
 
 #[cfg(test)]
+impl MovingLoad {
+    /// A load on at once at full speed from angle 0 (no ramps), for the tests.
+    pub(crate) fn at_once(speed: f64, depth: f64, contact: Contact) -> MovingLoad {
+        MovingLoad {
+            speed,
+            depth,
+            start_angle: 0.0,
+            load_ramp: 0.0,
+            speed_ramp: 0.0,
+            contact,
+        }
+    }
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
     use crate::ring::Uniform;
@@ -289,14 +304,7 @@ mod tests {
     #[test]
     fn the_patch_follows_the_flat_road() {
         let r = ring();
-        let load = MovingLoad {
-            speed: 10.0,
-            depth: 0.006,
-            start_angle: 0.0,
-            load_ramp: 0.0,
-            speed_ramp: 0.0,
-            contact: Contact::Prescribed,
-        };
+        let load = MovingLoad::at_once(10.0, 0.006, Contact::Prescribed);
         let road = load.road(&r, 0.0);
         let (x0, _) = load.prescribed(&r, 0, &road).unwrap();
         assert!((x0 + 0.006).abs() < 1e-15);
