@@ -244,17 +244,11 @@ impl LiveRing {
 
     /// The acceleration of every element in the current state under the forces acting now, m/s².
     pub fn acceleration(&mut self, a: &mut [f64]) {
-        let dt = self.dt;
-        let k = self.k;
-        let LiveRing {
-            engine,
-            hit,
-            load,
-            combined,
-            ..
-        } = self;
-        engine.with_dependent_mut(|ring, stepper| {
-            let mut forcings = Forcings::new(ring, hit.as_ref().map(|h| &h.timed), load.as_ref());
+        let (dt, k) = (self.dt, self.k);
+        let (hit, load) = (self.hit.as_ref().map(|h| &h.timed), self.load.as_ref());
+        let combined = &mut self.combined;
+        self.engine.with_dependent_mut(|ring, stepper| {
+            let mut forcings = Forcings::new(ring, hit, load);
             let f = forcings.at(ring, stepper, k, dt, combined);
             for (i, ai) in a.iter_mut().enumerate() {
                 *ai = stepper.acceleration(i, f);
@@ -283,19 +277,21 @@ impl LiveRing {
             None => (None, None),
         };
         engine.with_dependent_mut(|ring, stepper| {
+            let health = |stepper: &Stepper<'_>, k: u64| {
+                let bound = displacement_bound(ring, energy, x_start, (k - bound_since) as f64, dt);
+                check_health(
+                    stepper,
+                    k,
+                    dt,
+                    check_growth.then_some(bound),
+                    integrator,
+                    limit,
+                )
+            };
             let mut forcings = Forcings::new(ring, hit_clock, load.as_ref());
             for j in 0..n {
                 if *k % HEALTH_EVERY == 0 || j == 0 {
-                    let steps = (*k - bound_since) as f64;
-                    let bound = displacement_bound(ring, energy, x_start, steps, dt);
-                    check_health(
-                        stepper,
-                        *k,
-                        dt,
-                        check_growth.then_some(bound),
-                        integrator,
-                        limit,
-                    )?;
+                    health(stepper, *k)?;
                 }
                 let f = forcings.at(ring, stepper, *k, dt, combined);
                 stepper.step(f);
@@ -305,16 +301,7 @@ impl LiveRing {
                     d.update(clock.time(*k, dt), dt, |i| stepper.displacement(i));
                 }
             }
-            let steps = (*k - bound_since) as f64;
-            let bound = displacement_bound(ring, energy, x_start, steps, dt);
-            check_health(
-                stepper,
-                *k,
-                dt,
-                check_growth.then_some(bound),
-                integrator,
-                limit,
-            )
+            health(stepper, *k)
         })
     }
 
@@ -759,20 +746,11 @@ mod tests {
             };
             let e = Excitation::MovingLoad(load);
             let integrator = Integrator::SymplecticEuler;
-            let dt = default_dt(&ring, integrator, None);
             let mut l = live(&ring, integrator);
             l.set_load(load).unwrap();
             let n = 2000;
             step_in_chunks(&mut l, n);
-            let cfg = RunConfig {
-                duration: n as f64 * dt,
-                dt: Some(dt),
-                integrator,
-                sensors: Some((0..ring.n()).collect()),
-                record_every: n as usize,
-                ..RunConfig::default()
-            };
-            let run = simulate(&ring, &e, &cfg, &Control::default()).unwrap();
+            let run = reference(&ring, &e, integrator, n);
             assert_same_state(&l, &run);
             let (_, road, normal) = l.load().unwrap();
             assert_eq!(road.angle, run.load_angle()[1]);
@@ -789,17 +767,14 @@ mod tests {
     fn a_hit_on_a_rolling_ring_adds_to_the_load() {
         // linear ring, force load: the response to both is the sum of the responses to each
         let ring = uniform();
-        let load = MovingLoad {
-            speed: 20.0,
-            depth: 0.005,
-            start_angle: 0.0,
-            load_ramp: 0.0,
-            speed_ramp: 0.0,
-            contact: Contact::Force {
+        let load = MovingLoad::at_once(
+            20.0,
+            0.005,
+            Contact::Force {
                 force: 300.0,
                 half_angle: 0.2,
             },
-        };
+        );
         let run = |hit: bool, rolling: bool| {
             let mut l = live(&ring, Integrator::Exact);
             if rolling {
@@ -856,17 +831,14 @@ mod tests {
     fn a_penalty_contact_lowers_the_limit_and_can_be_refused() {
         let ring = uniform();
         let mut l = live(&ring, Integrator::SymplecticEuler);
-        let load = MovingLoad {
-            speed: 20.0,
-            depth: 0.005,
-            start_angle: 0.0,
-            load_ramp: 0.0,
-            speed_ramp: 0.0,
-            contact: Contact::Penalty {
+        let load = MovingLoad::at_once(
+            20.0,
+            0.005,
+            Contact::Penalty {
                 stiffness: 1e9,
                 damping: 0.0,
             },
-        };
+        );
         assert!(matches!(l.set_load(load), Err(Error::UnstableStep { .. })));
         assert!(l.load().is_none());
         l.step(10).unwrap();
@@ -921,14 +893,7 @@ mod tests {
         assert!(l.hit(0, 1e-2, -1.0).is_err());
         assert!(l.start_mode(37, 1e-3, 0.0).is_err());
         assert!(l.set_ring(ring.clone(), Some(-1.0)).is_err());
-        let bad = MovingLoad {
-            speed: -1.0,
-            depth: 0.005,
-            start_angle: 0.0,
-            load_ramp: 0.0,
-            speed_ramp: 0.0,
-            contact: Contact::Prescribed,
-        };
+        let bad = MovingLoad::at_once(-1.0, 0.005, Contact::Prescribed);
         assert!(l.set_load(bad).is_err());
         assert_eq!(state(&l), before);
         for cfg in [
