@@ -8,10 +8,10 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
-import plot_helpers
 import pytest
 from PIL import Image
 
+import plot_helpers
 import tyre_ring as tr
 from tyre_ring import animate
 from tyre_ring.errors import InvalidParameterError

@@ -7,11 +7,11 @@ import math
 from pathlib import Path
 
 import numpy as np
-import plot_helpers
 import pytest
 from matplotlib.figure import Figure
 from PIL import Image
 
+import plot_helpers
 import tyre_ring as tr
 from conftest import UFF_SAMPLES
 from tyre_ring import plot

@@ -384,6 +384,9 @@ class BatchRun:
     ``len(batch)`` is the number of tyres; ``batch[k]`` is the :class:`Run` of tyre k, a view of row k
     (no copy). The shapes are those of :class:`Run` with a leading axis of B tyres, except the ones
     every tyre shares: ``t``, ``snapshot_t``, ``sensors``, ``dt``, ``n_steps``, ``integrator``.
+    The time series (``t``, the records, snapshots, load angle, contact force) are views of one
+    buffer the kernel filled: keeping any one of them keeps the whole buffer in memory (``.copy()``
+    the one you want to keep alone).
 
     Attributes:
         tyres, excitation: what was run (one excitation, or a tuple of one per tyre).

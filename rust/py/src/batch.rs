@@ -66,8 +66,10 @@ fn run_watched<T: Send>(
 }
 
 /// What a batch run produced: float64 arrays in SI units with the batch axis first (B tyres,
-/// n_records record times, n_sensors sensors, n_snapshots snapshots, N elements). The arrays own
-/// the kernel's memory (no copy was made).
+/// n_records record times, n_sensors sensors, n_snapshots snapshots, N elements). No copy was
+/// made: the time series (t, the three records, snapshots, load angle, contact force) are views of
+/// one array that owns the kernel's buffer, so any one of them keeps the whole buffer alive (copy it
+/// to keep it alone).
 #[pyclass(module = "tyre_ring._core", frozen)]
 pub(crate) struct BatchOutput {
     /// The integrator that stepped the batch.
