@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from typing import Any
 
 import numpy as np
@@ -115,3 +116,31 @@ def test_a_lane_that_blows_up_is_reported_as_the_scalar_path_does() -> None:
 
 def test_isa_is_named() -> None:
     assert _core.kernel_isa() in ("baseline", "avx2", "avx512f")
+
+
+@pytest.mark.parametrize("integrator", ["symplectic_euler", "exact"])
+def test_a_short_run_on_the_calling_thread_gives_the_watched_runs_bits(integrator: str) -> None:
+    # without a progress callback a short run steps on the calling thread; with one, on a worker
+    # watched for Ctrl-C: the same kernel, so the same bits
+    tyres, hits = [PRESET], [tr.Hammer()]
+    calls: list[tuple[int, int]] = []
+    inline = run(tyres, hits, "auto", integrator=integrator, threads=None)
+    watched = run(
+        tyres, hits, "auto", integrator=integrator, threads=None, progress=lambda d, t: calls.append((d, t))
+    )
+    same_bits(inline, watched)
+    for key in ("t", "snapshot_t", "load_angle", "contact_force", "snapshot_load_angle"):
+        assert np.asarray(getattr(inline, key)).tobytes() == np.asarray(getattr(watched, key)).tobytes(), key
+
+
+def test_the_time_series_are_views_of_one_buffer() -> None:
+    # one allocation for every time series (so that a repeated run reuses its memory): each array is
+    # a C-contiguous, writeable view with its own shape, and they do not overlap
+    out = run([PRESET, PRESET], [tr.Hammer()], "scalar")
+    names = ("t", "displacement", "velocity", "acceleration", "snapshot_t", "snapshots")
+    arrays = [np.asarray(getattr(out, k)) for k in names]
+    assert all(a.flags.c_contiguous and a.flags.writeable for a in arrays)
+    assert all(a.base is not None and a.base is arrays[0].base for a in arrays)
+    spans = sorted((a.__array_interface__["data"][0], a.nbytes) for a in arrays)
+    assert all(start + size <= nxt for (start, size), (nxt, _) in itertools.pairwise(spans))
+    assert arrays[1].shape == (2, len(arrays[0]), 4) and arrays[5].shape[:2] == (2, len(arrays[4]))

@@ -373,16 +373,18 @@ def _figure_ring(tyre: Tyre, s: Size) -> dict[str, Any]:
     steps, n = s.steps, tyre.n_elements
     hammer = Hammer()
     end, _ = _time(lambda: simulate(tyre, hammer, duration=steps * STEP_S, dt=STEP_S), s.repeats)
-    # Python's share: the CPU time of the calling thread (Python, argument conversion, wrapping the
-    # results) over the wall time of the call; the kernel runs on a worker thread meanwhile
-    share = math.inf
-    for _ in range(max(1, s.repeats)):
-        w0, c0 = time.perf_counter(), time.thread_time()
-        simulate(tyre, hammer, duration=steps * STEP_S, dt=STEP_S)
-        share = min(share, (time.thread_time() - c0) / (time.perf_counter() - w0))
     rings, exc = [tyre.ring], [hammer._to_core(tyre)]
     kernel, out = _time(lambda: _core_run(rings, exc, steps), s.repeats)
     assert isinstance(out, _core.BatchOutput)
+    # Python's share: what simulate() costs beyond the binding's call, per call (measured on one
+    # step, where it is all there is), over the whole call (this short run keeps the kernel on the
+    # calling thread, so thread time cannot split them)
+    calls = 50
+    one, _ = _time(
+        lambda: [simulate(tyre, hammer, duration=STEP_S, dt=STEP_S) for _ in range(calls)], s.repeats
+    )
+    bare, _ = _time(lambda: [_core_run(rings, exc, 1) for _ in range(calls)], s.repeats)
+    share = max(0.0, one.cpu - bare.cpu) / calls / end.cpu
     c = _coefficients(TyreBatch.from_tyres([tyre]))
     ns = s.numpy_steps
     sensors = [0, n // 4, n // 2, 3 * n // 4]
@@ -400,7 +402,9 @@ def _figure_ring(tyre: Tyre, s: Size) -> dict[str, Any]:
         **_rate(work, end),
         "kernel": _rate(work, kernel),
         "python_share": share,
-        "python_share_how": "CPU time of the calling thread / wall time of simulate()",
+        "python_share_how": (
+            "CPU time of simulate() beyond the binding's call (both on one step) / simulate()'s"
+        ),
         "references": {
             "numpy": {**_rate(n * ns, ref), "max_rel_diff": diff},
             "rust_scalar": {"note": "one ring runs the scalar path itself: ratio 1 by construction"},
@@ -813,7 +817,7 @@ def run_bench(quick: bool = False) -> dict[str, Any]:
         },
         "method": (
             "best of repeats; 'rate' from wall time, 'cpu_rate' from the process's CPU time; ratios "
-            "use CPU time except thread scaling and the Python share (wall time); references run "
+            "use CPU time except thread scaling (wall time); references run "
             "in the same process just before or after their figure"
         ),
         "figures": figures,

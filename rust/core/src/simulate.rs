@@ -657,6 +657,22 @@ fn describe_limit(limit: f64) -> String {
     }
 }
 
+/// How much work a planned run is, in element updates: N per ring and step, N² where the step is
+/// a dense propagator (`exact` on a non-uniform ring). A rough measure of its time (about a
+/// nanosecond each on the explicit paths), to decide whether a run is short.
+pub fn work(plan: &Plan, rings: &[Ring], integrator: Integrator) -> u128 {
+    let n = plan.n_elements as u128;
+    let steps = plan.n_steps as u128 + 1;
+    rings
+        .iter()
+        .map(|r| match (integrator, r.as_uniform()) {
+            (Integrator::Exact, None) => n * n,
+            _ => n,
+        })
+        .sum::<u128>()
+        * steps
+}
+
 /// Check a run without running it: its plan and the stability limit of each ring.
 pub fn prepare(
     rings: &[Ring],

@@ -12,15 +12,27 @@ use std::sync::mpsc;
 use std::time::Duration;
 use tyre_ring_core as core;
 
-/// Run `work` on a worker thread with the GIL released; meanwhile wake every 50 ms to let Python
-/// handle Ctrl-C (which cancels the run) and to report progress. A panic becomes TyreRingError.
+/// Runs of at most this many element updates ([`core::simulate::work`]: tens of ms) without a
+/// progress callback run on the calling thread: a thread to watch for Ctrl-C would cost more than
+/// waiting for the end (Python then raises the KeyboardInterrupt as the call returns).
+const SHORT_WORK: u128 = 1 << 25;
+
+/// Run `work` with the GIL released: a short run (`short`, no progress callback) on this thread;
+/// any other on a worker thread, while this one wakes every 50 ms to let Python handle Ctrl-C
+/// (which cancels the run) and to report progress. A panic becomes TyreRingError.
 fn run_watched<T: Send>(
     py: Python<'_>,
     control: &core::Control,
-    total_steps: u64,
+    (total_steps, short): (u64, bool),
     progress: Option<&Bound<'_, PyAny>>,
     work: impl FnOnce() -> core::Result<T> + Send,
 ) -> PyResult<T> {
+    if short && progress.is_none() {
+        return match py.detach(|| std::panic::catch_unwind(AssertUnwindSafe(work))) {
+            Ok(r) => r.map_err(to_py),
+            Err(_) => Err(internal_error()),
+        };
+    }
     let progress: Option<Py<PyAny>> = progress.map(|p| p.clone().unbind());
     let mut interrupt: Option<PyErr> = None;
     let outcome = py.detach(|| {
@@ -59,10 +71,15 @@ fn run_watched<T: Send>(
     }
     match outcome {
         Ok(Ok(r)) => r.map_err(to_py),
-        Ok(Err(_)) | Err(_) => Err(TyreRingError::new_err(
-            "internal error in the tyre-ring kernel (a bug: please report it with the inputs)",
-        )),
+        Ok(Err(_)) | Err(_) => Err(internal_error()),
     }
+}
+
+/// A panic in the kernel, as Python sees it.
+fn internal_error() -> PyErr {
+    TyreRingError::new_err(
+        "internal error in the tyre-ring kernel (a bug: please report it with the inputs)",
+    )
 }
 
 /// What a batch run produced: float64 arrays in SI units with the batch axis first (B tyres,
@@ -288,7 +305,8 @@ pub(crate) fn simulate_batch<'py>(
         .detach(|| core::simulate::prepare(rings, &excitations, &cfg))
         .map_err(to_py)?;
     let total = plan.n_steps * rings.len() as u64;
-    let out = run_watched(py, &control, total, progress, || {
+    let short = core::simulate::work(&plan, rings, cfg.integrator) <= SHORT_WORK;
+    let out = run_watched(py, &control, (total, short), progress, || {
         core::simulate_batch(rings, &excitations, &cfg, threads, &control)
     })?;
     BatchOutput::new(py, out, &cfg)
