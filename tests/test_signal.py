@@ -19,6 +19,7 @@ from tyre_ring.io import Record, Records, read_records
 from tyre_ring.signal import (
     arrival_times,
     classify_record,
+    cross_correlation,
     cross_correlation_delay,
     exponential_window,
     force_window,
@@ -327,6 +328,28 @@ def test_sub_sample_delay_of_band_limited_noise(delay: float, seed: int) -> None
     assert not inverted and 0.9 < coef <= 1.0
     d_rev, _, _ = cross_correlation_delay(b, a, fs)
     assert d_rev == pytest.approx(-d, abs=0.02 / fs)
+
+
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(n=st.integers(8, 300), seed=st.integers(0, 2**31 - 1))
+def test_cross_correlation_is_the_normalised_definition(n: int, seed: int) -> None:
+    # the oracle: numpy's direct sum of the demeaned records over their norms, lag k at index n-1+k
+    rng = np.random.default_rng(seed)
+    a, b, fs = rng.normal(size=n), rng.normal(size=n), 250.0
+    lag_s, c = cross_correlation(a, b, fs)
+    x, y = a - a.mean(), b - b.mean()
+    direct = np.correlate(y, x, mode="full") / math.sqrt(np.dot(x, x) * np.dot(y, y))
+    np.testing.assert_allclose(c, direct, atol=1e-12)
+    np.testing.assert_array_equal(lag_s, np.arange(-(n - 1), n) / fs)
+    assert np.all(np.abs(c) <= 1 + 1e-12)
+    # the delay is within a sample of the function's extreme (searched over half the record)
+    window = np.abs(lag_s) <= (n // 2) / fs
+    extreme = lag_s[window][np.argmax(np.abs(c[window]))]
+    assert abs(cross_correlation_delay(a, b, fs).delay_s - extreme) <= 1 / fs + 1e-12
+    with pytest.raises(InvalidParameterError, match="constant"):
+        cross_correlation(np.ones(n), b, fs)
+    with pytest.raises(InvalidParameterError, match="equal length"):
+        cross_correlation(a, b[:-1], fs)
 
 
 def test_delay_of_0_2_samples_and_inversion() -> None:

@@ -152,21 +152,6 @@ def fig3_spectra(
 # --------------------------------------------------------------------------------------------------
 # Fig. 4: cross-correlation
 # --------------------------------------------------------------------------------------------------
-def _xcorr(a: FloatArray, b: FloatArray, fs: float) -> tuple[FloatArray, FloatArray]:
-    """Normalised cross-correlation of b after a (the definition of signal.cross_correlation_delay):
-    (lags [s], coefficient)."""
-    import scipy.signal
-
-    x = a - a.mean()
-    y = b - b.mean()
-    norm = math.sqrt(float(np.dot(x, x)) * float(np.dot(y, y)))
-    if norm == 0.0:
-        raise InvalidParameterError("a record is constant: the cross-correlation is undefined")
-    c = scipy.signal.correlate(y, x, mode="full") / norm
-    lags = scipy.signal.correlation_lags(y.size, x.size, mode="full") / fs
-    return np.asarray(lags, dtype=np.float64), np.asarray(c, dtype=np.float64)
-
-
 def fig4_cross_correlation(
     data: Run | Records,
     *,
@@ -235,7 +220,7 @@ def fig4_cross_correlation(
     fig = new_figure(fig, 7.5, 1.6 * len(others) + 1.0)
     axes = fig.subplots(len(others), 1, sharex=True, squeeze=False)[:, 0]
     for ax, c in zip(axes, others, strict=True):
-        lags, cc = _xcorr(x[:, reference], x[:, c], ch.fs)
+        lags, cc = sig.cross_correlation(x[:, reference], x[:, c], ch.fs)
         sel = np.abs(lags) <= max_delay
         d = sig.cross_correlation_delay(x[:, reference], x[:, c], ch.fs, max_delay_s=max_delay)
         ax.axhline(0.0, color=COLORS["reference"], linewidth=0.6)

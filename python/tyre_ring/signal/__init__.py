@@ -38,7 +38,15 @@ from ._spectral import (
     spectrum,
 )
 from ._spectral import SpectrumMethod as SpectrumMethod
-from ._timing import PRETRIGGER_QUIET, Arrivals, Delay, arrival_times, cross_correlation_delay
+from ._timing import (
+    PRETRIGGER_QUIET,
+    Arrivals,
+    CrossCorrelation,
+    Delay,
+    arrival_times,
+    cross_correlation,
+    cross_correlation_delay,
+)
 from ._validate import ComplexArray as ComplexArray
 from ._validate import FloatArray as FloatArray
 from ._windows import WindowSpec as WindowSpec
@@ -49,6 +57,7 @@ __all__ = [
     "PRETRIGGER_QUIET",
     "TRANSIENT_DECAY_FACTOR",
     "Arrivals",
+    "CrossCorrelation",
     "Delay",
     "FrontArrivals",
     "FrontModel",
@@ -59,6 +68,7 @@ __all__ = [
     "Spectrum",
     "arrival_times",
     "classify_record",
+    "cross_correlation",
     "cross_correlation_delay",
     "exponential_window",
     "force_window",

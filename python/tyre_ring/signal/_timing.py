@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 import scipy.fft
 import scipy.optimize
 import scipy.signal
@@ -43,6 +44,75 @@ class Delay(NamedTuple):
     coefficient: float
 
 
+class CrossCorrelation(NamedTuple):
+    """Result of :func:`cross_correlation`; unpacks as ``lag_s, coefficient``.
+
+    Attributes:
+        lag_s: lag of b after a [s] for every integer lag, -(n - 1)/fs … (n - 1)/fs.
+        coefficient: normalised cross-correlation at each lag, in [-1, 1].
+
+    Example:
+        >>> a = np.sin(np.linspace(0.0, 20.0, 200))
+        >>> lag_s, coefficient = cross_correlation(a, a, 100.0)
+        >>> lag_s.size, float(lag_s[np.argmax(coefficient)]), round(float(coefficient.max()), 6)
+        (399, 0.0, 1.0)
+    """
+
+    lag_s: FloatArray
+    coefficient: FloatArray
+
+
+def _correlate(x: FloatArray, y: FloatArray) -> tuple[FloatArray, npt.NDArray[np.int64], float]:
+    """(normalised cross-correlation of y after x, integer lags, the norm); x and y of equal length."""
+    norm = math.sqrt(float(np.dot(x, x)) * float(np.dot(y, y)))
+    if norm == 0.0:
+        raise InvalidParameterError("a or b is constant: the cross-correlation is undefined")
+    c = np.asarray(scipy.signal.correlate(y, x, mode="full") / norm, dtype=np.float64)
+    lags = np.asarray(scipy.signal.correlation_lags(y.size, x.size, mode="full"), dtype=np.int64)
+    return c, lags, norm
+
+
+def _pair(a: ArrayLike, b: ArrayLike, fs: float, demean: bool) -> tuple[FloatArray, FloatArray, float]:
+    x = _as_1d(a, "a")
+    y = _as_1d(b, "b")
+    fs = positive(fs, "fs")
+    if x.size != y.size:
+        raise InvalidParameterError(f"a and b must have equal length, got {x.size} and {y.size}")
+    if demean:
+        x = x - x.mean()
+        y = y - y.mean()
+    return x, y, fs
+
+
+def cross_correlation(a: ArrayLike, b: ArrayLike, fs: float, *, demean: bool = True) -> CrossCorrelation:
+    """The normalised cross-correlation of record ``b`` after record ``a`` at every integer lag.
+
+    R(τ) = Σ_t a(t)·b(t + τ) / sqrt(Σ a² · Σ b²) (``scipy.signal.correlate``), the function whose
+    extreme :func:`cross_correlation_delay` locates (the paper's Fig. 4 draws it).
+
+    Args:
+        a, b: records of equal length (n_times,), same unit.
+        fs: sample rate [Hz].
+        demean: remove each record's mean first.
+
+    Returns:
+        :class:`CrossCorrelation` ``(lag_s, coefficient)``.
+
+    Raises:
+        InvalidParameterError: records of different lengths, not finite, or constant.
+
+    Example:
+        >>> t = np.arange(1000) / 1000.0
+        >>> a = np.exp(-(((t - 0.2) / 0.01) ** 2)); b = np.exp(-(((t - 0.215) / 0.01) ** 2))
+        >>> lag_s, c = cross_correlation(a, b, 1000.0)
+        >>> round(float(lag_s[np.argmax(c)]) * 1e3, 1)   # b is 15 ms late
+        15.0
+    """
+    x, y, fs = _pair(a, b, fs, demean)
+    c, lags, _ = _correlate(x, y)
+    return CrossCorrelation(lags / fs, c)
+
+
 def cross_correlation_delay(
     a: ArrayLike,
     b: ArrayLike,
@@ -74,19 +144,8 @@ def cross_correlation_delay(
         >>> round(d * 1e3, 2), inverted, round(c, 2)
         (15.0, True, -1.0)
     """
-    x = _as_1d(a, "a")
-    y = _as_1d(b, "b")
-    fs = positive(fs, "fs")
-    if x.size != y.size:
-        raise InvalidParameterError(f"a and b must have equal length, got {x.size} and {y.size}")
-    if demean:
-        x = x - x.mean()
-        y = y - y.mean()
-    norm = math.sqrt(float(np.dot(x, x)) * float(np.dot(y, y)))
-    if norm == 0.0:
-        raise InvalidParameterError("a or b is constant: the cross-correlation is undefined")
-    c = scipy.signal.correlate(y, x, mode="full") / norm
-    lags = scipy.signal.correlation_lags(y.size, x.size, mode="full")
+    x, y, fs = _pair(a, b, fs, demean)
+    c, lags, norm = _correlate(x, y)
     max_lag = (
         x.size // 2 if max_delay_s is None else math.floor(positive(max_delay_s, "max_delay_s") * fs + 1e-9)
     )
