@@ -7,6 +7,8 @@ use crate::modal::{max_omega, state_matrix, uniform_orders, OrderOscillator};
 use crate::ring::Ring;
 use crate::rolling::Contact;
 use nalgebra::DMatrix;
+use std::collections::HashMap;
+use std::sync::{Mutex, OnceLock};
 
 /// Largest stable step of explicit Euler for one damped oscillator: |1 + λ dt| < 1 for both roots.
 fn euler_limit(o: &OrderOscillator) -> f64 {
@@ -47,11 +49,43 @@ pub fn stability_limit(ring: &Ring, integrator: Integrator) -> f64 {
                     .iter()
                     .map(per_mode)
                     .fold(f64::INFINITY, f64::min),
-                None if integrator == Integrator::Euler => general_euler_limit(ring),
-                None => general_symplectic_limit(ring),
+                None => remembered(ring, integrator, || match integrator {
+                    Integrator::Euler => general_euler_limit(ring),
+                    _ => general_symplectic_limit(ring),
+                }),
             }
         }
     }
+}
+
+/// The limits of non-uniform rings found so far, by the ring's parameters (their bits) and the
+/// integrator: finding one takes eigenvalue problems of the 2N-dimensional state (a tenth of a second
+/// or more at N = 72), and one run asks for it several times (its default step, its check, the
+/// binding's check), as does every run of a loop over the same tyre.
+fn remembered(ring: &Ring, integrator: Integrator, compute: impl FnOnce() -> f64) -> f64 {
+    type Key = (Integrator, Vec<u64>);
+    static FOUND: OnceLock<Mutex<HashMap<Key, f64>>> = OnceLock::new();
+    /// Enough for the tyres of a session; beyond it the memory starts again.
+    const KEEP: usize = 256;
+    let bits = [&ring.mass, &ring.s_f, &ring.d_f, &ring.s_n, &ring.d_n]
+        .into_iter()
+        .flat_map(|v| v.iter())
+        .chain([&ring.s_b, &ring.diameter])
+        .map(|x| x.to_bits())
+        .collect();
+    let key = (integrator, bits);
+    let found = FOUND.get_or_init(Mutex::default);
+    // a poisoned lock only means another caller panicked while inserting: the map is still whole
+    if let Some(&limit) = found.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+        return limit;
+    }
+    let limit = compute();
+    let mut map = found.lock().unwrap_or_else(|e| e.into_inner());
+    if map.len() >= KEEP {
+        map.clear();
+    }
+    map.insert(key, limit);
+    limit
 }
 
 fn general_euler_limit(ring: &Ring) -> f64 {
@@ -261,6 +295,35 @@ mod tests {
         let gs = general_symplectic_limit(&uniform);
         assert!((ge - euler).abs() < 1e-6 * euler, "{ge} {euler}");
         assert!((gs - sympl).abs() < 1e-6 * sympl, "{gs} {sympl}");
+    }
+
+    #[test]
+    fn remembered_limits_belong_to_their_ring_and_integrator() {
+        // a non-uniform ring, then the same with one link stiffer: each gets its own limit, equal to
+        // a fresh computation, asked before or after the other, for each integrator
+        let u = preset(0.8, 0.9);
+        let base = Ring::uniform(12, 0.6, u).unwrap();
+        let mut soft = base.clone();
+        soft.s_n[3] *= 1.5;
+        let mut stiff = soft.clone();
+        stiff.s_n[3] *= 3.0;
+        for _ in 0..2 {
+            for r in [&soft, &stiff] {
+                assert_eq!(
+                    stability_limit(r, Integrator::SymplecticEuler),
+                    general_symplectic_limit(r)
+                );
+                assert_eq!(
+                    stability_limit(r, Integrator::Euler),
+                    general_euler_limit(r)
+                );
+            }
+        }
+        let (a, b) = (
+            stability_limit(&soft, Integrator::SymplecticEuler),
+            stability_limit(&stiff, Integrator::SymplecticEuler),
+        );
+        assert!(b < a, "a stiffer link lowers the limit: {b} vs {a}");
     }
 
     #[test]
