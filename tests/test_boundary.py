@@ -208,3 +208,25 @@ def test_the_command_gives_its_own_advice_from_the_facts(capsys: pytest.CaptureF
     err = capsys.readouterr().err
     limit = PRESET.stability_limit("symplectic_euler")
     assert err.count("\n") == 1 and f"give --dt-s below {limit:.3e}" in err and "allow_unstable" not in err
+
+
+def test_runs_and_batches_pickle_and_come_back_whole() -> None:
+    # results go through pickle (multiprocessing, joblib, Dask): every field, the summary and the views
+    tyre = tr.Tyre.preset("pirelli-175-70-r13")
+    run = tr.simulate(tyre, tr.Hammer(), duration=0.01, snapshot_every=50)
+    rolling = tr.simulate(tyre, tr.MovingLoad(speed=20.0, depth=0.005, mode="penalty"), duration=0.01)
+    batch = tr.simulate_batch([tyre, tyre.replace(s_n=1.2 * tyre.s_n)], tr.Hammer(), duration=0.01)
+    _, (fields,) = batch.output.__reduce__()
+    assert len(fields) == 17
+    for obj in (run, rolling, batch, batch[1]):
+        back = pickle.loads(pickle.dumps(obj))
+        assert type(back) is type(obj) and repr(back) == repr(obj)
+        for name in fields:
+            a, b = np.asarray(getattr(obj, name)), np.asarray(getattr(back, name))
+            assert a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes(), name
+    assert np.isfinite(pickle.loads(pickle.dumps(rolling)).contact_force).all()
+    # a damaged state is refused with the missing field named
+    restore, (state,) = batch.output.__reduce__()
+    del state["half_delay"]
+    with pytest.raises(tr.errors.InvalidParameterError, match="half_delay"):
+        restore(state)

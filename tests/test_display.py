@@ -355,3 +355,11 @@ def test_an_identification_prints_its_orders_stiffnesses_and_alternatives() -> N
     # the records' identification keeps the summary (its dataclass does not make a new repr)
     records = RecordsIdentification(**{f.name: getattr(fit, f.name) for f in fields(fit)})
     assert repr(records) == repr(fit) and records._repr_html_() == fit._repr_html_()
+
+
+def test_a_batch_whose_front_never_came_says_so_without_a_warning(preset: tr.Tyre) -> None:
+    # 5 ms: the front has not reached the opposite point (it takes ~15 ms) on any tyre
+    runs = tr.simulate_batch([preset, preset.replace(s_n=1.2 * preset.s_n)], tr.Hammer(), duration=0.005)
+    assert np.isnan(runs.half_delay).all()
+    lines = repr(runs).splitlines()
+    assert "  half delay   none in the record" in lines

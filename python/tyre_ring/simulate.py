@@ -386,7 +386,8 @@ class BatchRun:
     every tyre shares: ``t``, ``snapshot_t``, ``sensors``, ``dt``, ``n_steps``, ``integrator``.
     The time series (``t``, the records, snapshots, load angle, contact force) are views of one
     buffer the kernel filled: keeping any one of them keeps the whole buffer in memory (``.copy()``
-    the one you want to keep alone).
+    the one you want to keep alone). A batch and its runs pickle (multiprocessing, joblib, Dask),
+    each array as its own copy.
 
     Attributes:
         tyres, excitation: what was run (one excitation, or a tuple of one per tyre).
@@ -531,7 +532,9 @@ class BatchRun:
                 ("half delay", 1e3 * self.half_delay, "ms"),
                 ("front speed", 3.6 * self.front_speed, "km/h"),
             ):
-                rows.append((label, f"{np.nanmin(values):.4g} to {np.nanmax(values):.4g}", "", unit))
+                found = values[np.isfinite(values)]
+                span = f"{found.min():.4g} to {found.max():.4g}" if found.size else "none in the record"
+                rows.append((label, span, "", unit if found.size else ""))
             headers += ["half delay ms", "front speed km/h"]
         sensors, snapshots = self._sizes(None)
         rows += [("recorded", sensors, "", ""), ("snapshots", snapshots, "", "")]

@@ -6,6 +6,7 @@ use crate::errors::{invalid, to_py, TyreRingError};
 use crate::ring::{Excitation, Ring, RingBatch};
 use numpy::{PyArray1, PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use std::borrow::Cow;
 use std::panic::AssertUnwindSafe;
 use std::sync::mpsc;
@@ -217,7 +218,74 @@ impl BatchOutput {
     fn __len__(&self, py: Python<'_>) -> usize {
         self.front_speed.bind(py).len()
     }
+
+    /// Pickle as the fields by name (each array pickles as its own copy).
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+        let state = PyDict::new(slf.py());
+        for name in FIELDS {
+            state.set_item(name, slf.getattr(name)?)?;
+        }
+        Ok((slf.get_type().getattr("_restore")?, (state,)))
+    }
+
+    /// A BatchOutput from the fields `__reduce__` gave (for pickle).
+    #[staticmethod]
+    fn _restore(state: &Bound<'_, PyDict>) -> PyResult<BatchOutput> {
+        let get = |name: &str| -> PyResult<Bound<'_, PyAny>> {
+            state
+                .get_item(name)?
+                .ok_or_else(|| invalid(format!("a pickled BatchOutput without {name}")))
+        };
+        let series = |name: &str| -> PyResult<Py<PyArrayDyn<f64>>> {
+            Ok(get(name)?.cast_into::<PyArrayDyn<f64>>()?.unbind())
+        };
+        Ok(BatchOutput {
+            integrator: get("integrator")?
+                .extract::<Pick<core::Integrator>>()?
+                .0
+                .name(),
+            dt: get("dt")?.extract()?,
+            n_steps: get("n_steps")?.extract()?,
+            sensors: get("sensors")?.cast_into::<PyArray1<i64>>()?.unbind(),
+            t: series("t")?,
+            displacement: series("displacement")?,
+            velocity: series("velocity")?,
+            acceleration: series("acceleration")?,
+            snapshot_t: series("snapshot_t")?,
+            snapshots: series("snapshots")?,
+            arrival_time: series("arrival_time")?,
+            front_speed: series("front_speed")?,
+            half_delay: series("half_delay")?,
+            stability_limit: series("stability_limit")?,
+            load_angle: series("load_angle")?,
+            snapshot_load_angle: series("snapshot_load_angle")?,
+            contact_force: series("contact_force")?,
+        })
+    }
 }
+
+/// [`BatchOutput`]'s fields, in the order they are declared (what it pickles).
+const FIELDS: [&str; 17] = [
+    "integrator",
+    "dt",
+    "n_steps",
+    "sensors",
+    "t",
+    "displacement",
+    "velocity",
+    "acceleration",
+    "snapshot_t",
+    "snapshots",
+    "arrival_time",
+    "front_speed",
+    "half_delay",
+    "stability_limit",
+    "load_angle",
+    "snapshot_load_angle",
+    "contact_force",
+];
 
 /// The rings of a batch: built from arrays on this side, or one checked ring per tyre.
 #[derive(FromPyObject)]
