@@ -188,13 +188,38 @@ impl BatchOutput {
         );
         // the series stay in the kernel's one buffer: views of one array that owns it (no copy)
         let (data, ranges) = out.into_buffer();
-        let [t, displacement, velocity, acceleration, snapshot_t, snapshots, load_angle, snapshot_load_angle, contact_force] =
-            views(py, data, ranges, shapes)?;
+        let series = views(py, data, ranges, shapes)?;
+        let summaries = [arrival_time, front_speed, half_delay, stability_limit];
+        let sensors = PyArray1::from_vec(py, sensors).unbind();
+        BatchOutput::assemble(
+            integrator,
+            dt,
+            n_steps,
+            sensors,
+            series.into_iter().chain(summaries),
+        )
+    }
+
+    /// A BatchOutput from its scalars, its sensors and its arrays in the order of [`ARRAYS`].
+    fn assemble(
+        integrator: &'static str,
+        dt: f64,
+        n_steps: u64,
+        sensors: Py<PyArray1<i64>>,
+        arrays: impl IntoIterator<Item = Py<PyArrayDyn<f64>>>,
+    ) -> PyResult<BatchOutput> {
+        let arrays: [Py<PyArrayDyn<f64>>; ARRAYS.len()] = arrays
+            .into_iter()
+            .collect::<Vec<_>>()
+            .try_into()
+            .map_err(|_| internal_error())?;
+        let [t, displacement, velocity, acceleration, snapshot_t, snapshots, load_angle, snapshot_load_angle, contact_force, arrival_time, front_speed, half_delay, stability_limit] =
+            arrays;
         Ok(BatchOutput {
             integrator,
             dt,
             n_steps,
-            sensors: PyArray1::from_vec(py, sensors).unbind(),
+            sensors,
             t,
             displacement,
             velocity,
@@ -224,7 +249,10 @@ impl BatchOutput {
         slf: &Bound<'py, Self>,
     ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
         let state = PyDict::new(slf.py());
-        for name in FIELDS {
+        for name in ["integrator", "dt", "n_steps", "sensors"]
+            .iter()
+            .chain(&ARRAYS)
+        {
             state.set_item(name, slf.getattr(name)?)?;
         }
         Ok((slf.get_type().getattr("_restore")?, (state,)))
@@ -238,53 +266,39 @@ impl BatchOutput {
                 .get_item(name)?
                 .ok_or_else(|| invalid(format!("a pickled BatchOutput without {name}")))
         };
-        let series = |name: &str| -> PyResult<Py<PyArrayDyn<f64>>> {
-            Ok(get(name)?.cast_into::<PyArrayDyn<f64>>()?.unbind())
-        };
-        Ok(BatchOutput {
-            integrator: get("integrator")?
+        let arrays = ARRAYS
+            .iter()
+            .map(|&name| Ok(get(name)?.cast_into::<PyArrayDyn<f64>>()?.unbind()))
+            .collect::<PyResult<Vec<_>>>()?;
+        BatchOutput::assemble(
+            get("integrator")?
                 .extract::<Pick<core::Integrator>>()?
                 .0
                 .name(),
-            dt: get("dt")?.extract()?,
-            n_steps: get("n_steps")?.extract()?,
-            sensors: get("sensors")?.cast_into::<PyArray1<i64>>()?.unbind(),
-            t: series("t")?,
-            displacement: series("displacement")?,
-            velocity: series("velocity")?,
-            acceleration: series("acceleration")?,
-            snapshot_t: series("snapshot_t")?,
-            snapshots: series("snapshots")?,
-            arrival_time: series("arrival_time")?,
-            front_speed: series("front_speed")?,
-            half_delay: series("half_delay")?,
-            stability_limit: series("stability_limit")?,
-            load_angle: series("load_angle")?,
-            snapshot_load_angle: series("snapshot_load_angle")?,
-            contact_force: series("contact_force")?,
-        })
+            get("dt")?.extract()?,
+            get("n_steps")?.extract()?,
+            get("sensors")?.cast_into::<PyArray1<i64>>()?.unbind(),
+            arrays,
+        )
     }
 }
 
-/// [`BatchOutput`]'s fields, in the order they are declared (what it pickles).
-const FIELDS: [&str; 17] = [
-    "integrator",
-    "dt",
-    "n_steps",
-    "sensors",
+/// [`BatchOutput`]'s arrays: the time series in the order of `core::Series::ALL`, then the
+/// per-tyre summaries.
+const ARRAYS: [&str; 13] = [
     "t",
     "displacement",
     "velocity",
     "acceleration",
     "snapshot_t",
     "snapshots",
+    "load_angle",
+    "snapshot_load_angle",
+    "contact_force",
     "arrival_time",
     "front_speed",
     "half_delay",
     "stability_limit",
-    "load_angle",
-    "snapshot_load_angle",
-    "contact_force",
 ];
 
 /// The rings of a batch: built from arrays on this side, or one checked ring per tyre.
