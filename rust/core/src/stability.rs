@@ -135,11 +135,45 @@ fn general_symplectic_limit(ring: &Ring) -> f64 {
     let n = ring.n();
     let stable = |h: f64| symplectic_radius(&j, n, h) <= 1.0 + 1e-9;
     // Damping only lowers the limit below the undamped 2/ω_max.
-    let mut hi = 2.0 / w;
+    let hi = 2.0 / w;
     if stable(hi * (1.0 - 1e-9)) {
         return hi;
     }
-    let mut lo = 0.0;
+    // Symplectic Euler loses stability where an eigenvalue of its step leaves through z = −1, at the
+    // smallest h > 0 with det(h²A + 2hB − 4I) = 0 (A = M⁻¹K, B = M⁻¹C): one eigenproblem instead of
+    // a bisection's dozens. Taken when the radius confirms it on both sides; else the bisection.
+    if let Some(h) = minus_one_crossing(&j, n).filter(|&h| h > 0.0 && h <= hi) {
+        if stable(h * (1.0 - 1e-9)) && !stable(h * (1.0 + 1e-6)) {
+            return h * (1.0 - 1e-9);
+        }
+    }
+    bisected_symplectic_limit(hi, stable)
+}
+
+/// The smallest h > 0 at which a step of symplectic Euler has the eigenvalue −1, from the state
+/// matrix J = [[0, I], [−A, −B]]: with λ = 1/h the quadratic (A + 2λB − 4λ²I)v = 0, whose
+/// linearisation is λ[v; u] = [[0, I], [A/4, B/2]][v; u]; the largest real λ gives the smallest h.
+/// For one damped oscillator (A = ω², B = 2σ) this is the closed form 2/(√(ω² + σ²) + σ).
+fn minus_one_crossing(j: &DMatrix<f64>, n: usize) -> Option<f64> {
+    let mut l = DMatrix::zeros(2 * n, 2 * n);
+    l.view_mut((0, n), (n, n))
+        .copy_from(&DMatrix::<f64>::identity(n, n));
+    l.view_mut((n, 0), (n, n))
+        .copy_from(&(j.view((n, 0), (n, n)) * -0.25));
+    l.view_mut((n, n), (n, n))
+        .copy_from(&(j.view((n, n), (n, n)) * -0.5));
+    let eig = l.complex_eigenvalues();
+    let scale = eig.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    eig.iter()
+        .filter(|z| z.im.abs() <= 1e-9 * scale && z.re > 0.0)
+        .map(|z| z.re)
+        .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
+        .map(|lambda| 1.0 / lambda)
+}
+
+/// The limit by bisection of [0, hi] on `stable` to 1e-10 (relative), the largest stable step found.
+fn bisected_symplectic_limit(hi: f64, stable: impl Fn(f64) -> bool) -> f64 {
+    let (mut lo, mut hi) = (0.0, hi);
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
         if stable(mid) {
@@ -324,6 +358,46 @@ mod tests {
             stability_limit(&stiff, Integrator::SymplecticEuler),
         );
         assert!(b < a, "a stiffer link lowers the limit: {b} vs {a}");
+    }
+
+    #[test]
+    fn the_minus_one_crossing_is_the_bisected_limit_on_non_uniform_rings() {
+        // rings with every element's mass, stiffness and damping scattered (damping not proportional
+        // to stiffness), one with bending: the direct limit equals the bisection's to its tolerance
+        for seed in 0..4u64 {
+            let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+            let mut next = || {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                (x >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let n = 24;
+            let u = preset(0.8, 3.9);
+            let mut r = Ring::uniform(n, 0.6, u).unwrap();
+            for i in 0..n {
+                r.mass[i] *= 0.7 + 0.6 * next();
+                r.s_f[i] *= 0.5 + next();
+                r.d_f[i] *= 3.0 * next();
+                r.s_n[i] *= 0.6 + 0.8 * next();
+                r.d_n[i] *= 4.0 * next();
+            }
+            r.s_b = if seed == 3 { 2.0e4 } else { 0.0 };
+            let j = state_matrix(&r);
+            let stable = |h: f64| symplectic_radius(&j, n, h) <= 1.0 + 1e-9;
+            let w = max_omega(&r);
+            let direct = general_symplectic_limit(&r);
+            let bisected = bisected_symplectic_limit(2.0 / w, stable);
+            // the bisection stops where the radius passes 1 + 1e-9, a little beyond the crossing
+            assert!(
+                (direct - bisected).abs() <= 1e-8 * bisected,
+                "seed {seed}: {direct} vs {bisected}"
+            );
+            assert!(stable(direct) && direct < 2.0 / w);
+            // and it was the direct one (the radius confirmed the crossing)
+            let crossing = minus_one_crossing(&j, n).expect("a real crossing");
+            assert_eq!(direct, crossing * (1.0 - 1e-9), "seed {seed}");
+        }
     }
 
     #[test]
