@@ -250,7 +250,11 @@ pub struct BatchOutput {
 impl BatchOutput {
     /// One time series.
     pub fn series(&self, s: Series) -> &[f64] {
-        &self.data[self.ranges[s as usize].clone()]
+        let k = Series::ALL
+            .iter()
+            .position(|&x| x == s)
+            .expect("Series::ALL lists every series");
+        &self.data[self.ranges[k].clone()]
     }
 
     /// The buffer and where each series lies in it (in the order of [`Series::ALL`]), to hand
@@ -565,7 +569,7 @@ fn run_ring(
     let (mut rec, mut snap) = (0usize, 0usize);
     // countdowns to the next record and snapshot (no division in the loop)
     let mut to_record = 0usize;
-    let mut to_snapshot = cfg.snapshot_every.map(|_| 0usize);
+    let mut to_snapshot = 0usize;
     let mut since_control = 0u64;
 
     for k in 0..=plan.n_steps {
@@ -600,14 +604,14 @@ fn run_ring(
             rec += 1;
         }
         to_record -= 1;
-        if let (Some(left), Some(every)) = (to_snapshot.as_mut(), cfg.snapshot_every) {
-            if *left == 0 {
-                *left = every;
+        if let Some(every) = cfg.snapshot_every {
+            if to_snapshot == 0 {
+                to_snapshot = every;
                 stepper.displacements(&mut out.snapshots[snap * n..(snap + 1) * n]);
                 out.snapshot_load_angle[snap] = now.road.map_or(f64::NAN, |r| r.angle);
                 snap += 1;
             }
-            *left -= 1;
+            to_snapshot -= 1;
         }
         if let Some(d) = detector.as_mut() {
             d.update(t, dt, |i| stepper.displacement(i));
@@ -726,18 +730,18 @@ pub fn simulate_batch(
     });
     let la_len = if moving { plan.n_records } else { 0 };
     let cf_len = if penalty { plan.n_records } else { 0 };
-    // per ring, in the order of Series::ALL (the two time axes are the batch's)
-    let lengths = [
-        plan.n_records,
-        batch * d_len,
-        batch * v_len,
-        batch * a_len,
-        plan.n_snapshots,
-        batch * snap_len,
-        batch * la_len,
-        batch * plan.n_snapshots,
-        batch * cf_len,
-    ];
+    // the buffer holds the series in the order of Series::ALL (the two time axes are the batch's)
+    let lengths = Series::ALL.map(|series| match series {
+        Series::T => plan.n_records,
+        Series::Displacement => batch * d_len,
+        Series::Velocity => batch * v_len,
+        Series::Acceleration => batch * a_len,
+        Series::SnapshotT => plan.n_snapshots,
+        Series::Snapshots => batch * snap_len,
+        Series::LoadAngle => batch * la_len,
+        Series::SnapshotLoadAngle => batch * plan.n_snapshots,
+        Series::ContactForce => batch * cf_len,
+    });
     let mut data = try_zeros(lengths.iter().sum())?;
     let mut start = 0;
     let ranges = lengths.map(|len| {
