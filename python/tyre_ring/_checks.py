@@ -1,16 +1,51 @@
-"""Checks of scalar user input shared by the analysis modules (signal, io, measure): one wording of each
-refusal, an InvalidParameterError naming the argument."""
+"""Checks of scalar user input shared by the package: one wording of each refusal, an
+InvalidParameterError naming the argument. Every check takes the value first and its name second.
+
+A bool is an int to Python, so each check that wants a number refuses it by name (``not_bool``): a
+``True`` given for a count or a stiffness is a mistake, never a 1.
+"""
 
 from __future__ import annotations
 
 import math
 import operator
+from typing import overload
 
 import numpy as np
 
 from .errors import InvalidParameterError
 
-__all__ = ["positive", "real_number", "whole_number"]
+__all__ = ["flag", "integer", "not_bool", "positive", "real_number", "whole_number"]
+
+
+def not_bool(value: object, name: str, expected: str) -> None:
+    """Refuse a bool (Python's or NumPy's) where ``expected`` is meant, with an InvalidParameterError.
+
+    Example:
+        >>> not_bool(3, "periods", "a positive integer")
+        >>> not_bool(True, "mass", "a number or an array of 72 numbers")
+        Traceback (most recent call last):
+        ...
+        tyre_ring.errors.InvalidParameterError: mass must be a number or an array of 72 numbers, not bool
+    """
+    if isinstance(value, bool | np.bool_):
+        raise InvalidParameterError(f"{name} must be {expected}, not bool")
+
+
+def flag(value: object, name: str) -> bool:
+    """``value`` if it is True or False (a Python bool), or an InvalidParameterError naming ``name``.
+
+    Example:
+        >>> flag(False, "radial_only")
+        False
+        >>> flag(1, "radial_only")
+        Traceback (most recent call last):
+        ...
+        tyre_ring.errors.InvalidParameterError: radial_only must be True or False, got 1
+    """
+    if not isinstance(value, bool):
+        raise InvalidParameterError(f"{name} must be True or False, got {value!r}")
+    return value
 
 
 def positive(value: object, name: str) -> float:
@@ -33,31 +68,91 @@ def positive(value: object, name: str) -> float:
     return v
 
 
-def whole_number(name: str, value: object) -> int:
-    """``value`` as an int ≥ 0 (an index, a count), or an InvalidParameterError naming ``name``.
+def _bounds(minimum: int | None, maximum: int | None) -> str:
+    """The words for an integer's allowed range: "a positive integer", "an integer in 64..2000"."""
+    if minimum is None:
+        return "an integer" if maximum is None else f"an integer <= {maximum}"
+    if maximum is not None:
+        return f"an integer in {minimum}..{maximum}"
+    return "a positive integer" if minimum == 1 else f"an integer >= {minimum}"
+
+
+def integer(value: object, name: str, *, minimum: int | None = None, maximum: int | None = None) -> int:
+    """``value`` (a Python or NumPy int, not a bool nor a float) as an int in ``minimum..maximum``
+    (each bound included, None for none), or an InvalidParameterError naming ``name``.
 
     Example:
-        >>> whole_number("sensor", 18)
-        18
+        >>> integer(np.int64(72), "n_elements", minimum=3)
+        72
+        >>> integer(0, "periods", minimum=1)
+        Traceback (most recent call last):
+        ...
+        tyre_ring.errors.InvalidParameterError: periods must be a positive integer, got 0
+        >>> integer(8.0, "size_px", minimum=64, maximum=2000)
+        Traceback (most recent call last):
+        ...
+        tyre_ring.errors.InvalidParameterError: size_px must be an integer in 64..2000, got 8.0
     """
-    if isinstance(value, bool):
-        raise InvalidParameterError(f"{name} must be an integer, not bool")
+    expected = _bounds(minimum, maximum)
+    not_bool(value, name, expected)
     try:
         i = operator.index(value)  # type: ignore[arg-type]
     except TypeError:
-        raise InvalidParameterError(f"{name} must be an integer, got {value!r}") from None
-    if i < 0:
-        raise InvalidParameterError(f"{name} = {i} must not be negative")
+        raise InvalidParameterError(f"{name} must be {expected}, got {value!r}") from None
+    if (minimum is not None and i < minimum) or (maximum is not None and i > maximum):
+        raise InvalidParameterError(f"{name} must be {expected}, got {value!r}")
     return i
 
 
-def real_number(name: str, value: object) -> float:
+# NOTE: the second signature of whole_number and real_number, (name, value), is transitional: it
+# keeps the callers not yet swapped to (value, name) working. Delete it and _value_name once none is
+# left (mypy then reports any that remain).
+@overload
+def whole_number(value: object, name: str) -> int: ...
+@overload
+def whole_number(value: str, name: object) -> int: ...
+def whole_number(value: object, name: object) -> int:
+    """``value`` as an int ≥ 0 (an index, a count), or an InvalidParameterError naming ``name``.
+
+    Example:
+        >>> whole_number(18, "sensor")
+        18
+        >>> whole_number(-1, "sensor")
+        Traceback (most recent call last):
+        ...
+        tyre_ring.errors.InvalidParameterError: sensor = -1 must not be negative
+    """
+    value, label = _value_name(value, name)
+    i = integer(value, label)
+    if i < 0:
+        raise InvalidParameterError(f"{label} = {i} must not be negative")
+    return i
+
+
+@overload
+def real_number(value: object, name: str) -> float: ...
+@overload
+def real_number(value: str, name: object) -> float: ...
+def real_number(value: object, name: object) -> float:
     """``value`` (a Python or NumPy int or float, not a bool) as a float, or an InvalidParameterError.
 
     Example:
-        >>> real_number("dt", 2e-5)
+        >>> real_number(2e-5, "dt")
         2e-05
+        >>> real_number("fast", "dt")
+        Traceback (most recent call last):
+        ...
+        tyre_ring.errors.InvalidParameterError: dt must be a number, got 'fast'
     """
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise InvalidParameterError(f"{name} must be a number, got {value!r}")
+    value, label = _value_name(value, name)
+    not_bool(value, label, "a number")
+    if not isinstance(value, int | float | np.integer | np.floating):
+        raise InvalidParameterError(f"{label} must be a number, got {value!r}")
     return float(value)
+
+
+def _value_name(value: object, name: object) -> tuple[object, str]:
+    """(value, name) from a call in either order: the name is the string one (the second if both are)."""
+    if isinstance(name, str):
+        return value, name
+    return name, str(value)

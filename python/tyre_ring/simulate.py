@@ -80,11 +80,11 @@ def _record(record: object) -> list[Quantity] | None:
         raise InvalidParameterError(f"record must be a sequence of quantity names, got {record!r}") from None
 
 
-def _check_fields(excitation: object, what: str, **checks: Callable[[str, object], object]) -> None:
+def _check_fields(excitation: object, what: str, **checks: Callable[[object, str], object]) -> None:
     """Replace each named field of a frozen excitation by its checked value; a refusal names it
     "<what> <field>"."""
     for name, check in checks.items():
-        object.__setattr__(excitation, name, check(f"{what} {name}", getattr(excitation, name)))
+        object.__setattr__(excitation, name, check(getattr(excitation, name), f"{what} {name}"))
 
 
 @dataclass(frozen=True)
@@ -246,11 +246,11 @@ class MovingLoad:
             "load_ramp",
             "speed_ramp",
         ):
-            object.__setattr__(self, name, real_number(name, getattr(self, name)))
+            object.__setattr__(self, name, real_number(getattr(self, name), name))
         for name in ("depth", "patch_length"):
             value = getattr(self, name)
             if value is not None:
-                value = real_number(name, value)
+                value = real_number(value, name)
                 if not value > 0:
                     raise InvalidParameterError(f"{name} = {value} m must be positive")
                 object.__setattr__(self, name, value)
@@ -270,7 +270,7 @@ class MovingLoad:
                 f"unknown mode {self.mode!r}: choose one of {', '.join(map(repr, CONTACT_MODES))}"
             )
         if self.load is not None:
-            object.__setattr__(self, "load", real_number("load", self.load))
+            object.__setattr__(self, "load", real_number(self.load, "load"))
             if not self.load > 0:
                 raise InvalidParameterError(f"load = {self.load} N must be positive")
         if not self.speed > 0:
@@ -914,15 +914,15 @@ def _options(
             raise InvalidParameterError(
                 f"sensors must be a list of element indices, got {sensors!r}"
             ) from None
-        sensors = [whole_number("sensor element", s) for s in items]
+        sensors = [whole_number(s, "sensor element") for s in items]
     return {
         "integrator": integrator,
         "sensors": sensors,
-        "record_every": whole_number("record_every", record_every),
-        "snapshot_every": None if snapshot_every is None else whole_number("snapshot_every", snapshot_every),
-        "dt": None if dt is None else real_number("dt", dt),
-        "duration": real_number("duration", duration),
-        "front_fraction": real_number("front_fraction", front_fraction),
+        "record_every": whole_number(record_every, "record_every"),
+        "snapshot_every": None if snapshot_every is None else whole_number(snapshot_every, "snapshot_every"),
+        "dt": None if dt is None else real_number(dt, "dt"),
+        "duration": real_number(duration, "duration"),
+        "front_fraction": real_number(front_fraction, "front_fraction"),
     }
 
 
@@ -963,7 +963,7 @@ def simulate_batch(
     """
     batch = tyres if isinstance(tyres, TyreBatch) else TyreBatch.from_tyres(tyres)
     if threads is not None:
-        threads = whole_number("threads", threads)
+        threads = whole_number(threads, "threads")
         if threads == 0:
             raise InvalidParameterError("threads must be at least 1 (or None for every core)")
     opts = _options(integrator, sensors, record_every, snapshot_every, dt, duration, front_fraction)
