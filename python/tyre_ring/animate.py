@@ -38,6 +38,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from PIL import Image
 
+from ._checks import integer
 from .errors import InvalidParameterError
 from .model import Tyre
 from .plot import (
@@ -118,8 +119,7 @@ def frame_plan(
         raise InvalidParameterError("snapshot_t must be a 1-D array of at least one time")
     if st.size > 1 and not np.all(np.diff(st) > 0):
         raise InvalidParameterError("snapshot_t must increase strictly")
-    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
-        raise InvalidParameterError(f"every must be a positive integer, got {every!r}")
+    every = integer(every, "every", minimum=1)
     if not (isinstance(fps, int | float) and math.isfinite(fps) and fps > 0):
         raise InvalidParameterError(f"fps must be a positive number, got {fps!r}")
     index = np.arange(0, st.size, every, dtype=np.int64)
@@ -350,8 +350,7 @@ def ring(
         raise InvalidParameterError(
             f"cannot tell the format of {target.name!r}: use a name ending in {' or '.join(FORMATS)}"
         )
-    if isinstance(size_px, bool) or not isinstance(size_px, int) or not 64 <= size_px <= 2000:
-        raise InvalidParameterError(f"size_px must be an integer in 64..2000, got {size_px!r}")
+    size_px = integer(size_px, "size_px", minimum=64, maximum=2000)
     size_px += size_px % 2  # even, for yuv420p video
     if rotation not in (None, "ccw", "cw"):
         raise InvalidParameterError(f"rotation must be 'ccw', 'cw' or None, got {rotation!r}")

@@ -29,7 +29,7 @@ import scipy.interpolate
 import scipy.signal
 from numpy.typing import NDArray
 
-from tyre_ring._checks import positive
+from tyre_ring._checks import integer, positive
 from tyre_ring.errors import InvalidParameterError
 from tyre_ring.io import QUANTITY_UNITS, Record, Records, records_from_run
 from tyre_ring.modal import modes
@@ -448,8 +448,7 @@ def measure_frequency(
         >>> round(measured, 2) == round(float(tr.modes(tyre).damped_frequency_hz[4]), 2)
         True
     """
-    if isinstance(periods, bool) or not isinstance(periods, int) or periods < 1:
-        raise InvalidParameterError(f"periods must be a positive integer, got {periods!r}")
+    periods = integer(periods, "periods", minimum=1)
     m = modes(tyre)
     # only the run's length and step come from the closed form; the figure comes from the record
     guide = float(m.damped_frequency_hz[m.index_of(order)])

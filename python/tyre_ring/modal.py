@@ -17,6 +17,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from ._checks import integer
 from ._display import Cell, html_table, text_table
 from .errors import InvalidParameterError
 from .model import Tyre
@@ -198,11 +199,10 @@ def wave_speed_table(tyre: Tyre, orders: Iterable[int] = range(1, 10)) -> list[W
     """
     m = modes(tyre)
     rows = []
-    for n in orders:
-        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
-            raise InvalidParameterError(f"orders must be integers >= 1, got {n!r}")
-        k = m.index_of(int(n))
-        rows.append(WaveSpeedRow(int(n), float(m.frequency_hz[k]), float(m.wave_speed[k]) * 3.6))
+    for i, order in enumerate(orders):
+        n = integer(order, f"orders[{i}]", minimum=1)
+        k = m.index_of(n)
+        rows.append(WaveSpeedRow(n, float(m.frequency_hz[k]), float(m.wave_speed[k]) * 3.6))
     return rows
 
 

@@ -19,6 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
+from ._checks import integer, not_bool
 from ._display import Field, fields_html, ring_svg
 from .errors import InvalidParameterError
 from .units import UNITS
@@ -39,8 +40,7 @@ PER_ELEMENT = ("mass", "s_f", "d_f", "s_n", "d_n")
 
 def _parameter(name: str, value: object, n: int) -> Parameter:
     """A scalar as float, an array as a read-only float64 copy of length n."""
-    if isinstance(value, bool):
-        raise InvalidParameterError(f"{name} must be a number or an array of {n} numbers, not bool")
+    not_bool(value, name, f"a number or an array of {n} numbers")
     if isinstance(value, int | float | np.floating | np.integer):
         return float(value)
     try:
@@ -99,12 +99,10 @@ class Tyre:
     name: str | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
-        n = self.n_elements
-        if isinstance(n, bool) or not isinstance(n, int | np.integer):
-            raise InvalidParameterError(f"n_elements must be an integer, got {n!r}")
+        n = integer(self.n_elements, "n_elements")
         if n < 3:
             raise InvalidParameterError(f"a ring needs at least 3 elements, got n_elements = {n}")
-        object.__setattr__(self, "n_elements", int(n))
+        object.__setattr__(self, "n_elements", n)
         for name in PER_ELEMENT:
             object.__setattr__(self, name, _parameter(name, getattr(self, name), n))
         for name in ("diameter", "s_b"):
@@ -275,8 +273,7 @@ class Tyre:
         }.items():
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise InvalidParameterError(f"{key} = {value!r} must be a positive number")
-        if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 3:
-            raise InvalidParameterError(f"n_elements = {n_elements!r} must be an integer >= 3")
+        n_elements = integer(n_elements, "n_elements", minimum=3)
         spacing = math.pi * diameter / n_elements
         return cls(
             n_elements=n_elements,

@@ -45,6 +45,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ._checks import integer, real_number
 from .dispersion import order_damping, order_stiffness, order_weights
 from .errors import InvalidParameterError
 from .model import Tyre
@@ -113,9 +114,7 @@ def _values(name: str, spec: object) -> FloatArray:
                 start + step * np.arange(math.floor((stop - start) / step + 1e-9) + 1), dtype=np.float64
             )
         else:
-            num = spec["num"]
-            if isinstance(num, bool) or not isinstance(num, int) or num < 1:
-                raise InvalidParameterError(f"grid.{name}: num must be a positive integer")
+            num = integer(spec["num"], f"grid.{name}.num", minimum=1)
             if spec.get("scale", "linear") == "log":
                 if start <= 0 or stop <= 0:
                     raise InvalidParameterError(f"grid.{name}: a log scale needs positive start and stop")
@@ -279,9 +278,7 @@ def parse_config(config: Mapping[str, Any], base_dir: Path | None = None) -> Swe
         raise InvalidParameterError(
             f"unknown sweep.analysis {analysis!r}: choose one of {', '.join(ANALYSES)}"
         )
-    chunk_size = sweep.get("chunk_size", 2000)
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-        raise InvalidParameterError(f"sweep.chunk_size must be a positive integer, got {chunk_size!r}")
+    chunk_size = integer(sweep.get("chunk_size", 2000), "sweep.chunk_size", minimum=1)
     if set(sweep) - {"analysis", "chunk_size"}:
         raise InvalidParameterError(
             f"unknown key(s) in [sweep]: {sorted(set(sweep) - {'analysis', 'chunk_size'})}"
@@ -331,11 +328,9 @@ def parse_config(config: Mapping[str, Any], base_dir: Path | None = None) -> Swe
                 f"unknown option {key!r} for analysis {analysis!r}; known: {', '.join(options) or 'none'}"
             )
         default = options[key]
-        if (
-            default is not None
-            and not isinstance(value, type(default))
-            and not (isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool))
-        ):
+        if isinstance(default, float):
+            real_number(value, f"option {key}")  # an int is a float option's value too, a bool is not
+        elif default is not None and not isinstance(value, type(default)):
             raise InvalidParameterError(f"option {key} must be a {type(default).__name__}, got {value!r}")
         options[key] = value
     spec = SweepSpec(

@@ -35,7 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 from tyre_ring.dispersion import order_damping, order_stiffness, order_weights
 from tyre_ring.errors import InvalidParameterError
 
-from .._checks import positive
+from .._checks import integer, positive
 from ._validate import FloatArray, _as_series
 
 __all__ = ["FrontArrivals", "FrontModel", "front_arrivals"]
@@ -609,9 +609,10 @@ def front_arrivals(
         x = x[:, np.newaxis]
     fs = positive(fs, "fs")
     n, n_ch = x.shape
-    if isinstance(reference, bool) or not -n_ch <= int(reference) < n_ch:
+    reference = integer(reference, "reference")
+    if not -n_ch <= reference < n_ch:
         raise InvalidParameterError(f"reference {reference} out of range: {n_ch} channels")
-    reference = int(reference) % n_ch
+    reference %= n_ch
     fraction = float(front_fraction)
     if not 0.0 < fraction < 1.0:
         raise InvalidParameterError(f"front_fraction must be in (0, 1), got {front_fraction!r}")
@@ -643,8 +644,7 @@ def front_arrivals(
 
     if elements is None:
         raise InvalidParameterError("method='ring-fit' needs the sensors' element indices (elements=...)")
-    if isinstance(n_elements, bool) or not isinstance(n_elements, int | np.integer) or n_elements < 3:
-        raise InvalidParameterError(f"n_elements must be an integer >= 3, got {n_elements!r}")
+    n_elements = integer(n_elements, "n_elements", minimum=3)
     try:
         el = np.array([int(e) for e in elements], dtype=np.int64)
     except (TypeError, ValueError) as exc:
