@@ -29,7 +29,7 @@ import subprocess
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TypeAlias
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -39,6 +39,7 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 from ._checks import integer
+from ._typing import FloatArray
 from .errors import InvalidParameterError
 from .model import Tyre
 from .plot import (
@@ -63,7 +64,6 @@ from .simulate import MovingLoad, Run
 
 __all__ = ["FORMATS", "AnimationFile", "frame_plan", "ring"]
 
-FloatArray: TypeAlias = npt.NDArray[np.float64]
 
 #: File suffixes :func:`ring` writes.
 FORMATS = (".gif", ".mp4")

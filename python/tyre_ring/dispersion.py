@@ -22,6 +22,10 @@ from typing import Literal, TypeAlias
 import numpy as np
 import numpy.typing as npt
 
+# NOTE: the two redundant aliases re-export the names for frf_fit.py, which imports them from here
+# until it takes them from _typing; then this is a plain import.
+from ._typing import ComplexArray as ComplexArray
+from ._typing import FloatArray as FloatArray
 from .errors import InvalidParameterError
 from .model import Tyre
 
@@ -39,8 +43,6 @@ __all__ = [
     "uniform_parameters",
 ]
 
-FloatArray = npt.NDArray[np.float64]
-ComplexArray = npt.NDArray[np.complex128]
 #: What a frequency response relates to the force: displacement, velocity or acceleration.
 FrfQuantity: TypeAlias = Literal["receptance", "mobility", "accelerance"]
 

@@ -16,11 +16,11 @@ from pathlib import Path
 from typing import Any, TypeAlias
 
 import numpy as np
-import numpy.typing as npt
 
 from . import _core
 from ._checks import integer, not_bool
 from ._display import Field, fields_html, ring_svg
+from ._typing import FloatArray
 from .errors import InvalidParameterError
 from .units import UNITS
 
@@ -31,7 +31,6 @@ else:  # the same parser before it joined the standard library
 
 __all__ = ["PRESETS", "Tyre", "presets"]
 
-FloatArray: TypeAlias = npt.NDArray[np.float64]
 Parameter: TypeAlias = float | FloatArray
 
 #: Fields that may be given per element (or per link) as length-N arrays.

@@ -39,6 +39,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ._display import Cell, Field, fields_html, fields_text, html_table, text_table
+from ._typing import FloatArray
 from .dispersion import (
     footprint_coefficients,
     order_damping,
@@ -60,7 +61,6 @@ __all__ = [
     "steady_wave",
 ]
 
-FloatArray = npt.NDArray[np.float64]
 
 #: A supercritical order counts as a standing wave from this fraction of the road's depth.
 MIN_RELATIVE_AMPLITUDE = 0.02

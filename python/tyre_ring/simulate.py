@@ -20,6 +20,7 @@ import numpy.typing as npt
 from . import _core
 from ._checks import real_number, whole_number
 from ._display import Cell, Field, byte_size, fields_html, fields_text, html_table, short_list, text_table
+from ._typing import FloatArray
 from .dispersion import force_for_depth
 from .errors import InvalidParameterError
 from .model import PER_ELEMENT, Tyre
@@ -42,7 +43,6 @@ __all__ = [
     "simulate_batch",
 ]
 
-FloatArray: TypeAlias = npt.NDArray[np.float64]
 Progress: TypeAlias = Callable[[int, int], object]
 
 #: The kernel's names, as ``Literal`` types the extension builds from its own enums: the time

@@ -43,9 +43,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
 from ._checks import integer, real_number
+from ._typing import FloatArray
 from .dispersion import order_damping, order_stiffness, order_weights
 from .errors import InvalidParameterError
 from .model import Tyre
@@ -58,7 +58,6 @@ else:  # the same parser before it joined the standard library
 
 __all__ = ["ANALYSES", "SweepSpec", "load_config", "open_results", "run_sweep"]
 
-FloatArray = npt.NDArray[np.float64]
 
 TYRE_FIELDS = ("mass", "s_f", "d_f", "s_n", "d_n", "s_b", "diameter")
 #: The grid variables and their units (from the package's one table, :data:`tyre_ring.units.UNITS`).

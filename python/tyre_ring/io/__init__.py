@@ -38,12 +38,12 @@ available memory: the size is checked before reading).
 
 from __future__ import annotations
 
+from .._typing import FloatArray as FloatArray
 from ._formats import read_records, write_records
 from ._frf_text import read_frf_text
 from ._records import KINDS, Record, Records, records_from_run
 from ._records import QUANTITY_UNITS as QUANTITY_UNITS
 from ._records import UFF_FUNCTION_KINDS as UFF_FUNCTION_KINDS
-from ._records import FloatArray as FloatArray
 from ._records import PathLike as PathLike
 
 __all__ = [

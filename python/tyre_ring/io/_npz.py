@@ -10,8 +10,9 @@ from typing import IO, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ._files import _BINARY_MEMORY_FACTOR, _check_memory, _fail
-from ._records import FloatArray, Record, Records
+from ._records import Record, Records
 
 _NPZ_FORMAT = "tyre-ring records 1"
 _MAX_NPY_HEADER_BYTES = 65_536  # NumPy writes a few hundred; its reader refuses more than 10 000

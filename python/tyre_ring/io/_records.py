@@ -14,10 +14,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from tyre_ring._checks import positive
 from tyre_ring._display import Cell, Field, fields_html, fields_text, html_table, text_table
+from tyre_ring._typing import FloatArray
 from tyre_ring.errors import InvalidParameterError
 from tyre_ring.units import UNITS
 
-FloatArray: TypeAlias = NDArray[np.float64]
 PathLike: TypeAlias = "str | os.PathLike[str]"
 
 #: UFF function type → record kind (UFF dataset 58, record 6, field 1).

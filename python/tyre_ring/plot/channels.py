@@ -6,10 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._typing import FloatArray
 from ..errors import InvalidParameterError
 from ..io import Records
 from ..simulate import Run
-from .style import FloatArray, angle_from, hit_element
+from .style import angle_from, hit_element
 
 __all__ = ["Channels", "sensor_channels"]
 

@@ -13,6 +13,7 @@ from matplotlib import patches
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from .._typing import FloatArray
 from ..errors import InvalidParameterError
 from ..modal import modes
 from ..model import Tyre
@@ -22,7 +23,6 @@ from .style import (
     FONT_SIZE,
     RIM_FRACTION,
     SMALL_FONT_SIZE,
-    FloatArray,
     auto_exaggeration,
     axes_of,
     check_ax,

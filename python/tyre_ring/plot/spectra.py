@@ -12,6 +12,7 @@ import numpy.typing as npt
 from matplotlib.figure import Figure
 
 from .. import signal as sig
+from .._typing import FloatArray
 from ..errors import InvalidParameterError
 from ..frf_fit import RecordsIdentification
 from ..io import Records
@@ -23,7 +24,6 @@ from .style import (
     COLORS,
     FONT_SIZE,
     SMALL_FONT_SIZE,
-    FloatArray,
     check_tyre,
     hit_element,
     label_points,

@@ -6,13 +6,14 @@ Public so that :mod:`tyre_ring.animate` and every figure family share one style.
 from __future__ import annotations
 
 import math
-from typing import Any, TypeAlias
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from .._typing import FloatArray
 from ..errors import InvalidParameterError
 from ..model import Tyre
 from ..simulate import Hammer, Run
@@ -41,7 +42,6 @@ __all__ = [
     "style_axes",
 ]
 
-FloatArray: TypeAlias = npt.NDArray[np.float64]
 
 #: The house palette: sensors (in order), the model, the paper, marks (critical speed, delays).
 COLORS = {

@@ -11,6 +11,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from .. import signal as sig
+from .._typing import FloatArray
 from ..errors import InvalidParameterError
 from ..io import Records
 from ..simulate import Run
@@ -20,7 +21,6 @@ from .style import (
     COLORS,
     FONT_SIZE,
     SMALL_FONT_SIZE,
-    FloatArray,
     angle_from,
     auto_exaggeration,
     axes_of,

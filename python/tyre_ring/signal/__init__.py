@@ -25,6 +25,8 @@ stationary. Pass ``method="transient"`` or ``method="welch"`` to choose yourself
 
 from __future__ import annotations
 
+from .._typing import ComplexArray as ComplexArray
+from .._typing import FloatArray as FloatArray
 from ._nodes import NodeMap, near_nodes
 from ._onset import FrontArrivals, FrontModel, front_arrivals
 from ._peaks import ModePeaks, Peaks, mode_peaks, peaks
@@ -47,8 +49,6 @@ from ._timing import (
     cross_correlation,
     cross_correlation_delay,
 )
-from ._validate import ComplexArray as ComplexArray
-from ._validate import FloatArray as FloatArray
 from ._windows import WindowSpec as WindowSpec
 from ._windows import exponential_window, force_window
 

@@ -10,8 +10,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from tyre_ring.errors import InvalidParameterError
 
+from .._typing import FloatArray
 from ._peaks import peaks
-from ._validate import FloatArray, _as_1d
+from ._validate import _as_1d
 
 
 @dataclass(frozen=True, eq=False)

@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Literal, TypeAlias
+from typing import Literal
 
 import numpy as np
 import scipy.integrate
@@ -36,11 +36,11 @@ from tyre_ring.dispersion import order_damping, order_stiffness, order_weights
 from tyre_ring.errors import InvalidParameterError
 
 from .._checks import integer, positive
-from ._validate import FloatArray, _as_series
+from .._typing import ComplexArray, FloatArray
+from ._validate import _as_series
 
 __all__ = ["FrontArrivals", "FrontModel", "front_arrivals"]
 
-ComplexArray: TypeAlias = NDArray[np.complex128]
 AntiAlias = Literal["zero-phase", "causal", "none"]
 OnsetMethod = Literal["auto", "ring-fit", "integrate"]
 

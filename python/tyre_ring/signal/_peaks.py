@@ -15,7 +15,8 @@ from numpy.typing import ArrayLike, NDArray
 from tyre_ring.errors import InvalidParameterError
 
 from .._checks import positive
-from ._validate import FloatArray, _as_1d
+from .._typing import FloatArray
+from ._validate import _as_1d
 
 
 @dataclass(frozen=True, eq=False)

@@ -12,8 +12,9 @@ from numpy.typing import ArrayLike
 from tyre_ring.errors import InvalidParameterError
 
 from .._checks import positive
+from .._typing import FloatArray
 from ._spectral import frf, spectrum
-from ._validate import FloatArray, _as_1d, _as_series
+from ._validate import _as_1d, _as_series
 
 __all__ = ["HitQuality", "frf_noise_floor", "hit_quality", "record_noise_rms", "spectrum_noise_floor"]
 

@@ -14,8 +14,9 @@ from numpy.typing import ArrayLike, NDArray
 from tyre_ring.errors import InvalidParameterError
 
 from .._checks import positive
+from .._typing import ComplexArray, FloatArray
 from ._peaks import Peaks, peaks
-from ._validate import ComplexArray, FloatArray, _as_series
+from ._validate import _as_series
 from ._windows import WindowSpec, _window_array, exponential_window, force_window
 
 SpectrumMethod: TypeAlias = Literal["auto", "transient", "welch"]

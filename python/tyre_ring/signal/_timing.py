@@ -16,7 +16,8 @@ from numpy.typing import ArrayLike
 from tyre_ring.errors import InvalidParameterError
 
 from .._checks import positive
-from ._validate import FloatArray, _as_1d, _as_series
+from .._typing import FloatArray
+from ._validate import _as_1d, _as_series
 
 #: An automatically found pre-trigger part counts as noise only if its standard deviation is at most
 #: this fraction (1 %, -40 dB) of the reference channel's peak (see :func:`arrival_times`).

@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-from typing import Any, TypeAlias
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from tyre_ring._typing import FloatArray
 from tyre_ring.errors import InvalidParameterError
-
-FloatArray: TypeAlias = NDArray[np.float64]
-ComplexArray: TypeAlias = NDArray[np.complex128]
 
 
 def _as_series(x: ArrayLike, name: str, *, min_len: int = 2) -> FloatArray:

@@ -12,7 +12,8 @@ from numpy.typing import ArrayLike
 from tyre_ring.errors import InvalidParameterError
 
 from .._checks import positive
-from ._validate import FloatArray, _as_1d
+from .._typing import FloatArray
+from ._validate import _as_1d
 
 WindowSpec: TypeAlias = "str | tuple[Any, ...] | ArrayLike | None"
 
