@@ -1,7 +1,7 @@
 """Stub of the Rust extension tyre_ring._core (checked against the binary by mypy.stubtest)."""
 
 from collections.abc import Callable, Sequence
-from typing import Any, Literal, TypeAlias, final
+from typing import Any, Literal, TypeAlias, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
@@ -38,6 +38,43 @@ _RotatingIntegrator: TypeAlias = Literal["midpoint", "exact"]
 
 _Floats: TypeAlias = npt.NDArray[np.float64]
 
+# The dicts the methods return, key by key as rust/py/src builds them (ring.rs, rotating.rs).
+
+# Ring.modes(): per mode, in the kernel's order; shapes is (N, n_modes), one column a mode.
+class _Modes(TypedDict):
+    order: list[int]
+    omega: _Floats
+    damped_omega: _Floats
+    damping_ratio: _Floats
+    multiplicity: list[int]
+    shapes: _Floats
+
+# RotatingRing.waves(): (n_orders, dof) frequencies in rad/s and decays in 1/s, rotating frame.
+class _Waves(TypedDict):
+    forward: _Floats
+    backward: _Floats
+    forward_decay: _Floats
+    backward_decay: _Floats
+    stable: list[bool]
+
+# RotatingRing.steady_response(): W and V per order 0..=max_order, real and imaginary parts.
+class _SteadyResponse(TypedDict):
+    w_re: _Floats
+    w_im: _Floats
+    v_re: _Floats
+    v_im: _Floats
+
+# RotatingRing.simulate(): records (n_records,) and (n_records, n_points); the final state
+# ((max_order + 1, 4): W, V, Ẇ, V̇ per order) in real and imaginary parts; the steps taken.
+class _RotatingRun(TypedDict):
+    t: _Floats
+    radial: _Floats
+    tangential: _Floats
+    hamiltonian: _Floats
+    final_re: _Floats
+    final_im: _Floats
+    n_steps: int
+
 @final
 class Ring:
     def __new__(
@@ -56,7 +93,7 @@ class Ring:
     def is_uniform(self) -> bool: ...
     def stability_limit(self, integrator: _Integrator) -> float: ...
     def default_dt(self, integrator: _Integrator, excitation: Excitation | None = None) -> float: ...
-    def modes(self) -> dict[str, Any]: ...
+    def modes(self) -> _Modes: ...
     def max_omega(self) -> float: ...
 
 @final
@@ -177,9 +214,9 @@ class RotatingRing:
         max_order: int,
         radial_only: bool,
     ) -> RotatingRing: ...
-    def waves(self, orders: Sequence[int], spin: float) -> dict[str, Any]: ...
+    def waves(self, orders: Sequence[int], spin: float) -> _Waves: ...
     def standing_spin(self, order: int) -> float | None: ...
-    def steady_response(self, spin: float, load_re: _Floats, load_im: _Floats) -> dict[str, Any]: ...
+    def steady_response(self, spin: float, load_re: _Floats, load_im: _Floats) -> _SteadyResponse: ...
     def simulate(
         self,
         spin: float,
@@ -193,7 +230,7 @@ class RotatingRing:
         load_re: _Floats,
         load_im: _Floats,
         load_ramp: float,
-    ) -> dict[str, Any]: ...
+    ) -> _RotatingRun: ...
 
 @final
 class LiveRing:
