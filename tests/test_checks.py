@@ -51,6 +51,7 @@ def test_every_check_takes_the_value_then_its_name() -> None:
         (lambda v: _checks.real_number(v, "dt"), None, "dt must be a number, got None"),
         (lambda v: _checks.flag(v, "radial_only"), 0, "radial_only must be True or False, got 0"),
         (lambda v: _checks.positive(v, "fs"), -1.0, "fs must be positive and finite"),
+        (lambda v: _checks.positive(v, "fs"), True, "fs must be a positive number, not bool"),
     ],
 )
 def test_each_refusal_names_the_argument(

@@ -59,6 +59,7 @@ def positive(value: object, name: str) -> float:
         ...
         tyre_ring.errors.InvalidParameterError: fs_hz must be positive and finite, got 0
     """
+    not_bool(value, name, "a positive number")  # float(True) would be 1.0
     try:
         v = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError) as exc:
