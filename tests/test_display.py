@@ -330,7 +330,7 @@ def test_an_identification_prints_its_orders_stiffnesses_and_alternatives() -> N
     from dataclasses import fields
 
     from tyre_ring import paper
-    from tyre_ring.frf_fit import RecordsIdentification
+    from tyre_ring.identify import RecordsIdentification
 
     fit = tr.identify(
         paper.MEASURED_PEAKS_HZ, paper.TABLE1_DIAMETER_M, delay=paper.IDENTIFICATION_HALF_DELAY_S

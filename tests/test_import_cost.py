@@ -31,6 +31,6 @@ def test_the_lazy_names_still_work() -> None:
         "import tyre_ring as tr\n"
         "assert tr.signal.__name__ == 'tyre_ring.signal' and tr.measure.__name__ == 'tyre_ring.measure'\n"
         "from tyre_ring import identify_records, RecordsIdentification, signal\n"
-        "assert identify_records.__module__ == 'tyre_ring.frf_fit'"
+        "assert identify_records.__module__ == 'tyre_ring.identify.records'"
     )
     assert "scipy" in heavy  # loaded now, on use

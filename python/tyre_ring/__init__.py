@@ -87,7 +87,7 @@ if TYPE_CHECKING:
     from . import animate as animate
     from . import measure, signal
     from . import plot as plot
-    from .frf_fit import RecordsIdentification, identify_records
+    from .identify.records import RecordsIdentification, identify_records
 
 #: Loaded on first use, so that `import tyre_ring` stays light (no scipy, matplotlib or xarray):
 #: name -> (module, attribute or None for the module itself).
@@ -96,8 +96,8 @@ _LAZY = {
     "measure": (".measure", None),
     "plot": (".plot", None),
     "animate": (".animate", None),
-    "identify_records": (".frf_fit", "identify_records"),
-    "RecordsIdentification": (".frf_fit", "RecordsIdentification"),
+    "identify_records": (".identify.records", "identify_records"),
+    "RecordsIdentification": (".identify.records", "RecordsIdentification"),
 }
 
 

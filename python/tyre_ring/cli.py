@@ -347,7 +347,7 @@ def _identify_records(args: argparse.Namespace) -> int:
             raise UsageError(
                 f"{name} applies to --freqs-hz: with --records the delay, orders and mass come from the files"
             )
-    from .frf_fit import identify_records  # here: the other commands start without scipy
+    from .identify.records import identify_records  # here: the other commands start without scipy
 
     plot_path = _output(args.plot, (".png", ".pdf", ".svg"), "--plot")
     recs = [read_records(path) for path in args.records]

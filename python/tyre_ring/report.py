@@ -32,8 +32,8 @@ from matplotlib.figure import Figure
 from . import animate, paper, plot
 from ._core import __version__
 from .errors import InvalidParameterError
-from .frf_fit import identify_records
 from .identify import Identification, identify
+from .identify.records import identify_records
 from .measure import virtual_measurement
 from .modal import critical_speed, modes, resolved_orders, wave_speed_table
 from .model import Tyre, presets

@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 
 from .. import signal as sig
 from ..errors import InvalidParameterError
-from ..frf_fit import RecordsIdentification
+from ..identify.records import RecordsIdentification
 from ..io import Records
 from ..modal import modes
 from ..model import Tyre

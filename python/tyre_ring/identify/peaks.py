@@ -1,4 +1,4 @@
-"""Identify a ring tyre from measured eigenfrequencies and, optionally, the hammer-hit delay.
+"""The peaks path: a ring tyre from measured eigenfrequencies and, optionally, the hammer-hit delay.
 
 The paper's method: "vary the parameters of the simulated model until the calculated time delay and
 frequencies converge on the really measured values". For the uniform ring without bending each order is
@@ -20,12 +20,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from ._display import Cell, Field, fields_html, fields_text, html_table, short_list, text_table
-from .dispersion import order_damping, order_frequency_hz, order_stiffness, sin2
-from .errors import InvalidParameterError
-from .modal import critical_speed
-from .model import Tyre
-from .simulate import Hammer, TyreBatch, simulate_batch
+from .._display import Cell, Field, fields_html, fields_text, html_table, short_list, text_table
+from ..dispersion import order_damping, order_frequency_hz, order_stiffness, sin2
+from ..errors import InvalidParameterError
+from ..modal import critical_speed
+from ..model import Tyre
+from ..simulate import Hammer
+from .delay import simulated_half_delays
 
 __all__ = ["Candidate", "Identification", "identify"]
 
@@ -441,7 +442,7 @@ def identify(
 
     tyres = [tyre_of(a, b) for _, a, b, _, _ in fits]
     if delay is not None:
-        half = _half_delays(tyres, 3.0 * delay, threads)
+        half = simulated_half_delays(tyres, Hammer(), 3.0 * delay, threads=threads)
     else:
         half = np.full(len(tyres), np.nan)
 
@@ -528,16 +529,6 @@ def _order_damping_ratios(tyre: Tyre, orders: Sequence[int]) -> FloatArray:
     )
     c = order_damping(tyre.uniform_value("d_f"), tyre.uniform_value("d_n"), o, tyre.n_elements)
     return np.asarray(c / (2.0 * np.sqrt(m * stiffness)), dtype=np.float64)
-
-
-def _half_delays(tyres: list[Tyre], duration: float, threads: int | None) -> FloatArray:
-    """The simulated hit-to-opposite delay of each tyre: one batched kernel run of ideal hammer hits."""
-    batch = TyreBatch.from_tyres(tyres)
-    sensors = [tyres[0].n_elements // 2]
-    run = simulate_batch(
-        batch, Hammer(), duration=duration, sensors=sensors, record_every=10**9, threads=threads
-    )
-    return np.asarray(run.half_delay, dtype=np.float64)
 
 
 def _with_damping(tyre: Tyre, orders: npt.NDArray[np.int64], zeta: FloatArray) -> Tyre:

@@ -1,0 +1,607 @@
+"""The records path: a ring tyre from its hammer-test records, the ring's closed-form FRF fitted to the
+measured ones.
+
+The paper's loop (Semsey 1992: "vary the parameters of the simulated model until the calculated time
+delay and frequencies converge on the really measured values") from a file to a tyre, without a person
+picking numbers in between:
+
+1. **FRFs.** Each file is one hit: a force channel and accelerometers at known elements. The H1
+   accelerance of every response channel is :func:`tyre_ring.signal.frf` of the force-windowed hit
+   (rectangular window otherwise, no zero padding, so the bins are independent).
+2. **Starts.** The peaks of the channels' summed FRF magnitude give measured eigenfrequencies; the
+   frequency-only assignment search of :func:`tyre_ring.identify` ranks order assignments
+   (with the measured half delay) and each good one is a start.
+3. **The fit.** ``scipy.optimize.least_squares`` over S_f/m, S_n/m, D_f/m, D_n/m, the mass scale 1/m
+   (and S_b/m, see below) against the measured complex FRFs of every channel of every file, in a band
+   round the modes, with the uniform ring's closed form (:func:`tyre_ring.dispersion.ring_frf`: all
+   orders 0..N/2 at the sensors' angles from the hit). A hammer record stops before the tyre has rung
+   out (0.25-0.5 s against decay times of 0.1-0.5 s), so the measured H1 is that of a truncated
+   response; the model subtracts the exact spectrum of the part after the record's end (each order's
+   free decay from the measured force: :mod:`tyre_ring.identify.model`), so the fit is exact for a ring and no
+   exponential window (which would smear close orders) is needed. Each file's channels are weighted
+   by their noise (the rms of a first fit's residual). The measured half delay enters as one more
+   residual, (model − measured)/uncertainty, the model's being the kernel's own detector on a hammer
+   run of the candidate tyre (one batched run for the derivatives). Bending S_b is added when it
+   lowers the residual beyond chance (an F-test at 1 %).
+4. **Which start wins.** The candidates' costs (χ² of the FRFs and the delay) are compared; others
+   within the noise (Δχ² < :data:`AMBIGUITY_CHI2`) with a critical speed more than 10 % off are
+   alternatives and make the answer ambiguous.
+5. **The orders from the sensor pattern.** With the fitted poles, each mode's complex residue at each
+   sensor is a linear least-squares fit (LSFD) of the data; its MAC against the model's shape
+   cos(n(θ − θ_hit)) says which order the pattern shows, and the orders that the arrangement cannot
+   tell apart (aliases: sensors at 0°, 45°, 90°, 180° see n, 8 − n and n + 8 alike) are listed with a
+   sensor position that would.
+
+The stages live beside this module: :mod:`~tyre_ring.identify.prepare` (1 and the peaks of 2),
+:mod:`~tyre_ring.identify.model` and :mod:`~tyre_ring.identify.solve` (3),
+:mod:`~tyre_ring.identify.orders` (5); this module holds the results, the starts and step 4.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+from scipy import stats
+
+from ..dispersion import ComplexArray, FloatArray, FrfQuantity, order_frequency_hz, order_weights, sin2
+from ..errors import InvalidParameterError
+from ..modal import critical_speed
+from ..signal import HitQuality
+from .model import FitParams, _model, _order_frequencies_hz, _tyre_of
+from .orders import ALIAS_MAC, _alias_groups, _classes, _lsfd_shapes, _mac, _match_orders, _suggest
+from .peaks import Candidate, Identification, identify
+from .prepare import _as_records_list, _check_length, _hits_half_delay, _peaks_hz, _prepare
+from .solve import (
+    _covariance,
+    _Fit,
+    _model_half_delays,
+    _Problem,
+    _refit,
+    _solve,
+    _speed_and_error,
+    _vp_gain,
+    _weights_for,
+)
+
+__all__ = [
+    "AMBIGUITY_CHI2",
+    "HitFit",
+    "ModeEvidence",
+    "RecordsIdentification",
+    "identify_records",
+]
+
+#: Candidates whose χ² lies within this of the best one's are as good as the data can tell (5 σ).
+AMBIGUITY_CHI2 = 25.0
+#: An alternative makes the answer ambiguous when its critical speed differs by more than this.
+AMBIGUITY_SPEED = 0.1
+#: Bending is kept when its F-test p-value is below this.
+BENDING_P_VALUE = 0.01
+
+# the starts and the band (identify_records' Notes)
+#: Records are sampled at this many times their anti-alias filter's cut-off ...
+ANTI_ALIAS_OVERSAMPLING = 2.56
+#: ... and this fraction of that cut-off is the top of the fitted band (the filter rolls off above).
+USABLE_BAND = 0.8
+#: The frequency-only assignment search runs on at most this many of the clearest peaks ...
+START_PEAKS = 6
+#: ... with this frequency tolerance, Hz ...
+START_TOLERANCE_HZ = 5.0
+#: ... and a delay tolerance of this many standard uncertainties of the measured delay ...
+START_DELAY_SIGMAS = 3.0
+#: ... but at least this, s.
+START_DELAY_TOLERANCE_S = 1e-3
+#: The starts' damping ratio where no peak's half-power width gives one ...
+START_DAMPING_RATIO = 0.02
+#: ... and the range the peaks' median ratio is held to.
+START_DAMPING_RANGE = (0.003, 0.1)
+#: The fitted band runs from this fraction of the lowest peak ...
+BAND_BELOW = 0.6
+#: ... to this factor above the highest order any start puts below the band's top.
+BAND_ABOVE = 1.1
+#: Every start gets this many evaluations of the unweighted fit ...
+FIRST_PASS_EVALUATIONS = 12
+#: ... and this many of the best go on to convergence.
+FIRST_PASS_KEEP = 3
+#: The fit with bending starts from S_b/m = this fraction of S_n/m where the peaks do not give one.
+BENDING_START = 1e-3
+
+
+# --------------------------------------------------------------------------------------------------
+# results
+# --------------------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class HitFit:
+    """One hammer hit (one file): its measured FRFs and the fitted model's, in the fitted band.
+
+    Attributes:
+        source: the file (or "records").
+        hit_element: the element hit. sensor_elements: the element of each response channel.
+        names: the response channels' names. quantity: what the FRFs relate to the force.
+        frequency_hz: (n_freq,) the fitted band's bins, Hz.
+        measured: (n_freq, n_channels) H1 of the record, e.g. (m/s²)/N.
+        model: (n_freq, n_channels) the fitted model's H1 of the same truncated record.
+        noise: (n_channels,) the rms residual of each channel (its weight in the fit is 1/noise).
+        half_delay: measured arrival at the point opposite the hit, s (NaN without a sensor there).
+        half_delay_uncertainty: its standard uncertainty, s.
+        pulse_s: the hammer pulse duration estimated from the force record, s.
+        quality: the hit's check (:func:`tyre_ring.signal.hit_quality`: clipped, double hit).
+
+    Example (a small ring, a noiseless virtual hit):
+        >>> import tyre_ring as tr
+        >>> truth = tr.Tyre(n_elements=24, diameter=0.6, mass=0.15, s_f=0.15 * 2.5e5, s_n=0.15 * 5e5,
+        ...                 d_f=3.0, d_n=0.1)
+        >>> run = tr.simulate(truth, tr.Hammer(duration=3e-4), duration=0.25, integrator="exact",
+        ...                   sensors=[0, 3, 6, 12])
+        >>> fit = tr.identify_records(tr.measure.virtual_measurement(run, 4096.0, pretrigger_s=0.01),
+        ...                           diameter=0.6)
+        >>> hit = fit.hits[0]
+        >>> hit.hit_element, hit.sensor_elements, hit.measured.shape == hit.model.shape
+        (0, (0, 3, 6, 12), True)
+    """
+
+    source: str
+    hit_element: int
+    sensor_elements: tuple[int, ...]
+    names: tuple[str, ...]
+    quantity: FrfQuantity
+    frequency_hz: FloatArray
+    measured: ComplexArray
+    model: ComplexArray
+    noise: FloatArray
+    half_delay: float
+    half_delay_uncertainty: float
+    pulse_s: float
+    quality: HitQuality
+
+
+@dataclass(frozen=True, eq=False)
+class ModeEvidence:
+    """What the records show of one mode of the identified tyre.
+
+    Attributes:
+        order: the order the fit gives the peak.
+        frequency_hz: the measured peak, Hz. model_frequency_hz: the model's undamped ω_n/2π, Hz.
+        damping_ratio: the model's ζ_n.
+        shape: (n_channels_total,) complex residue of the mode at every channel of every hit (LSFD),
+            scaled so that the model's is cos(n(θ − θ_hit)).
+        angles: (n_channels_total,) the channels' angles from their hit, rad.
+        mac: MAC of ``shape`` against the model's shape of ``order`` (NaN if the mode is not seen).
+        pattern_order: the order whose shape fits ``shape`` best (the lowest of its aliases).
+        aliases: other orders (0..N/2) whose shapes the arrangement cannot tell from ``order``'s.
+
+    Example (a small ring, a noiseless virtual hit: the clearest mode's measured shape is the model's):
+        >>> import tyre_ring as tr
+        >>> truth = tr.Tyre(n_elements=24, diameter=0.6, mass=0.15, s_f=0.15 * 2.5e5, s_n=0.15 * 5e5,
+        ...                 d_f=3.0, d_n=0.1)
+        >>> run = tr.simulate(truth, tr.Hammer(duration=3e-4), duration=0.25, integrator="exact",
+        ...                   sensors=[0, 3, 6, 12])
+        >>> fit = tr.identify_records(tr.measure.virtual_measurement(run, 4096.0, pretrigger_s=0.01),
+        ...                           diameter=0.6)
+        >>> clearest = max(fit.modes, key=lambda m: m.mac)
+        >>> clearest.mac > 0.9, clearest.order in fit.orders
+        (True, True)
+    """
+
+    order: int
+    frequency_hz: float
+    model_frequency_hz: float
+    damping_ratio: float
+    shape: ComplexArray
+    angles: FloatArray
+    mac: float
+    pattern_order: int
+    aliases: tuple[int, ...]
+
+
+@dataclass(frozen=True, eq=False, repr=False)  # the summary of Identification
+class RecordsIdentification(Identification):
+    """:class:`~tyre_ring.identify.Identification` from hammer-test records, with the evidence.
+
+    Attributes (beyond the base class):
+        hits: the measured and fitted FRFs of each hit.
+        modes: the modes the records show, with their shapes and pattern orders.
+        bending_p_value: the F-test p-value of adding S_b (NaN if bending was not tried).
+        suggested_elements: sensor elements (from the hit) that would tell the aliased orders apart.
+
+    Example (a small ring, a noiseless virtual hit):
+        >>> import tyre_ring as tr
+        >>> truth = tr.Tyre(n_elements=24, diameter=0.6, mass=0.15, s_f=0.15 * 2.5e5, s_n=0.15 * 5e5,
+        ...                 d_f=3.0, d_n=0.1)
+        >>> run = tr.simulate(truth, tr.Hammer(duration=3e-4), duration=0.25, integrator="exact",
+        ...                   sensors=[0, 3, 6, 12])
+        >>> fit = tr.identify_records(tr.measure.virtual_measurement(run, 4096.0, pretrigger_s=0.01),
+        ...                           diameter=0.6)
+        >>> isinstance(fit, tr.Identification), abs(fit.s_n_per_mass / 5e5 - 1) < 0.01, len(fit.hits)
+        (True, True, 1)
+    """
+
+    hits: tuple[HitFit, ...] = ()
+    modes: tuple[ModeEvidence, ...] = ()
+    bending_p_value: float = math.nan
+    suggested_elements: tuple[int, ...] = ()
+
+    def to_json(self) -> dict[str, object]:
+        """JSON-ready keys of ``tyre-ring identify --records FILE --json``."""
+        out = super().to_json()
+
+        def num(x: float) -> float | None:
+            return None if not math.isfinite(x) else float(x)
+
+        out["bending_p_value"] = num(self.bending_p_value)
+        out["suggested_elements"] = list(self.suggested_elements)
+        out["modes"] = [
+            {
+                "order": m.order,
+                "frequency_hz": num(m.frequency_hz),
+                "model_frequency_hz": num(m.model_frequency_hz),
+                "damping_ratio": num(m.damping_ratio),
+                "mac": num(m.mac),
+                "pattern_order": m.pattern_order,
+                "aliases": list(m.aliases),
+            }
+            for m in self.modes
+        ]
+        out["files"] = [
+            {
+                "source": h.source,
+                "hit_element": h.hit_element,
+                "sensor_elements": list(h.sensor_elements),
+                "measured_half_delay_ms": num(1e3 * h.half_delay),
+                "pulse_ms": num(1e3 * h.pulse_s),
+                "clipped": h.quality.clipped,
+                "double_hit": h.quality.double_hit,
+                "hit_quality": h.quality.message,
+            }
+            for h in self.hits
+        ]
+        return out
+
+
+def identify_records(
+    records: Any,
+    diameter: float,
+    n_elements: int = 72,
+    *,
+    hit_element: int | None = None,
+    sensor_elements: Sequence[int] | None = None,
+    bending: bool | None = None,
+    fmax_hz: float | None = None,
+    threads: int | None = None,
+) -> RecordsIdentification:
+    """Identify a uniform ring tyre from hammer-test records: its stiffnesses, damping, mass, the order
+    of each measured mode and the critical speed (the module docstring gives the method).
+
+    Args:
+        records: :class:`tyre_ring.io.Records` of one hit (force and accelerometers), a file path,
+            or a list of them (several hits of one tyre, e.g. with the sensors moved: one fit).
+        diameter: tyre diameter D, m.
+        n_elements: N of the model.
+        hit_element, sensor_elements: the element hit and the element of each response channel (in
+            the records' order), where the records do not name them (``"element <i>"`` or UFF nodes).
+        bending: fit S_b (True), not (False), or when the data support it (None: an F-test).
+        fmax_hz: top of the fitted band, Hz (None: above the highest measured mode).
+        threads: kernel threads for the hammer runs of the half delay.
+
+    Returns:
+        :class:`RecordsIdentification`.
+
+    Notes:
+        The band and the starts are heuristics, named constants of this module. The band's top is
+        ``USABLE_BAND`` of the anti-alias cut-off (the sampling rate over ``ANTI_ALIAS_OVERSAMPLING``),
+        its bottom ``BAND_BELOW`` of the lowest peak; with ``fmax_hz`` None it ends ``BAND_ABOVE``
+        times above the highest order a start puts below that top. The frequency-only search
+        (:func:`tyre_ring.identify`) runs on the ``START_PEAKS`` clearest peaks with a tolerance of
+        ``START_TOLERANCE_HZ`` and of ``START_DELAY_SIGMAS`` standard uncertainties of the measured
+        delay (at least ``START_DELAY_TOLERANCE_S``). Each assignment it keeps is a start: its S_f/m
+        and S_n/m, D_f/m = 2ζ√(S_f/m) with ζ the peaks' median half-power ratio held to
+        ``START_DAMPING_RANGE`` (``START_DAMPING_RATIO`` where no peak gives one), D_n/m = 0, and 1/m
+        the best linear scale. Each start gets ``FIRST_PASS_EVALUATIONS`` evaluations of the
+        unweighted fit; the ``FIRST_PASS_KEEP`` best converge, then are refitted weighted by the
+        noise and with the delay (:func:`tyre_ring.identify.solve._refit`). The fit with bending
+        starts from the peaks' own S_b/m where a linear fit of ω_n² gives one, else
+        ``BENDING_START`` of S_n/m.
+
+    Example:
+        >>> import numpy as np, tyre_ring as tr
+        >>> truth = tr.Tyre(diameter=0.632, mass=0.05, s_f=0.05 * 3.1e5, s_n=0.05 * 5.4e6, d_f=1.0, d_n=0.025)
+        >>> run = tr.simulate(truth, tr.Hammer(duration=3e-4), duration=0.4, integrator="exact",
+        ...                   sensors=[0, 9, 18, 36])
+        >>> records = tr.measure.virtual_measurement(run, 8192.0, pretrigger_s=0.01)
+        >>> fit = tr.identify_records(records, diameter=0.632)
+        >>> round(fit.s_n_per_mass / 5.4e6, 3), fit.orders[:3]   # orders 0 and 1 merge in one peak
+        (1.0, (1, 2, 3))
+    """
+    if not (isinstance(diameter, int | float) and math.isfinite(diameter) and diameter > 0):
+        raise InvalidParameterError(f"diameter = {diameter!r} m must be a positive number")
+    if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 3:
+        raise InvalidParameterError(f"n_elements = {n_elements!r} must be an integer >= 3")
+    hits = [_prepare(r, n_elements, hit_element, sensor_elements) for r in _as_records_list(records)]
+    fs_min = min(h.fs for h in hits)
+    band_top = USABLE_BAND * fs_min / ANTI_ALIAS_OVERSAMPLING
+    peak_hz, peak_zeta = _peaks_hz(hits, band_top)
+    if peak_hz.size < 2:
+        raise InvalidParameterError(
+            f"{hits[0].source}: fewer than two modes stand out of the FRFs ({peak_hz.size} found): "
+            "no identification (is the hammer force recorded, the record long enough?)"
+        )
+    _check_length(hits, float(peak_hz[0]))
+
+    delay, delay_sigma = _hits_half_delay(hits)
+
+    # starts: the frequency-only assignment search on the clearest peaks
+    use = peak_hz[: min(peak_hz.size, START_PEAKS)]
+    seed = identify(
+        use,
+        diameter=float(diameter),
+        n_elements=n_elements,
+        delay=delay if math.isfinite(delay) else None,
+        tolerance_hz=START_TOLERANCE_HZ,
+        delay_tolerance=max(START_DELAY_SIGMAS * delay_sigma, START_DELAY_TOLERANCE_S)
+        if math.isfinite(delay)
+        else START_DELAY_TOLERANCE_S,  # not used without a delay
+        threads=threads,
+    )
+    starts = [(seed.orders, seed.s_f_per_mass, seed.s_n_per_mass)] + [
+        (c.orders, c.s_f_per_mass, c.s_n_per_mass) for c in seed.alternatives
+    ]
+    zeta0 = float(np.nanmedian(peak_zeta)) if np.any(np.isfinite(peak_zeta)) else START_DAMPING_RATIO
+    zeta0 = min(max(zeta0, START_DAMPING_RANGE[0]), START_DAMPING_RANGE[1])
+
+    # the band: from below the lowest peak to above the highest mode any start puts below the cut-off
+    top_start = max(float(order_frequency_hz(a0, b0, n_elements // 2, n_elements)) for _, a0, b0 in starts)
+    f_model_top = fmax_hz if fmax_hz is not None else min(band_top, BAND_ABOVE * top_start)
+    f_low = BAND_BELOW * float(peak_hz[0])
+    bands = [(h.frequency_hz >= f_low) & (h.frequency_hz <= f_model_top) for h in hits]
+    scale_w = [
+        np.full(len(h.sensor_elements), 1.0 / float(np.max(np.abs(h.h1[b]))))
+        for h, b in zip(hits, bands, strict=True)
+    ]
+    problem = _Problem(hits=hits, bands=bands, n_elements=n_elements, weights=scale_w)
+
+    # pass 1: every start, unweighted
+    first: list[_Fit] = []
+    for _, a0, b0 in starts:
+        p0 = FitParams(s_f=a0, s_n=b0, s_b=0.0, d_f=2.0 * zeta0 * math.sqrt(a0), d_n=0.0, inverse_mass=1.0)
+        p0 = replace(p0, inverse_mass=_vp_gain(problem, p0))
+        first.append(_solve(problem, p0, bending=False, max_nfev=FIRST_PASS_EVALUATIONS))
+    # the promising starts go on to convergence
+    first = sorted(first, key=lambda f: f.cost)[:FIRST_PASS_KEEP]
+    first = [_solve(problem, f.params, bending=False) for f in first]
+    best1 = min(first, key=lambda f: f.cost)
+    problem = replace(
+        problem, weights=_weights_for(problem, best1.params), delay=delay, delay_sigma=delay_sigma
+    )
+
+    # pass 2: weighted by the noise, with the delay (a linear surrogate of the kernel's half delay)
+    fits = [
+        _refit(problem, f.params, False, float(diameter), threads)
+        for f in sorted(first, key=lambda f: f.cost)
+    ]
+    fits.sort(key=lambda f: f.cost)
+    best = fits[0]
+    p_value = math.nan
+    if bending is not False:
+        start = _bending_start(best.params, peak_hz, n_elements, resolution=1.0 / hits[0].duration)
+        with_b = _refit(problem, start, True, float(diameter), threads)
+        dof = max(with_b.n_data - with_b.vector.size, 1)
+        f_stat = (best.frf_chi2 - with_b.frf_chi2) / max(with_b.frf_chi2 / dof, 1e-300)
+        p_value = float(stats.f.sf(max(f_stat, 0.0), 1, dof))
+        if bending or p_value < BENDING_P_VALUE:
+            best = with_b
+    return _assemble(problem, best, fits, peak_hz, float(diameter), p_value, delay, delay_sigma, threads)
+
+
+def _bending_start(p: FitParams, peak_hz: FloatArray, n_elements: int, resolution: float) -> FitParams:
+    """A start for the fit with bending: S_f/m, S_n/m and S_b/m by linear least squares on ω_n² of the
+    peaks the fit without bending has named (ω_n² = S_f/m + 4 S_n/m sin² + 16 S_b/m sin⁴), where that
+    gives all three positive; else the fit's own with S_b/m = ``BENDING_START`` of S_n/m."""
+    rows, orders = _match_orders(peak_hz, p, n_elements, resolution)
+    if len(orders) < 4:
+        return replace(p, s_b=BENDING_START * p.s_n)
+    s2 = sin2(orders, n_elements)
+    design = np.column_stack([np.ones_like(s2), 4.0 * s2, 16.0 * s2**2])
+    (s_f, s_n, s_b), *_ = np.linalg.lstsq(design, (2.0 * np.pi * peak_hz[rows]) ** 2, rcond=None)
+    if not (s_f > 0 and s_n > 0 and s_b > 0):
+        return replace(p, s_b=BENDING_START * p.s_n)
+    return replace(p, s_f=float(s_f), s_n=float(s_n), s_b=float(s_b))
+
+
+def _candidate(
+    problem: _Problem, fit: _Fit, peak_hz: FloatArray, diameter: float, half: float, resolution: float
+) -> Candidate:
+    rows, orders = _match_orders(peak_hz, fit.params, problem.n_elements, resolution)
+    f_model, _ = _order_frequencies_hz(fit.params, problem.n_elements)
+    residual = f_model[orders] - peak_hz[rows]
+    return Candidate(
+        orders=tuple(orders),
+        s_f_per_mass=fit.params.s_f,
+        s_n_per_mass=fit.params.s_n,
+        residual_hz=np.asarray(residual, dtype=np.float64),
+        rms_residual_hz=float(np.sqrt(np.mean(residual**2))) if residual.size else math.nan,
+        critical_speed=critical_speed(_tyre_of(fit.params, problem.n_elements, diameter)),
+        half_delay=half,
+        score=fit.cost,
+    )
+
+
+def _assemble(
+    problem: _Problem,
+    best: _Fit,
+    fits: list[_Fit],
+    peak_hz: FloatArray,
+    diameter: float,
+    p_value: float,
+    delay: float,
+    delay_sigma: float,
+    threads: int | None,
+) -> RecordsIdentification:
+    n_el = problem.n_elements
+    p = best.params
+    resolution = 1.0 / min(h.duration for h in problem.hits)
+    others = [f for f in fits if f is not best]
+    halves = _model_half_delays([p] + [f.params for f in others], problem.hits, n_el, diameter, threads)
+    cand = _candidate(problem, best, peak_hz, diameter, float(halves[0]), resolution)
+    alternatives: list[Candidate] = []
+    for f, t in zip(others, halves[1:], strict=True):
+        if f.cost - best.cost > AMBIGUITY_CHI2 * max(best.cost / max(best.n_data, 1), 1.0):
+            continue
+        c = _candidate(problem, f, peak_hz, diameter, float(t), resolution)
+        if c.orders == cand.orders or any(c.orders == a.orders for a in alternatives):
+            continue
+        alternatives.append(c)
+    ambiguous = any(abs(c.critical_speed / cand.critical_speed - 1.0) > AMBIGUITY_SPEED for c in alternatives)
+
+    rows, orders = _match_orders(peak_hz, p, n_el, resolution)
+    f_model, zeta = _order_frequencies_hz(p, n_el)
+    cov = _covariance(best)
+    err = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    v_cr, v_err = _speed_and_error(p, cov, best.bending, n_el, diameter)
+    names = FitParams.error_names(best.bending)
+    standard = {name: float(e) for name, e in zip(names, err, strict=True)}
+    standard["mass"] = float(err[FitParams.index("inverse_mass")] / p.inverse_mass**2)
+    standard.setdefault("s_b_per_mass", 0.0 if not best.bending else math.nan)
+    standard["critical_speed_kmh"] = 3.6 * v_err
+    standard.pop("inverse_mass")
+
+    # the sensor pattern of each measured mode
+    shapes, angles = _lsfd_shapes(problem, p, orders) if orders else (np.zeros((0, 0), complex), np.zeros(0))
+    alias_mac = _alias_groups(angles, n_el) if angles.size else np.zeros((0, 0))
+    all_orders, _ = order_weights(n_el)
+    phi = np.cos(np.outer(angles, all_orders))
+    evidence = []
+    aliased_pairs: set[tuple[int, int]] = set()
+    for k, (row, n) in enumerate(zip(rows, orders, strict=True)):
+        sh = shapes[k]
+        macs = np.array([_mac(sh, phi[:, j]) for j in range(all_orders.size)])
+        pattern = int(np.nanargmax(macs)) if np.any(np.isfinite(macs)) else n
+        aliases = tuple(int(j) for j in np.flatnonzero(alias_mac[n] > ALIAS_MAC) if j != n)
+        aliased_pairs.update((min(n, j), max(n, j)) for j in aliases if j <= max(orders))
+        evidence.append(
+            ModeEvidence(
+                order=int(n),
+                frequency_hz=float(peak_hz[row]),
+                model_frequency_hz=float(f_model[n]),
+                damping_ratio=float(zeta[n]),
+                shape=np.asarray(sh, dtype=np.complex128),
+                angles=angles,
+                mac=float(macs[n]),
+                pattern_order=pattern,
+                aliases=aliases,
+            )
+        )
+    suggested = _suggest(angles, sorted(aliased_pairs), n_el) if aliased_pairs else ()
+
+    hit_fits = []
+    rss = ref = 0.0
+    for hit, band, w in zip(problem.hits, problem.bands, problem.weights, strict=True):
+        model = _model(p, hit, band, n_el)
+        rss += float(np.sum(np.abs(hit.h1[band] - model) ** 2))
+        ref += float(np.sum(np.abs(hit.h1[band]) ** 2))
+        hit_fits.append(
+            HitFit(
+                source=hit.source,
+                hit_element=hit.hit_element,
+                sensor_elements=hit.sensor_elements,
+                names=hit.names,
+                quantity=hit.quantity,
+                frequency_hz=hit.frequency_hz[band],
+                measured=hit.h1[band],
+                model=model,
+                noise=1.0 / w,
+                half_delay=hit.half_delay,
+                half_delay_uncertainty=hit.half_delay_sigma,
+                pulse_s=hit.pulse_s,
+                quality=hit.quality,
+            )
+        )
+    fit_rms = math.sqrt(rss / ref) if ref > 0 else math.nan
+
+    top = max(float(h.frequency_hz[b][-1]) for h, b in zip(problem.hits, problem.bands, strict=True))
+    unexplained = [float(f) for i, f in enumerate(peak_hz) if i not in rows and f <= top]
+    band_hz = problem.hits[0].frequency_hz[problem.bands[0]]
+    parts = [
+        f"orders {list(orders)} from the FRFs of {sum(len(h.sensor_elements) for h in problem.hits)} "
+        f"channel(s) in {len(problem.hits)} file(s), {band_hz.size} bins "
+        f"{band_hz[0]:.0f}-{band_hz[-1]:.0f} Hz: "
+        f"rms residual {100 * fit_rms:.2g} % of the FRF",
+        f"critical speed {3.6 * v_cr:.1f} ± {3.6 * v_err:.2g} km/h (noise only)",
+    ]
+    if math.isfinite(delay):
+        parts.append(
+            f"half delay {1e3 * halves[0]:.2f} ms (model) against {1e3 * delay:.2f} ± "
+            f"{1e3 * delay_sigma:.2f} ms measured"
+            + (
+                ""
+                if best.delay_used
+                else f" (left out of the fit: the FRF-only fit's delay is {best.delay_z:+.1f} σ off; "
+                "check the front picker's arrival at the opposite sensor)"
+            )
+        )
+    else:
+        parts.append("no sensor opposite the hit (or at the hit): the half delay was not measured")
+    if math.isfinite(p_value):
+        parts.append(
+            f"bending S_b/m = {p.s_b:.4g} 1/s² (significant, p = {p_value:.2g})"
+            if best.bending
+            else f"bending not supported by the data (F-test p = {p_value:.2g})"
+        )
+    disagree = [m for m in evidence if m.pattern_order != m.order and m.pattern_order not in m.aliases]
+    if disagree:
+        parts.append(
+            "the sensor pattern points elsewhere for "
+            + ", ".join(
+                f"order {m.order} ({m.frequency_hz:.1f} Hz: pattern {m.pattern_order}, MAC {m.mac:.2f})"
+                for m in disagree
+            )
+        )
+    if aliased_pairs:
+        classes = ", ".join("{" + ", ".join(map(str, c)) + "}" for c in _classes(aliased_pairs))
+        elements = ", ".join(str((problem.hits[0].hit_element + e) % n_el) for e in suggested)
+        parts.append(
+            f"the arrangement cannot tell orders {classes} apart by their pattern (the frequencies do); "
+            f"a sensor at element(s) {elements} would"
+        )
+    for hit in problem.hits:
+        if not hit.quality.ok:
+            parts.append(f"{hit.source}: {hit.quality.message}")
+    if unexplained:
+        parts.append(
+            "peaks the model does not explain: " + ", ".join(f"{f:.1f}" for f in unexplained) + " Hz"
+        )
+    if ambiguous:
+        speeds = ", ".join(f"{c.critical_speed_kmh:.0f}" for c in alternatives)
+        parts.append(
+            f"AMBIGUOUS: {len(alternatives)} other assignment(s) fit within the noise with critical "
+            f"speeds {speeds} km/h"
+        )
+    tyre = _tyre_of(p, n_el, diameter, name="identified")
+    return RecordsIdentification(
+        tyre=tyre,
+        orders=tuple(int(o) for o in orders),
+        residual_hz=np.asarray(f_model[orders] - peak_hz[rows], dtype=np.float64),
+        s_f_per_mass=p.s_f,
+        s_n_per_mass=p.s_n,
+        uncertainty=(float(err[FitParams.index("s_f")]), float(err[FitParams.index("s_n")])),
+        critical_speed=v_cr,
+        half_delay=float(halves[0]),
+        alternatives=alternatives,
+        ambiguous=ambiguous,
+        message="; ".join(parts),
+        frequencies_hz=np.asarray(peak_hz[rows], dtype=np.float64),
+        model_frequencies_hz=np.asarray(f_model[orders], dtype=np.float64),
+        s_b_per_mass=p.s_b,
+        damping_ratios=np.asarray(zeta[orders], dtype=np.float64),
+        measured_half_delay=delay,
+        measured_half_delay_uncertainty=delay_sigma,
+        fit_rms=fit_rms,
+        standard_errors=standard,
+        hits=tuple(hit_fits),
+        modes=tuple(evidence),
+        bending_p_value=p_value,
+        suggested_elements=tuple(int(e) for e in suggested),
+    )
