@@ -6,7 +6,7 @@ runs the given pytest selection against each mutant in a scratch copy of ``pytho
 "caught" when the tests fail, "missed" when they pass, "timeout" past the time limit.
 
 Usage (from the repository root, with the project's venv):
-    python scripts/mutate_py.py python/tyre_ring/identify.py --functions _fit,_screen,identify \
+    python scripts/mutate_py.py python/tyre_ring/identify/peaks.py --functions _fit,_screen,identify \
         --sample 30 --seed 1 -- tests/test_identify.py
     python scripts/mutate_py.py FILE --only 3,17 -- TESTS...   # re-run chosen mutants
 """
@@ -79,7 +79,7 @@ def _mutate(tree: ast.Module, index: int) -> ast.Module:
 
 def main() -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument("module", type=Path, help="e.g. python/tyre_ring/identify.py")
+    ap.add_argument("module", type=Path, help="e.g. python/tyre_ring/identify/peaks.py")
     ap.add_argument("--functions", default="", help="comma-separated function names (default: all)")
     ap.add_argument("--sample", type=int, default=0, help="test this many random mutants (0: all)")
     ap.add_argument("--seed", type=int, default=1)
