@@ -158,6 +158,12 @@ def _solve(problem: _Problem, start: FitParams, bending: bool, max_nfev: int = 1
     )
 
 
+def _stiffness_indices(bending: bool) -> list[int]:
+    """The positions of S_f/m, S_n/m (and S_b/m with ``bending``) in the parameter vector: what the
+    half delay and the critical speed depend on."""
+    return [FitParams.index(name) for name in ("s_f", "s_n", "s_b") if bending or name != "s_b"]
+
+
 def _refit(problem: _Problem, start: FitParams, bending: bool, diameter: float, threads: int | None) -> _Fit:
     """The noise-weighted fit from ``start`` and, when the problem has a measured half delay that the
     FRF-only fit's model delay agrees with (within :data:`DELAY_CONSISTENCY` standard uncertainties),
@@ -169,7 +175,7 @@ def _refit(problem: _Problem, start: FitParams, bending: bool, diameter: float, 
         return fit
     p = fit.params
     v = p.vector(bending)
-    idx = [FitParams.index(name) for name in ("s_f", "s_n", "s_b") if bending or name != "s_b"]
+    idx = _stiffness_indices(bending)
     steps = [DELAY_PROBE_STEP * v[i] if v[i] > 0 else DELAY_PROBE_STEP * p.s_n for i in idx]
     probes = [p]
     for i, st in zip(idx, steps, strict=True):
@@ -247,7 +253,7 @@ def _speed_and_error(
 ) -> tuple[float, float]:
     """Critical speed, m/s, and its standard error from the parameters' covariance (delta method)."""
     v0 = critical_speed(_tyre_of(p, n_elements, diameter))
-    idx = [FitParams.index(name) for name in ("s_f", "s_n", "s_b") if bending or name != "s_b"]
+    idx = _stiffness_indices(bending)
     grad = np.zeros(cov.shape[0])
     for i in idx:
         step = 1e-6 * max(abs(p.vector(bending)[i]), 1.0)
