@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 from .. import signal as sig
 from .._typing import FloatArray
 from ..errors import InvalidParameterError
-from ..frf_fit import RecordsIdentification
+from ..identify.records import RecordsIdentification
 from ..io import Records
 from ..modal import modes
 from ..model import Tyre
