@@ -22,10 +22,7 @@ from typing import Literal, TypeAlias
 import numpy as np
 import numpy.typing as npt
 
-# NOTE: the two redundant aliases re-export the names for frf_fit.py, which imports them from here
-# until it takes them from _typing; then this is a plain import.
-from ._typing import ComplexArray as ComplexArray
-from ._typing import FloatArray as FloatArray
+from ._typing import ComplexArray, FloatArray
 from .errors import InvalidParameterError
 from .model import Tyre
 

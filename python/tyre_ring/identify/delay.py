@@ -11,12 +11,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-import numpy.typing as npt
 
+from .._typing import FloatArray
 from ..model import Tyre
 from ..simulate import Hammer, IntegratorName, TyreBatch, simulate_batch
-
-FloatArray = npt.NDArray[np.float64]
 
 
 def simulated_half_delays(

@@ -13,9 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from .._typing import ComplexArray, FloatArray
 from ..dispersion import (
-    ComplexArray,
-    FloatArray,
     order_damping,
     order_response,
     order_stiffness,

@@ -11,7 +11,8 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from ..dispersion import ComplexArray, FloatArray, order_weights
+from .._typing import ComplexArray, FloatArray
+from ..dispersion import order_weights
 from .model import FitParams, _model, _order_frequencies_hz, _shape_matrix
 from .solve import _Problem
 

@@ -20,7 +20,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from .._checks import integer
 from .._display import Cell, Field, fields_html, fields_text, html_table, short_list, text_table
+from .._typing import FloatArray
 from ..dispersion import order_damping, order_frequency_hz, order_stiffness, sin2
 from ..errors import InvalidParameterError
 from ..modal import critical_speed
@@ -29,8 +31,6 @@ from ..simulate import Hammer
 from .delay import simulated_half_delays
 
 __all__ = ["Candidate", "Identification", "identify"]
-
-FloatArray = npt.NDArray[np.float64]
 
 #: Default vibrating mass: 3.6 kg of belt and tread spread over the elements (the dynamics depend only
 #: on S_f/m and S_n/m, so the mass only scales the stiffness and damping reported).
@@ -385,8 +385,7 @@ def identify(
     f = _check_frequencies(frequencies_hz)
     if not (isinstance(diameter, int | float) and math.isfinite(diameter) and diameter > 0):
         raise InvalidParameterError(f"diameter = {diameter!r} m must be a positive number")
-    if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 3:
-        raise InvalidParameterError(f"n_elements = {n_elements!r} must be an integer >= 3")
+    n_elements = integer(n_elements, "n_elements", minimum=3)
     if delay is not None and not (isinstance(delay, int | float) and math.isfinite(delay) and delay > 0):
         raise InvalidParameterError(f"delay = {delay!r} s must be a positive number of seconds")
     m = DEFAULT_TOTAL_MASS / n_elements if mass is None else float(mass)

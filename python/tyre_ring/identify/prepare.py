@@ -18,7 +18,8 @@ from typing import Any
 import numpy as np
 import scipy.fft
 
-from ..dispersion import ComplexArray, FloatArray, FrfQuantity
+from .._typing import ComplexArray, FloatArray
+from ..dispersion import FrfQuantity
 from ..errors import InvalidParameterError
 from ..io import Record, Records, read_records
 from ..signal import (

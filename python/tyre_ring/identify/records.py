@@ -47,7 +47,9 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-from ..dispersion import ComplexArray, FloatArray, FrfQuantity, order_frequency_hz, order_weights, sin2
+from .._checks import integer
+from .._typing import ComplexArray, FloatArray
+from ..dispersion import FrfQuantity, order_frequency_hz, order_weights, sin2
 from ..errors import InvalidParameterError
 from ..modal import critical_speed
 from ..signal import HitQuality
@@ -318,8 +320,7 @@ def identify_records(
     """
     if not (isinstance(diameter, int | float) and math.isfinite(diameter) and diameter > 0):
         raise InvalidParameterError(f"diameter = {diameter!r} m must be a positive number")
-    if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 3:
-        raise InvalidParameterError(f"n_elements = {n_elements!r} must be an integer >= 3")
+    n_elements = integer(n_elements, "n_elements", minimum=3)
     hits = [_prepare(r, n_elements, hit_element, sensor_elements) for r in _as_records_list(records)]
     fs_min = min(h.fs for h in hits)
     band_top = USABLE_BAND * fs_min / ANTI_ALIAS_OVERSAMPLING

@@ -11,7 +11,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.optimize import least_squares
 
-from ..dispersion import FloatArray
+from .._typing import FloatArray
 from ..modal import critical_speed
 from ..simulate import Hammer
 from .delay import simulated_half_delays
