@@ -41,6 +41,7 @@ __all__ = [
     "ANTI_ALIAS_RATIO",
     "NOISE_MARGIN",
     "HammerFrequencies",
+    "frf_export",
     "hammer_force",
     "hammer_frequencies",
     "measure_frequency",
@@ -267,6 +268,102 @@ def virtual_measurement(
             force = force + rng.normal(0.0, force_noise, size=force.shape)
         records.append(Record("hammer force", t_out, force, unit="N", node=element))
     return Records(records, source="virtual measurement")
+
+
+def frf_export(
+    hits: Sequence[Records],
+    *,
+    force_window_s: float | None = None,
+    exp_window_end: float | None = None,
+    band_ratio: float = ANTI_ALIAS_RATIO,
+) -> Records:
+    """What a modal analyser exports from repeated hammer hits: H1 averaged over the hits, and the
+    coherence, one FRF record and one coherence record per response channel.
+
+    Each hit is the time records of one hit at the same point with the same sensors (as
+    :func:`virtual_measurement` or :func:`tyre_ring.io.read_records` give them): one force channel
+    and the accelerometers. The spectra are the whole records' (:func:`tyre_ring.signal.frf`,
+    ``method="transient"``), averaged over the hits, and kept up to fs / ``band_ratio`` (2.56: the
+    analysers' usable band).
+
+    Args:
+        hits: the hits' records, one :class:`~tyre_ring.io.Records` per hit (at least one; two or more
+            for a coherence that says anything).
+        force_window_s: half-width of the force window [s] (None: none).
+        exp_window_end: exponential window end value (None: none).
+        band_ratio: the kept band is 0..fs / band_ratio.
+
+    Returns:
+        :class:`~tyre_ring.io.Records`: ``kind="frf"`` records named after the response channels,
+        unit ``(U)/N``, ``node`` the response's, ``reference`` the force channel's name and
+        ``reference_node`` its node (the hit point); then ``kind="coherence"`` records named
+        ``"coherence <channel>"``.
+
+    Example:
+        >>> tyre = Tyre.preset("pirelli-175-70-r13")
+        >>> runs = [simulate(tyre, Hammer(element=0, impulse=1e-2, duration=3e-4), duration=0.25)]
+        >>> hits = [virtual_measurement(r, 2048.0, noise=0.01, seed=k) for k, r in enumerate(runs * 3)]
+        >>> export = frf_export(hits)
+        >>> export.kinds.count("frf"), export[0].reference_node, export[0].unit
+        (4, 0, '(m/s^2)/N')
+    """
+    from tyre_ring.signal import frf
+
+    if isinstance(hits, Records) or len(hits) == 0:
+        raise InvalidParameterError("hits must be a sequence of Records, one per hit (at least one)")
+    ratio = positive(band_ratio, "band_ratio")
+    first = hits[0]
+    forces = [r for r in first if r.is_force]
+    responses = [r for r in first if not r.is_force]
+    if len(forces) != 1 or not responses:
+        raise InvalidParameterError(
+            f"each hit needs one force channel and at least one response; the first has {len(forces)} "
+            f"force channel(s) and {len(responses)} response(s)"
+        )
+    names = [r.name for r in responses]
+    f_stack, x_stack = [], []
+    for k, recs in enumerate(hits):
+        if recs.names != first.names or set(recs.kinds) != {"time"} or not recs.can_stack():
+            raise InvalidParameterError(
+                f"hit {k}: its channels {list(recs.names)} must be time records on one time axis, the "
+                f"same channels as hit 0's {list(first.names)}"
+            )
+        if recs.fs_hz_or_none() != first.fs_hz_or_none() or len(recs[0]) != len(first[0]):
+            raise InvalidParameterError(f"hit {k}: sample rate or length differs from hit 0's")
+        f_stack.append(np.asarray(recs[forces[0].name].values, dtype=np.float64))
+        x_stack.append(np.stack([np.asarray(recs[n].values, dtype=np.float64) for n in names], axis=1))
+    fs = first.fs_hz
+    h = frf(
+        np.stack(f_stack),
+        np.stack(x_stack),
+        fs,
+        method="transient",
+        force_window_s=force_window_s,
+        exp_window_end=exp_window_end,
+        n_fft=len(first[0]),
+    )
+    keep = h.frequency_hz <= fs / ratio
+    f_hz = h.frequency_hz[keep]
+    h1 = np.asarray(h.h1).reshape(h.frequency_hz.size, -1)[keep]
+    coh = np.asarray(h.coherence).reshape(h.frequency_hz.size, -1)[keep]
+    force = forces[0]
+    out: list[Record] = []
+    for kind, data in (("frf", h1), ("coherence", coh)):
+        for j, r in enumerate(responses):
+            out.append(
+                Record(
+                    r.name if kind == "frf" else f"coherence {r.name}",
+                    f_hz,
+                    data[:, j],
+                    kind=kind,
+                    unit=f"({r.unit})/{force.unit}" if kind == "frf" else "",
+                    abscissa_unit="Hz",
+                    node=r.node,
+                    reference=force.name,
+                    reference_node=force.node,
+                )
+            )
+    return Records(out, source=f"FRF of {len(hits)} hit(s)")
 
 
 @dataclass(frozen=True, eq=False)

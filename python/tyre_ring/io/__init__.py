@@ -26,7 +26,9 @@ Formats (:func:`read_records` chooses by the file's content, not only its name):
   a channel, named after the key), else as channels sampled at ``fs_hz``.
 * **NPY**: one (n_times,) or (n_times, n_channels) array of time channels sampled at ``fs_hz``.
 * **UFF dataset 58 / 58b** (``.uff``, ``.unv``) through pyuff: every dataset 58 is one record; other
-  datasets (geometry, units, ...) are ignored; a file without any dataset 58 is refused.
+  datasets (geometry, units, ...) are ignored; a file without any dataset 58 is refused. An FRF's
+  reference node (where the hammer hit) is :attr:`Record.reference_node`; the node coordinates
+  (datasets 15 and 2411) are :func:`read_geometry`'s, which gives each node's angle round the ring.
 * **FRF text** (as the pyuff sample ``meas_point_*.txt``): one complex number per line in Python
   syntax ``(a+bj)``: one FRF record at ``f0_hz + k * df_hz`` (default 0, 1, 2, ... Hz), see
   :func:`read_frf_text`. :func:`read_records` recognises it by content.
@@ -40,6 +42,7 @@ from __future__ import annotations
 
 from ._formats import read_records, write_records
 from ._frf_text import read_frf_text
+from ._geometry import Geometry, read_geometry
 from ._records import KINDS, Record, Records, records_from_run
 from ._records import QUANTITY_UNITS as QUANTITY_UNITS
 from ._records import UFF_FUNCTION_KINDS as UFF_FUNCTION_KINDS
@@ -48,9 +51,11 @@ from ._records import PathLike as PathLike
 
 __all__ = [
     "KINDS",
+    "Geometry",
     "Record",
     "Records",
     "read_frf_text",
+    "read_geometry",
     "read_records",
     "records_from_run",
     "write_records",

@@ -83,6 +83,8 @@ class Record:
         abscissa_unit: ``"s"``, ``"Hz"`` or ``"sample"``.
         node: measurement point (UFF response node; the ring element for simulated records).
         reference: name of the reference (input) channel of an FRF or cross function.
+        reference_node: the reference's measurement point (UFF reference node: where the hammer hit
+            for an FRF), None when unknown.
 
     Both may be given as any 1-D sequence of finite numbers; the stored arrays are read-only copies.
 
@@ -104,6 +106,7 @@ class Record:
     abscissa_unit: str = "s"
     node: int | None = None
     reference: str = ""
+    reference_node: int | None = None
     _step: float | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -162,6 +165,7 @@ class Record:
         parts += [self.unit] if self.unit else []
         parts += [f"node {self.node}"] if self.node is not None else []
         parts += [f"reference {self.reference!r}"] if self.reference else []
+        parts += [f"reference node {self.reference_node}"] if self.reference_node is not None else []
         return f"Record({self.name!r}: {', '.join(parts)})"
 
     @property

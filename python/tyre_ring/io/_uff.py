@@ -95,6 +95,10 @@ def _uff_to_record(d: dict[str, Any]) -> Record:
             values = values.real
     ref = _clean_label(d.get("ref_ent_name", ""))
     rsp_node = d.get("rsp_node")
+    ref_node = d.get("ref_node")
+    # node 0 is "none" in most exports but element 0 in ours, which always name the reference
+    known = ref_node is not None and (int(ref_node) > 0 or bool(ref)) and kind != "time"
+    ref_node = int(ref_node) if known and ref_node is not None else None
     return Record(
         name,
         np.asarray(d["x"], dtype=np.float64),
@@ -104,6 +108,7 @@ def _uff_to_record(d: dict[str, Any]) -> Record:
         abscissa_unit=ab_unit,
         node=int(rsp_node) if rsp_node is not None else None,
         reference=ref,
+        reference_node=ref_node,
     )
 
 
@@ -138,7 +143,7 @@ def _write_uff(p: Path, recs: Records, binary: bool) -> None:
             "rsp_node": int(r.node) if r.node is not None else 0,
             "rsp_dir": 0,
             "ref_ent_name": _ascii(r.reference[:10], 10, "reference", p) if r.reference else "NONE",
-            "ref_node": 0,
+            "ref_node": int(r.reference_node) if r.reference_node is not None else 0,
             "ref_dir": 0,
             "abscissa_spacing": 1 if even else 0,
             "abscissa_min": float(r.abscissa[0]),
