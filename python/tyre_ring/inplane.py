@@ -25,7 +25,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from .dispersion import ComplexArray, FloatArray, FrfQuantity
+from ._typing import ComplexArray, FloatArray
+from .dispersion import FrfQuantity
 from .errors import InvalidParameterError
 
 if TYPE_CHECKING:

@@ -9,10 +9,11 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from tyre_ring._typing import FloatArray
 from tyre_ring.errors import InvalidParameterError
 
 from ._files import _fail
-from ._records import FloatArray, PathLike
+from ._records import PathLike
 
 _GEOMETRY_SETS = (15, 2411)
 
