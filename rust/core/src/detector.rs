@@ -55,6 +55,17 @@ pub struct FrontSummary {
     pub half_delay: f64,
 }
 
+impl FrontSummary {
+    /// No front: what a run without a hammer (or with its detector not run) reports.
+    pub fn none(n_sensors: usize) -> FrontSummary {
+        FrontSummary {
+            arrival_time: vec![f64::NAN; n_sensors],
+            front_speed: f64::NAN,
+            half_delay: f64::NAN,
+        }
+    }
+}
+
 impl FrontDetector {
     pub fn new(ring: &Ring, hit: usize, sensors: &[usize], fraction: f64) -> FrontDetector {
         let tracked = tracked_elements(ring.n(), hit, sensors);

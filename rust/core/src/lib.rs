@@ -16,7 +16,6 @@ pub mod lanes;
 pub mod live;
 pub mod memory;
 pub mod modal;
-pub mod modal_lanes;
 pub mod ring;
 pub mod rolling;
 pub mod rotating;

@@ -14,7 +14,7 @@ use crate::forcing::Forcing;
 use crate::integrator::Integrator;
 use crate::ring::Ring;
 use crate::rolling::{MovingLoad, RoadState};
-use crate::simulate::{check_health, displacement_bound, HEALTH_EVERY};
+use crate::simulate::health::{check_health, displacement_bound, RING_HEALTH_EVERY};
 use crate::stability::{check_step, default_dt};
 use crate::stepper::Stepper;
 
@@ -290,7 +290,7 @@ impl LiveRing {
             };
             let mut forcings = Forcings::new(ring, hit_clock, load.as_ref());
             for j in 0..n {
-                if *k % HEALTH_EVERY == 0 || j == 0 {
+                if *k % RING_HEALTH_EVERY == 0 || j == 0 {
                     health(stepper, *k)?;
                 }
                 let f = forcings.at(ring, stepper, *k, dt, combined);
