@@ -9,10 +9,10 @@ import numpy.typing as npt
 __all__ = [
     "BatchOutput",
     "Excitation",
-    "LiveRing",
     "Ring",
     "RingBatch",
     "RotatingRing",
+    "Stepper",
     "_Contact",
     "_FrontDetection",
     "_Integrator",
@@ -196,7 +196,7 @@ class RotatingRing:
     ) -> dict[str, Any]: ...
 
 @final
-class LiveRing:
+class Stepper:
     def __new__(
         cls,
         ring: Ring,
@@ -205,7 +205,7 @@ class LiveRing:
         sensors: Sequence[int] | None,
         front_fraction: float,
         allow_unstable: bool,
-    ) -> LiveRing: ...
+    ) -> Stepper: ...
     def step(self, n: int) -> None: ...
     def state(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
     def acceleration(self) -> npt.NDArray[np.float64]: ...

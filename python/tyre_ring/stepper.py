@@ -4,7 +4,7 @@
 it, start an eigenmode, put the rolling road on or take it off, change the tyre, and read the
 wave-front timer of the last hit. Each step is the one :func:`tyre_ring.simulate` makes, so a
 stepper hit at rest and stepped n times gives the same bits as ``simulate`` of that hammer for
-n·dt (tests/test_live.py). Useful beyond the live viewer, e.g. to co-simulate the tyre with a
+n·dt (tests/test_stepper.py). Useful beyond the live viewer, e.g. to co-simulate the tyre with a
 vehicle model that advances it step by step.
 """
 
@@ -138,7 +138,7 @@ class Stepper:
             )
         sensor_list = None if sensors is None else [whole_number("sensor", s) for s in sensors]
         self._tyre = tyre
-        self._ring = _core.LiveRing(
+        self._kernel = _core.Stepper(
             tyre.ring,
             integrator,
             None if dt is None else real_number("dt", dt),
@@ -154,32 +154,32 @@ class Stepper:
 
     @property
     def integrator(self) -> str:
-        return self._ring.integrator
+        return self._kernel.integrator
 
     @property
     def dt(self) -> float:
         """The time step, s."""
-        return self._ring.dt
+        return self._kernel.dt
 
     @property
     def stability_limit(self) -> float:
         """The integrator's largest stable step for this tyre (and load), s."""
-        return self._ring.stability_limit
+        return self._kernel.stability_limit
 
     @property
     def time(self) -> float:
         """Time since the start or the last :meth:`reset`, s."""
-        return self._ring.time
+        return self._kernel.time
 
     @property
     def steps(self) -> int:
         """Steps made since the start or the last :meth:`reset`."""
-        return self._ring.steps
+        return self._kernel.steps
 
     # ---- the state ----------------------------------------------------------------------------
     def state(self) -> tuple[FloatArray, FloatArray]:
         """(displacement m, velocity m/s) of every element: new arrays, one copy each."""
-        return self._ring.state()
+        return self._kernel.state()
 
     @property
     def x(self) -> FloatArray:
@@ -194,7 +194,7 @@ class Stepper:
     @property
     def a(self) -> FloatArray:
         """Acceleration of every element under the forces acting now, m/s²: a new array."""
-        return self._ring.acceleration()
+        return self._kernel.acceleration()
 
     # ---- driving it ---------------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
@@ -204,20 +204,20 @@ class Stepper:
             DivergenceError: the state stopped being finite or grew beyond what the energy put in
                 can explain (only above the stability limit): :meth:`reset` it.
         """
-        self._ring.step(whole_number("step count", n))
+        self._kernel.step(whole_number("step count", n))
 
     def hit(self, element: int, impulse: float = 1e-2, duration: float = 0.0) -> None:
         """Hit ``element`` with ``impulse`` N·s on top of whatever moves (positive outward; a blow on
         the tread is negative). ``duration`` 0 s is an ideal impulse, > 0 a half-sine pulse of that
         length. The wave-front timer starts again from this hit."""
         hammer = Hammer(element, impulse, duration)  # checks the values as simulate does
-        self._ring.hit(hammer.element, hammer.impulse, hammer.duration)
+        self._kernel.hit(hammer.element, hammer.impulse, hammer.duration)
 
     def start_mode(self, order: int, amplitude: float = 1e-3, phase: float = 0.0) -> None:
         """Start from rest in x_i = amplitude·cos(order·θ_i − phase) (m, rad): the eigenmode of
         that order on a uniform tyre. A load that is on stays on."""
         mode = ModeShape(order, amplitude, phase)
-        self._ring.start_mode(mode.order, mode.amplitude, mode.phase)
+        self._kernel.start_mode(mode.order, mode.amplitude, mode.phase)
 
     def set_load(
         self,
@@ -257,16 +257,16 @@ class Stepper:
             load_ramp=load_ramp,
             speed_ramp=speed_ramp,
         )
-        self._ring.set_load(moving._to_core(self._tyre))
+        self._kernel.set_load(moving._to_core(self._tyre))
 
     def clear_load(self) -> None:
         """Take the road off."""
-        self._ring.clear_load()
+        self._kernel.clear_load()
 
     @property
     def road(self) -> Road | None:
         """The moving load now, or None."""
-        r = self._ring.road()
+        r = self._kernel.road()
         return None if r is None else Road(*r)
 
     def set_tyre(self, tyre: Tyre, dt: float | None = None) -> None:
@@ -279,26 +279,26 @@ class Stepper:
         """
         if not isinstance(tyre, Tyre):
             raise InvalidParameterError(f"tyre must be a Tyre, got {type(tyre).__name__}")
-        self._ring.set_ring(tyre.ring, None if dt is None else real_number("dt", dt))
+        self._kernel.set_ring(tyre.ring, None if dt is None else real_number("dt", dt))
         self._tyre = tyre
 
     def reset(self) -> None:
         """Back to rest: no hit, no load, the clock at 0 (the tyre and step stay)."""
-        self._ring.reset()
+        self._kernel.reset()
 
     # ---- the wave-front timer -----------------------------------------------------------------
     @property
     def front(self) -> Front | None:
         """The last hit's wave front so far, or None before any hit (and after a mode start)."""
-        f = self._ring.front()
-        hit = self._ring.last_hit()
+        f = self._kernel.front()
+        hit = self._kernel.last_hit()
         if f is None or hit is None:
             return None
         arrival, half_delay, front_speed = f
         return Front(
             element=hit[0],
             since=hit[1],
-            sensors=tuple(self._ring.sensors),
+            sensors=tuple(self._kernel.sensors),
             arrival_time=arrival,
             half_delay=half_delay,
             front_speed=front_speed,

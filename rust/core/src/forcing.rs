@@ -5,8 +5,8 @@
 
 use crate::excitation::Excitation;
 use crate::ring::Ring;
+use crate::ring_integrator::RingIntegrator;
 use crate::rolling::{Contact, MovingLoad, RoadState};
-use crate::stepper::Stepper;
 
 /// The per-step forcing of one ring by one excitation.
 pub(crate) struct Forcing<'e> {
@@ -38,8 +38,8 @@ impl<'e> Forcing<'e> {
         }
     }
 
-    /// The force at time t on the stepper's current state.
-    pub fn at(&mut self, ring: &Ring, stepper: &Stepper<'_>, t: f64) -> Now<'_> {
+    /// The force at time t on the integration's current state.
+    pub fn at(&mut self, ring: &Ring, integration: &RingIntegrator<'_>, t: f64) -> Now<'_> {
         let n = ring.n();
         let road = self.load.map(|l| l.road(ring, t));
         let mut normal_force = f64::NAN;
@@ -48,7 +48,7 @@ impl<'e> Forcing<'e> {
                 normal_force = 0.0;
                 self.forced = false;
                 for (i, fi) in self.force.iter_mut().enumerate() {
-                    let state = (stepper.displacement(i), stepper.velocity(i));
+                    let state = (integration.displacement(i), integration.velocity(i));
                     let (radial, normal) =
                         l.penalty_force(ring, i, state, road, (stiffness, damping));
                     *fi = radial;
@@ -86,7 +86,7 @@ impl<'e> Forcing<'e> {
 
     /// Hold the elements inside a prescribed patch on the road line at time t (docs/physics.md §4:
     /// after each step, and at the start); nothing for other excitations.
-    pub fn hold(&self, ring: &Ring, stepper: &mut Stepper<'_>, t: f64) {
+    pub fn hold(&self, ring: &Ring, integration: &mut RingIntegrator<'_>, t: f64) {
         let Some(load) = self.load.filter(|l| l.contact == Contact::Prescribed) else {
             return;
         };
@@ -103,7 +103,7 @@ impl<'e> Forcing<'e> {
         } else {
             0..0
         };
-        stepper.constrain(|x, v| {
+        integration.constrain(|x, v| {
             for i in window.map(|i| i % ring.n()) {
                 if let Some((xr, vr)) = load.prescribed(ring, i, &road) {
                     x[i] = xr;

@@ -4,9 +4,9 @@
 mod batch;
 mod convert;
 mod errors;
-mod live;
 mod ring;
 mod rotating;
+mod stepper;
 
 use pyo3::prelude::*;
 
@@ -20,7 +20,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::integrators, m)?)?;
     m.add_function(wrap_pyfunction!(batch::kernel_isa, m)?)?;
     m.add_class::<rotating::RotatingRing>()?;
-    m.add_class::<live::LiveRing>()?;
+    m.add_class::<stepper::Stepper>()?;
     convert::add_literals(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -5,9 +5,9 @@ use crate::error::{Error, Result};
 use crate::excitation::Excitation;
 use crate::integrator::Integrator;
 use crate::ring::Ring;
-use crate::stepper::Stepper;
+use crate::ring_integrator::RingIntegrator;
 
-/// A ring stepped alone (the scalar loop, the held ring) checks its health every this many steps
+/// A ring stepped alone (the scalar loop, a [`Stepper`](crate::stepper::Stepper)) checks its health every this many steps
 /// (and at the end), so that a divergence is reported near the step it happened at.
 pub(crate) const RING_HEALTH_EVERY: u64 = 8;
 /// A lane group (either lane kernel) checks its health every this many steps (and at the end): a
@@ -49,14 +49,14 @@ pub(crate) fn displacement_bound(
 /// The state's health at step `k`: [`Error::Divergence`] when it is not finite or (given a bound)
 /// beyond it, naming the step, the time, the integrator and its stability limit.
 pub(crate) fn check_health(
-    stepper: &Stepper<'_>,
+    integration: &RingIntegrator<'_>,
     k: u64,
     dt: f64,
     bound: Option<f64>,
     integrator: Integrator,
     limit: f64,
 ) -> Result<()> {
-    let (big, finite) = stepper.health();
+    let (big, finite) = integration.health();
     if finite && !bound.is_some_and(|b| big > b) {
         return Ok(());
     }

@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::excitation::Excitation;
 use crate::forcing::Forcing;
 use crate::ring::Ring;
-use crate::stepper::Stepper;
+use crate::ring_integrator::RingIntegrator;
 
 /// Run one ring, writing its records into `out`.
 pub(super) fn run_ring(
@@ -28,8 +28,8 @@ pub(super) fn run_ring(
     let mut x0 = vec![0.0; n];
     let mut v0 = vec![0.0; n];
     excitation.initial_state(ring, &mut x0, &mut v0);
-    let mut stepper = Stepper::new(ring, cfg.integrator, dt);
-    stepper.set_state(&x0, &v0);
+    let mut integration = RingIntegrator::new(ring, cfg.integrator, dt);
+    integration.set_state(&x0, &v0);
 
     let bound = growth_bound(ring, excitation, &x0, &v0, plan);
     let record = cfg.record;
@@ -39,7 +39,7 @@ pub(super) fn run_ring(
         .hit_element()
         .map(|hit| FrontDetector::new(ring, hit, &plan.sensors, cfg.front_fraction));
     let mut forcing = Forcing::new(ring, excitation);
-    forcing.hold(ring, &mut stepper, 0.0);
+    forcing.hold(ring, &mut integration, 0.0);
     let (mut rec, mut snap) = (0usize, 0usize);
     let mut records = Cadence::new(cfg.record_every);
     let mut snapshots = cfg.snapshot_every.map(Cadence::new);
@@ -47,7 +47,7 @@ pub(super) fn run_ring(
 
     for k in 0..=plan.n_steps {
         let t = k as f64 * dt;
-        let now = forcing.at(ring, &stepper, t);
+        let now = forcing.at(ring, &integration, t);
         let f = now.force;
 
         if records.due() {
@@ -60,7 +60,7 @@ pub(super) fn run_ring(
                 rows(out.velocity, record.velocity),
                 rows(out.acceleration, record.acceleration),
             );
-            stepper.record(
+            integration.record(
                 &plan.sensors,
                 f,
                 &mut out.displacement[dr],
@@ -76,16 +76,16 @@ pub(super) fn run_ring(
             rec += 1;
         }
         if snapshots.as_mut().is_some_and(Cadence::due) {
-            stepper.displacements(&mut out.snapshots[snap * n..(snap + 1) * n]);
+            integration.displacements(&mut out.snapshots[snap * n..(snap + 1) * n]);
             out.snapshot_load_angle[snap] = now.road.map_or(f64::NAN, |r| r.angle);
             snap += 1;
         }
         if let Some(d) = detector.as_mut() {
-            d.update(t, dt, |i| stepper.displacement(i));
+            d.update(t, dt, |i| integration.displacement(i));
         }
         if k % RING_HEALTH_EVERY == 0 || k == plan.n_steps {
             check_health(
-                &stepper,
+                &integration,
                 k,
                 dt,
                 check_growth.then_some(bound),
@@ -96,8 +96,8 @@ pub(super) fn run_ring(
         if k == plan.n_steps {
             break;
         }
-        stepper.step(f);
-        forcing.hold(ring, &mut stepper, (k + 1) as f64 * dt);
+        integration.step(f);
+        forcing.hold(ring, &mut integration, (k + 1) as f64 * dt);
         since_control += 1;
         if since_control == CONTROL_EVERY {
             control.add_steps(since_control);

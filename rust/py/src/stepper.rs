@@ -1,4 +1,4 @@
-//! The live ring (a ring stepped on demand) as a Python class: conversion and error mapping only.
+//! The stepper (a ring held in the kernel and stepped on demand) as a Python class: conversion and error mapping only.
 
 use crate::convert::Pick;
 use crate::errors::{invalid, to_py};
@@ -9,8 +9,8 @@ use tyre_ring_core as core;
 
 /// A ring whose state the kernel keeps between calls (see tyre_ring.Stepper).
 #[pyclass(module = "tyre_ring._core")]
-pub(crate) struct LiveRing {
-    inner: core::live::LiveRing,
+pub(crate) struct Stepper {
+    inner: core::stepper::Stepper,
 }
 
 /// A new 1-D array that owns `data` (no copy).
@@ -24,7 +24,7 @@ fn array<'py>(py: Python<'py>, data: Vec<f64>) -> Array1<'py> {
 type Road = (f64, f64, f64, f64, f64);
 
 #[pymethods]
-impl LiveRing {
+impl Stepper {
     #[new]
     #[pyo3(signature = (ring, integrator, dt, sensors, front_fraction, allow_unstable))]
     fn new(
@@ -35,8 +35,8 @@ impl LiveRing {
         sensors: Option<Vec<usize>>,
         front_fraction: f64,
         allow_unstable: bool,
-    ) -> PyResult<LiveRing> {
-        let cfg = core::live::LiveConfig {
+    ) -> PyResult<Stepper> {
+        let cfg = core::stepper::StepperConfig {
             integrator: integrator.0,
             dt,
             sensors,
@@ -45,9 +45,9 @@ impl LiveRing {
         };
         let ring = ring.inner.clone();
         let inner = py
-            .detach(|| core::live::LiveRing::new(ring, &cfg))
+            .detach(|| core::stepper::Stepper::new(ring, &cfg))
             .map_err(to_py)?;
-        Ok(LiveRing { inner })
+        Ok(Stepper { inner })
     }
 
     /// Advance n steps with the GIL released.
