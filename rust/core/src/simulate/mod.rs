@@ -175,9 +175,9 @@ fn worker_pool(threads: Option<usize>) -> Result<Arc<rayon::ThreadPool>> {
     Ok(pool)
 }
 
-/// Consecutive groups of [`LANES`] items (the last may be shorter), each its own small vector: a
-/// linear pass (splitting the tail off again and again copied it each time, and every group kept
-/// the capacity of the tail it was cut from, so memory grew with the square of the batch).
+/// Consecutive groups of [`LANES`] items (the last may be shorter), each its own small vector.
+// NOTE: one pass taking LANES at a time: splitting the tail off would copy it per group, and each
+// group would keep the tail's capacity (memory quadratic in the batch).
 fn in_groups<T>(items: Vec<T>) -> Vec<Vec<T>> {
     let mut groups = Vec::with_capacity(items.len().div_ceil(LANES));
     let mut items = items.into_iter();

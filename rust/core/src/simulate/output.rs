@@ -58,10 +58,9 @@ impl Series {
 /// What a batch of runs produced. Arrays are row-major with the batch index first:
 /// `displacement[b][record][sensor]`, `snapshots[b][snapshot][element]`.
 ///
-/// The time series lie in one buffer (see [`Series`]): one allocation rather than nine, so that
-/// the allocator keeps its memory for the next run of the same size instead of handing it back to
-/// the system and faulting it in again (with three separate record arrays, glibc's trim threshold,
-/// twice the largest block freed, fell below their sum: every run of one ring paid ~600 page faults).
+/// The time series lie in one buffer (see [`Series`]).
+// NOTE: one allocation, not one per series: the allocator keeps a block this size for the next run
+// of the same size rather than handing it back to the system and faulting it in again.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BatchOutput {
     pub plan: Plan,
