@@ -11,7 +11,7 @@ pub enum FrontDetection {
     Steps,
     /// In continuous time: the crossing (and the hit element's peak) located inside a step from
     /// the closed form of the modes, so a coarse step gives the fronts of a fine one. `exact` on
-    /// uniform rings only ([`crate::modal_lanes`]).
+    /// uniform rings only (the modal lane kernel of [`crate::simulate`](mod@crate::simulate)).
     Continuous,
 }
 

@@ -4,7 +4,7 @@
 //! group (`[f64; LANES]`), so one vector instruction advances the same element of several rings and
 //! the neighbours i±1, i±2 are whole rows, never a gather. Two ghost rows at each end carry the
 //! wrap-around, so the element loop has no branch. Each lane evaluates
-//! [`crate::ring::uniform_formula`] with its own ring's coefficients, exactly the arithmetic of the
+//! `crate::ring::uniform_formula` with its own ring's coefficients, exactly the arithmetic of the
 //! scalar path: the results are bit-identical to stepping each ring alone (and so independent of how
 //! rings are grouped or how many threads run the groups).
 //!

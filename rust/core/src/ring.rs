@@ -336,9 +336,9 @@ const BLOCK: usize = 8;
 /// holds one whole block, and the seam's eight elements are distinct.
 const BLOCKED_FROM: usize = BLOCK + 4;
 
-/// The uniform ring's acceleration: scalar coefficients, every element by [`uniform_formula`].
+/// The uniform ring's acceleration: scalar coefficients, every element by `uniform_formula`.
 /// Neighbours enter as sums (x_{i−1} + x_{i+1}), so mirror-symmetric states stay symmetric to the bit.
-/// The interior runs in blocks of [`BLOCK`] elements (the last one overlapping its predecessor
+/// The interior runs in blocks of `BLOCK` elements (the last one overlapping its predecessor
 /// rather than a scalar remainder: it writes the same values again), the four elements at the
 /// seam from a copy of the eight around it, so that no element needs an index wrapped.
 #[inline(always)]

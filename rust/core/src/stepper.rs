@@ -1,11 +1,13 @@
-//! A ring held in the kernel and stepped on demand, the [`Stepper`] (the paper's real-time program): the state lives here between calls, and
-//! hits, mode starts, a moving load and parameter changes arrive between steps.
+//! A ring held in the kernel and stepped on demand, the [`Stepper`] (the paper's real-time
+//! program): the state lives here between calls, and hits, mode starts, a moving load and
+//! parameter changes arrive between steps.
 //!
-//! Every step is the one [`crate::simulate`] makes: the same [`RingIntegrator`], the same [`Forcing`] of
-//! each excitation, the same [`FrontDetector`] fed the same (time, state) pairs, and the same
-//! stability guard ([`check_step`]) whenever the ring, the step or the load changes. A stepper's ring hit
-//! at rest and stepped n times is therefore bit-identical to `simulate` of that hammer for n steps,
-//! however the n steps are split into calls (tested below).
+//! Every step is the one [`crate::simulate`](mod@crate::simulate) makes: the same
+//! [`RingIntegrator`], the same `Forcing` of each excitation, the same [`FrontDetector`] fed the
+//! same (time, state) pairs, and the same stability guard ([`check_step`]) whenever the ring, the
+//! step or the load changes. A stepper's ring hit at rest and stepped n times is therefore
+//! bit-identical to `simulate` of that hammer for n steps, however the n steps are split into calls
+//! (tested below).
 
 use crate::detector::{FrontDetector, FrontSummary};
 use crate::error::{invalid, Result};
@@ -19,7 +21,8 @@ use crate::simulate::health::{check_health, displacement_bound, RING_HEALTH_EVER
 use crate::stability::{check_step, default_dt};
 
 self_cell::self_cell!(
-    /// The ring and the [`RingIntegrator`] that borrows it (rebuilt together when the ring or the step changes).
+    /// The ring and the [`RingIntegrator`] that borrows it (rebuilt together when the ring or the
+    /// step changes).
     struct Held {
         owner: Ring,
         #[covariant]

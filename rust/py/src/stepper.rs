@@ -1,4 +1,5 @@
-//! The stepper (a ring held in the kernel and stepped on demand) as a Python class: conversion and error mapping only.
+//! The stepper (a ring held in the kernel and stepped on demand) as a Python class: conversion
+//! and error mapping only.
 
 use crate::convert::Pick;
 use crate::errors::{invalid, to_py};

@@ -9,7 +9,7 @@ use crate::integrator::Integrator;
 pub struct RunConfig {
     /// Simulated time, s (>= 0). The run makes round(duration/dt) steps.
     pub duration: f64,
-    /// Time step, s; None picks a safe default (see [`default_dt`]).
+    /// Time step, s; None picks a safe default (see [`default_dt`](crate::stability::default_dt)).
     pub dt: Option<f64>,
     pub integrator: Integrator,
     /// Elements recorded every `record_every` steps; None is [0, N/4, N/2, 3N/4] (the paper's four
@@ -111,6 +111,8 @@ pub enum Kernel {
     Scalar,
     /// [`LANES`] rings stepped together (structure-of-arrays over the batch) where the run allows
     /// it, else each ring alone.
+    ///
+    /// [`LANES`]: crate::lanes::LANES
     Lanes,
 }
 

@@ -7,8 +7,9 @@ use crate::integrator::Integrator;
 use crate::ring::Ring;
 use crate::ring_integrator::RingIntegrator;
 
-/// A ring stepped alone (the scalar loop, a [`Stepper`](crate::stepper::Stepper)) checks its health every this many steps
-/// (and at the end), so that a divergence is reported near the step it happened at.
+/// A ring stepped alone (the scalar loop, a [`Stepper`](crate::stepper::Stepper)) checks its
+/// health every this many steps (and at the end), so that a divergence is reported near the step
+/// it happened at.
 pub(crate) const RING_HEALTH_EVERY: u64 = 8;
 /// A lane group (either lane kernel) checks its health every this many steps (and at the end): a
 /// group that fails is rerun ring by ring, which finds the step, so it may look less often.

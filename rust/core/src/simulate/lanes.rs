@@ -9,8 +9,10 @@ use crate::integrator::Integrator;
 use crate::lanes::{LaneCoefficients, LaneState, LANES};
 
 impl LaneBatch<'_> {
-    /// Step up to [`LANES`] rings together, doing for each what [`run_ring`](super::scalar::run_ring) does for one (same
+    /// Step up to [`LANES`] rings together, doing for each what [`run_ring`] does for one (same
     /// records, detector, health checks and progress), with the same arithmetic.
+    ///
+    /// [`run_ring`]: super::scalar::run_ring
     pub(super) fn run_lanes(
         &self,
         members: &mut [(usize, RingOut<'_>)],

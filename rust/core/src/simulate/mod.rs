@@ -1,10 +1,10 @@
 //! Time-stepped runs of one ring or a batch of rings: plan, check, allocate, step, record, detect.
 //!
-//! The stages, one file each: [`config`] (how to run), [`plan`] (the checked run, which kernel can
-//! run it, its memory and work), [`output`] (the batch's buffer and each ring's share),
-//! [`health`] (the growth bound, the checks and how often loops look), the stepping loops
-//! [`scalar`] (one ring alone), [`lanes`] (explicit integrators on lane groups) and
-//! [`modal_lanes`] (`exact` on lane groups), with [`lane_batch`] what the two lane kernels share.
+//! The stages, one file each: `config` (how to run), `plan` (the checked run, which kernel can
+//! run it, its memory and work), `output` (the batch's buffer and each ring's share),
+//! `health` (the growth bound, the checks and how often loops look), the stepping loops
+//! `scalar` (one ring alone), `lanes` (explicit integrators on lane groups) and
+//! `modal_lanes` (`exact` on lane groups), with `lane_batch` what the two lane kernels share.
 //! This file is the entry and the dispatch: which loop runs which rings, on which threads.
 
 mod config;

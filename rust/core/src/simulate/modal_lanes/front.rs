@@ -110,6 +110,8 @@ pub(super) struct LaneFront {
 }
 
 /// The detectors of [`FrontDetection::Steps`]: those of the scalar path, fed the synthesised rows.
+///
+/// [`FrontDetection::Steps`]: crate::detector::FrontDetection::Steps
 pub(super) enum Sampled {
     None,
     /// Every lane (spare ones too) hit on the same element.

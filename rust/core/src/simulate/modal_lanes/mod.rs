@@ -1,4 +1,5 @@
-//! The `exact` integrator on a batch of uniform rings, [`LANES`] tyres at a time (docs/physics.md §4).
+//! The `exact` integrator on a batch of uniform rings, [`LANES`] tyres at a time (docs/physics.md
+//! §4).
 //!
 //! Each tyre is carried in its modal coordinates, the real Fourier basis x = Q q of
 //! [`crate::modal::fourier_basis`]. Column c of every tyre of a group is one row `[f64; LANES]`, and
@@ -20,6 +21,8 @@
 //!
 //! Groups are fixed by batch order and each is run by one thread: results do not depend on the
 //! number of threads. No fused multiply-add anywhere: every instruction set gives the same bits.
+//!
+//! [`LANES`]: crate::lanes::LANES
 
 // columns and lanes index several arrays at once: a range reads better than zipped iterators
 #![allow(clippy::needless_range_loop)]
