@@ -9,10 +9,10 @@ import numpy.typing as npt
 __all__ = [
     "BatchOutput",
     "Excitation",
-    "LiveRing",
     "Ring",
     "RingBatch",
     "RotatingRing",
+    "Stepper",
     "_Contact",
     "_FrontDetection",
     "_Integrator",
@@ -233,7 +233,7 @@ class RotatingRing:
     ) -> _RotatingRun: ...
 
 @final
-class LiveRing:
+class Stepper:
     def __new__(
         cls,
         ring: Ring,
@@ -242,7 +242,7 @@ class LiveRing:
         sensors: Sequence[int] | None,
         front_fraction: float,
         allow_unstable: bool,
-    ) -> LiveRing: ...
+    ) -> Stepper: ...
     def step(self, n: int) -> None: ...
     def state(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
     def acceleration(self) -> npt.NDArray[np.float64]: ...

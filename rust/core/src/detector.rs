@@ -11,7 +11,7 @@ pub enum FrontDetection {
     Steps,
     /// In continuous time: the crossing (and the hit element's peak) located inside a step from
     /// the closed form of the modes, so a coarse step gives the fronts of a fine one. `exact` on
-    /// uniform rings only ([`crate::modal_lanes`]).
+    /// uniform rings only (the modal lane kernel of [`crate::simulate`](mod@crate::simulate)).
     Continuous,
 }
 
@@ -53,6 +53,17 @@ pub struct FrontSummary {
     pub front_speed: f64,
     /// Arrival time at the point opposite the hit point, s (NaN if the front did not get there).
     pub half_delay: f64,
+}
+
+impl FrontSummary {
+    /// No front: what a run without a hammer (or with its detector not run) reports.
+    pub fn none(n_sensors: usize) -> FrontSummary {
+        FrontSummary {
+            arrival_time: vec![f64::NAN; n_sensors],
+            front_speed: f64::NAN,
+            half_delay: f64::NAN,
+        }
+    }
 }
 
 impl FrontDetector {
