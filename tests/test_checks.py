@@ -69,14 +69,6 @@ def test_numpy_scalars_pass_as_python_ones() -> None:
     assert _checks.flag(True, "f") is True
 
 
-def test_the_old_name_first_order_still_works_until_its_callers_are_swapped() -> None:
-    # the transitional overload of _checks (its NOTE): delete this test with it
-    assert _checks.whole_number("sensor", 3) == 3
-    assert _checks.real_number("dt", 1e-5) == 1e-5
-    with pytest.raises(tr.InvalidParameterError, match="sensor = -2 must not be negative"):
-        _checks.whole_number("sensor", -2)
-
-
 @pytest.mark.parametrize(
     ("call", "match"),
     [

@@ -17,7 +17,7 @@ PACKAGE = Path(tr.__file__).parent
 ALIASES = {"FloatArray", "ComplexArray"}
 
 # Modules that still define an alias of their own; each leaves this list when it imports from _typing.
-NOT_YET = {"bench.py", "rotating.py", "stepper.py", "live/session.py"}
+NOT_YET = {"bench.py", "rotating.py", "live/session.py"}
 
 
 def _assigned(tree: ast.Module) -> set[str]:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 import operator
-from typing import overload
 
 import numpy as np
 
@@ -105,14 +104,7 @@ def integer(value: object, name: str, *, minimum: int | None = None, maximum: in
     return i
 
 
-# NOTE: the second signature of whole_number and real_number, (name, value), is transitional: it
-# keeps the callers not yet swapped to (value, name) working. Delete it and _value_name once none is
-# left (mypy then reports any that remain).
-@overload
-def whole_number(value: object, name: str) -> int: ...
-@overload
-def whole_number(value: str, name: object) -> int: ...
-def whole_number(value: object, name: object) -> int:
+def whole_number(value: object, name: str) -> int:
     """``value`` as an int ≥ 0 (an index, a count), or an InvalidParameterError naming ``name``.
 
     Example:
@@ -123,18 +115,13 @@ def whole_number(value: object, name: object) -> int:
         ...
         tyre_ring.errors.InvalidParameterError: sensor = -1 must not be negative
     """
-    value, label = _value_name(value, name)
-    i = integer(value, label)
+    i = integer(value, name)
     if i < 0:
-        raise InvalidParameterError(f"{label} = {i} must not be negative")
+        raise InvalidParameterError(f"{name} = {i} must not be negative")
     return i
 
 
-@overload
-def real_number(value: object, name: str) -> float: ...
-@overload
-def real_number(value: str, name: object) -> float: ...
-def real_number(value: object, name: object) -> float:
+def real_number(value: object, name: str) -> float:
     """``value`` (a Python or NumPy int or float, not a bool) as a float, or an InvalidParameterError.
 
     Example:
@@ -145,15 +132,7 @@ def real_number(value: object, name: object) -> float:
         ...
         tyre_ring.errors.InvalidParameterError: dt must be a number, got 'fast'
     """
-    value, label = _value_name(value, name)
-    not_bool(value, label, "a number")
+    not_bool(value, name, "a number")
     if not isinstance(value, int | float | np.integer | np.floating):
-        raise InvalidParameterError(f"{label} must be a number, got {value!r}")
+        raise InvalidParameterError(f"{name} must be a number, got {value!r}")
     return float(value)
-
-
-def _value_name(value: object, name: object) -> tuple[object, str]:
-    """(value, name) from a call in either order: the name is the string one (the second if both are)."""
-    if isinstance(name, str):
-        return value, name
-    return name, str(value)

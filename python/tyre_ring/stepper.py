@@ -13,20 +13,15 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TypeAlias
-
-import numpy as np
-import numpy.typing as npt
 
 from . import _core
 from ._checks import real_number, whole_number
+from ._typing import FloatArray
 from .errors import InvalidParameterError
 from .model import Tyre
 from .simulate import INTEGRATORS, ContactMode, Hammer, IntegratorName, ModeShape, MovingLoad
 
 __all__ = ["Front", "Road", "Stepper"]
-
-FloatArray: TypeAlias = npt.NDArray[np.float64]
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,14 +131,14 @@ class Stepper:
             raise InvalidParameterError(
                 f"unknown integrator {integrator!r}: choose one of {', '.join(map(repr, INTEGRATORS))}"
             )
-        sensor_list = None if sensors is None else [whole_number("sensor", s) for s in sensors]
+        sensor_list = None if sensors is None else [whole_number(s, "sensor") for s in sensors]
         self._tyre = tyre
         self._kernel = _core.Stepper(
             tyre.ring,
             integrator,
-            None if dt is None else real_number("dt", dt),
+            None if dt is None else real_number(dt, "dt"),
             sensor_list,
-            real_number("front_fraction", front_fraction),
+            real_number(front_fraction, "front_fraction"),
             bool(allow_unstable),
         )
 
@@ -204,7 +199,7 @@ class Stepper:
             DivergenceError: the state stopped being finite or grew beyond what the energy put in
                 can explain (only above the stability limit): :meth:`reset` it.
         """
-        self._kernel.step(whole_number("step count", n))
+        self._kernel.step(whole_number(n, "step count"))
 
     def hit(self, element: int, impulse: float = 1e-2, duration: float = 0.0) -> None:
         """Hit ``element`` with ``impulse`` N·s on top of whatever moves (positive outward; a blow on
@@ -279,7 +274,7 @@ class Stepper:
         """
         if not isinstance(tyre, Tyre):
             raise InvalidParameterError(f"tyre must be a Tyre, got {type(tyre).__name__}")
-        self._kernel.set_ring(tyre.ring, None if dt is None else real_number("dt", dt))
+        self._kernel.set_ring(tyre.ring, None if dt is None else real_number(dt, "dt"))
         self._tyre = tyre
 
     def reset(self) -> None:
