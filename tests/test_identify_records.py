@@ -382,9 +382,12 @@ def test_channels_of_different_rates_are_refused(short_hit: Records) -> None:
         tr.identify_records(Records(recs), diameter=0.6)
 
 
-def test_frequency_records_and_several_forces_are_refused(short_hit: Records) -> None:
-    frf = Records([Record("H", np.arange(10.0), np.ones(10), kind="frf", unit="(m/s^2)/N")])
-    with pytest.raises(tr.InvalidParameterError, match="time records"):
+def test_spectra_real_frfs_and_several_forces_are_refused(short_hit: Records) -> None:
+    psd = Records([Record("P", np.arange(10.0), np.ones(10), kind="psd", abscissa_unit="Hz")])
+    with pytest.raises(tr.InvalidParameterError, match=r"time records of a hammer hit .* or an FRF export"):
+        tr.identify_records(psd, diameter=0.6)
+    frf = Records([Record("H", np.arange(10.0), np.ones(10), kind="frf", unit="(m/s^2)/N", node=3)])
+    with pytest.raises(tr.InvalidParameterError, match="is real: the fit needs complex FRFs"):
         tr.identify_records(frf, diameter=0.6)
     force = next(r for r in short_hit if r.unit == "N")
     two = Records([*short_hit, Record("force 2", force.abscissa, force.values, unit="N", node=3)])

@@ -1,19 +1,20 @@
 """Preparation: hammer-test records to hits (force-windowed FRFs, positions, the pulse, the measured
 half delay) and the measured peaks that start the fit.
 
-Each file is one hit: a force channel and accelerometers at known elements. The positions come from
-the records' names (``"element <i>"``, as :func:`tyre_ring.measure.virtual_measurement` writes them) or
-nodes (UFF response node, read as the ring element; the force record's node is the hit), or from the
-arguments.
+A file of time records is one hit: a force channel and accelerometers. An FRF export (UFF 58 function
+type 4, and the tables :func:`tyre_ring.io.read_records` reads) holds one hit per reference point
+(:mod:`tyre_ring.identify.exports`). Where the hit and the sensors sat is
+:mod:`tyre_ring.identify.positions`' business: angles from the arguments, the file's node geometry,
+the channels' names or their nodes.
 """
 
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from pathlib import Path
+from typing import Any, Literal
 
 import numpy as np
 import scipy.fft
@@ -21,7 +22,7 @@ import scipy.fft
 from .._typing import ComplexArray, FloatArray
 from ..dispersion import FrfQuantity
 from ..errors import InvalidParameterError
-from ..io import Record, Records, read_records
+from ..io import Geometry, Record, Records, read_geometry, read_records
 from ..signal import (
     HitQuality,
     force_window,
@@ -32,6 +33,7 @@ from ..signal import (
     mode_peaks,
     record_noise_rms,
 )
+from .positions import Positions, positions
 
 #: Half-width of the force window round the hammer peak, s (a few pulse durations and the
 #: anti-alias filter's ringing).
@@ -50,7 +52,6 @@ _UNIT_QUANTITY: dict[str, FrfQuantity] = {
     "m/s": "mobility",
     "m": "receptance",
 }
-_ELEMENT_NAME = re.compile(r"^\s*element\s+(\d+)\s*$", re.IGNORECASE)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -77,6 +78,12 @@ class _Hit:
     frequency_hz: FloatArray  # rfft bins of the record (n_fft = n)
     h1: ComplexArray  # (n_freq, n_ch)
     force_spectrum: ComplexArray  # (n_freq,)
+    positions: Positions
+    delay_note: str = ""  # what became of the half delay, when it was not measured
+    kind: Literal["time", "frf"] = "time"  # time records of a hit, or an analyser's FRF export
+    coherence: FloatArray | None = None  # (n_freq, n_ch) of an averaged FRF export
+    band_limited_delay: float = math.nan  # an export's half delay from its impulse response, s
+    band_limited_delay_sigma: float = math.nan
 
     @property
     def duration(self) -> float:
@@ -85,67 +92,6 @@ class _Hit:
 
 def _is_force(r: Record) -> bool:
     return r.unit.strip() in ("N", "kN", "lbf") or any(w in r.name.lower() for w in ("force", "hammer"))
-
-
-def _element_of(r: Record) -> int | None:
-    m = _ELEMENT_NAME.match(r.name)
-    if m:
-        return int(m.group(1))
-    return None
-
-
-def _positions(
-    recs: Records,
-    force: Record,
-    responses: list[Record],
-    n_elements: int,
-    hit_element: int | None,
-    sensor_elements: Sequence[int] | None,
-) -> tuple[int, tuple[int, ...]]:
-    where = recs.source or "the records"
-    if sensor_elements is not None:
-        sensors = tuple(int(s) for s in sensor_elements)
-        if len(sensors) != len(responses):
-            raise InvalidParameterError(
-                f"{where}: --sensor-elements gives {len(sensors)} positions for {len(responses)} "
-                f"response channels ({', '.join(r.name for r in responses)})"
-            )
-    else:
-        named = [_element_of(r) for r in responses]
-        if all(e is not None for e in named):
-            sensors = tuple(int(e) for e in named if e is not None)
-        else:
-            nodes = [r.node for r in responses]
-            if all(nd is not None for nd in nodes) and len(set(nodes)) == len(nodes):
-                sensors = tuple(int(nd) for nd in nodes if nd is not None)
-            else:
-                raise InvalidParameterError(
-                    f"{where}: the sensor positions are unknown (channels "
-                    f"{', '.join(repr(r.name) for r in responses)} are not named 'element <i>' and have no "
-                    "distinct UFF response nodes): give --sensor-elements (sensor_elements=), the ring "
-                    "element of each response channel"
-                )
-    if hit_element is not None:
-        hit = int(hit_element)
-    else:
-        named_hit = _element_of(force)
-        if named_hit is not None:
-            hit = named_hit
-        elif force.node is not None:
-            hit = int(force.node)
-        else:
-            raise InvalidParameterError(
-                f"{where}: the hit position is unknown (the force channel {force.name!r} has no UFF "
-                "response node): give --hit-element (hit_element=), the ring element the hammer struck"
-            )
-    for e in (hit, *sensors):
-        if not 0 <= e < n_elements:
-            raise InvalidParameterError(
-                f"{where}: element {e} is not on a ring of {n_elements} elements (0..{n_elements - 1})"
-            )
-    if len(set(sensors)) != len(sensors):
-        raise InvalidParameterError(f"{where}: two response channels at one element: {list(sensors)}")
-    return hit, sensors
 
 
 def _pulse(force: FloatArray, fs: float, t0: float) -> tuple[float, float]:
@@ -178,25 +124,35 @@ def _pulse(force: FloatArray, fs: float, t0: float) -> tuple[float, float]:
 
 def _measured_half_delay(
     responses: FloatArray,
-    force: FloatArray,
-    sensors: Sequence[int],
-    hit_element: int,
+    force: FloatArray | None,
+    where: Positions,
+    names: Sequence[str],
     n_elements: int,
     fs: float,
     t0: float,
     pretrigger_s: float,
-) -> tuple[float, float]:
-    """The front's arrival at the point opposite the hit after the hit, s, and its standard
-    uncertainty (:func:`tyre_ring.signal.front_arrivals`: the kernel's detector from accelerometer
-    records); NaN without a sensor there."""
-    opposite = (hit_element + n_elements // 2) % n_elements
-    if n_elements % 2 or opposite not in sensors:
-        return math.nan, math.nan
-    reference = list(sensors).index(hit_element) if hit_element in sensors else 0
+) -> tuple[float, float, str]:
+    """The front's arrival at the point opposite the hit after the hit, s, its standard uncertainty
+    (:func:`tyre_ring.signal.front_arrivals`: the kernel's detector from accelerometer records), and,
+    when it was not measured (NaN), a sentence that says why."""
+    opposite = where.opposite_channel(n_elements)
+    if opposite is None:
+        nearest = float(np.min(where.offsets_deg(180.0))) if where.sensor_angles_deg else math.nan
+        return (
+            math.nan,
+            math.nan,
+            f"no sensor opposite the hit (the nearest is {nearest:.1f}° from that point): "
+            "the half delay was not measured",
+        )
+    if n_elements % 2:
+        odd = f"the model ring's N = {n_elements} is odd: it has no element opposite the hit"
+        return math.nan, math.nan, odd
+    hit_element, sensors = where.nearest_elements(n_elements)
+    at_hit = where.hit_channel(n_elements)
     arrivals = front_arrivals(
         responses,
         fs,
-        reference=reference,
+        reference=at_hit if at_hit is not None else 0,
         pretrigger_s=pretrigger_s if pretrigger_s * fs >= 8 else None,
         elements=list(sensors),
         hit_element=hit_element,
@@ -204,29 +160,36 @@ def _measured_half_delay(
         t0=t0,
         force=force,
     )
-    s = list(sensors).index(opposite)
-    t, u = float(arrivals.delay_s[s]), float(arrivals.uncertainty_s[s])
+    t, u = float(arrivals.delay_s[opposite]), float(arrivals.uncertainty_s[opposite])
     if not (t > 0 and math.isfinite(u)):
-        return math.nan, math.nan
+        return (
+            math.nan,
+            math.nan,
+            f"the front picker found no clear first arrival at {names[opposite]!r}, the sensor opposite "
+            "the hit: the half delay was not measured",
+        )
     # the estimate's stated uncertainty is its noise; the picker's bias on virtual measurements and the
     # kernel's own threshold detector on a stepped lattice add ~1 % (DELAY_MODEL_UNCERTAINTY)
-    return t, math.hypot(u, DELAY_MODEL_UNCERTAINTY * t)
+    return t, math.hypot(u, DELAY_MODEL_UNCERTAINTY * t), ""
 
 
 def _prepare(
     recs: Records,
     n_elements: int,
-    hit_element: int | None,
-    sensor_elements: Sequence[int] | None,
+    where_given: PositionArguments,
+    geometry: Geometry | None = None,
 ) -> _Hit:
+    """The hit of one file of time records (a force channel and accelerometers); FRF exports are
+    :mod:`tyre_ring.identify.exports`'."""
     where = recs.source or "the records"
     if len(recs) == 0:
         raise InvalidParameterError(f"{where}: no records")
     kinds = set(recs.kinds)
     if kinds != {"time"}:
         raise InvalidParameterError(
-            f"{where}: identification needs time records of a hammer hit (force and accelerometers); "
-            f"these are {sorted(kinds)}"
+            f"{where}: identification needs the time records of a hammer hit (force and accelerometers) "
+            f"or an FRF export (UFF 58 function type 4: FRFs, optionally with coherence); these are "
+            f"{sorted(kinds)}"
         )
     rates = {r.name: r.fs_hz for r in recs}
     if any(v is None for v in rates.values()):
@@ -261,7 +224,8 @@ def _prepare(
     quantity = _UNIT_QUANTITY.get(unit, "accelerance")
     scale = 9.80665 if unit == "g" else 1.0
     force_rec = forces[0]
-    hit, sensors = _positions(recs, force_rec, responses, n_elements, hit_element, sensor_elements)
+    pos = where_given.resolve(where, responses, force_rec.node, force_rec.name, n_elements, geometry)
+    hit, sensors = pos.nearest_elements(n_elements)
     fs = float(rates[force_rec.name] or 0.0)
     t0 = float(force_rec.abscissa[0])
     f_raw = np.asarray(force_rec.values, dtype=np.float64)
@@ -273,13 +237,14 @@ def _prepare(
     hit_time, pulse_s = _pulse(f_win, fs, t0)
     pretrigger = max(0.0, hit_time - t0 - 1e-3)
     quality = hit_quality(f_raw, fs, responses=x)
+    names = tuple(r.name for r in responses)
     if quantity == "accelerance":
-        half, half_sigma = _measured_half_delay(x, f_raw, sensors, hit, n_elements, fs, t0, pretrigger)
+        half, half_sigma, note = _measured_half_delay(x, f_raw, pos, names, n_elements, fs, t0, pretrigger)
     else:
-        half = half_sigma = math.nan
+        half, half_sigma = math.nan, math.nan
+        note = f"the records are {quantity} (unit {unit!r}), not accelerations: the half delay was not timed"
     spectrum_f = scipy.fft.rfft(f_win)
-    theta = 2.0 * np.pi * (np.asarray(sensors) - hit) / n_elements
-    return _Hit(
+    hit_rec = _Hit(
         source=where,
         fs=fs,
         force=f_win,
@@ -287,8 +252,8 @@ def _prepare(
         t0=t0,
         hit_element=hit,
         sensor_elements=sensors,
-        angles=theta,
-        names=tuple(r.name for r in responses),
+        angles=pos.angles_from_hit(),
+        names=names,
         quantity=quantity,
         hit_time=hit_time,
         n_pre=max(0, int((hit_time - t0 - 1e-3) * fs)),
@@ -299,7 +264,10 @@ def _prepare(
         frequency_hz=h.frequency_hz,
         h1=np.asarray(h.h1).reshape(h.frequency_hz.size, -1),
         force_spectrum=np.asarray(spectrum_f, dtype=np.complex128),
+        positions=pos,
+        delay_note=note,
     )
+    return hit_rec
 
 
 # --------------------------------------------------------------------------------------------------
@@ -310,18 +278,28 @@ def _peaks_hz(hits: list[_Hit], fmax: float) -> tuple[FloatArray, FloatArray]:
     H1 (zero padded) over the floor its channels' noise puts under them, merged over the hits."""
     found: list[tuple[float, float, float]] = []
     for hit in hits:
-        h = frf(hit.force, hit.responses, hit.fs, method="transient")
-        h1 = np.asarray(h.h1).reshape(h.frequency_hz.size, -1)
-        pre = hit.n_pre / hit.fs if hit.n_pre >= 32 else None
-        noise = record_noise_rms(hit.responses, hit.fs, pretrigger_s=pre)
-        floor = (
-            frf_noise_floor(hit.force, noise, hit.fs, hit.responses.shape[0]) if np.any(noise > 0) else None
-        )
+        if hit.kind == "frf":
+            f_hz, h1, resolution = hit.frequency_hz, hit.h1, float(hit.frequency_hz[1] - hit.frequency_hz[0])
+            floor = None if hit.coherence is None else frf_sigma(hit)
+        else:
+            h = frf(hit.force, hit.responses, hit.fs, method="transient")
+            f_hz, h1, resolution = (
+                h.frequency_hz,
+                np.asarray(h.h1).reshape(h.frequency_hz.size, -1),
+                h.resolution_hz,
+            )
+            pre = hit.n_pre / hit.fs if hit.n_pre >= 32 else None
+            noise = record_noise_rms(hit.responses, hit.fs, pretrigger_s=pre)
+            floor = (
+                frf_noise_floor(hit.force, noise, hit.fs, hit.responses.shape[0])
+                if np.any(noise > 0)
+                else None
+            )
         mp = mode_peaks(
-            h.frequency_hz,
+            f_hz,
             h1,
             noise_floor=floor,
-            resolution_hz=h.resolution_hz,
+            resolution_hz=resolution,
             fmin_hz=5.0 / hit.duration,
             fmax_hz=fmax,
             min_channels=min(2, h1.shape[1]),
@@ -339,6 +317,64 @@ def _peaks_hz(hits: list[_Hit], fmax: float) -> tuple[FloatArray, FloatArray]:
         else:
             merged.append(item)
     return np.array([m[0] for m in merged]), np.array([m[1] for m in merged])
+
+
+@dataclass(frozen=True)
+class PositionArguments:
+    """The positions the caller gave (None: from the file)."""
+
+    hit_element: int | None = None
+    sensor_elements: Sequence[int] | None = None
+    hit_angle_deg: float | None = None
+    sensor_angles_deg: Sequence[float] | None = None
+
+    def resolve(
+        self,
+        where: str,
+        responses: Sequence[Record],
+        hit_node: int | None,
+        hit_name: str,
+        n_elements: int,
+        geometry: Geometry | None,
+    ) -> Positions:
+        """The positions of one hit's channels: these arguments, else the file's."""
+        return positions(
+            where,
+            responses,
+            hit_node,
+            hit_name,
+            n_elements,
+            hit_element=self.hit_element,
+            sensor_elements=self.sensor_elements,
+            hit_angle_deg=self.hit_angle_deg,
+            sensor_angles_deg=self.sensor_angles_deg,
+            geometry=geometry,
+        )
+
+
+def _geometry_of(recs: Records) -> Geometry | None:
+    """The node geometry of the UFF file the records were read from, if it holds one."""
+    source = Path(recs.source) if recs.source else None
+    if source is None or source.suffix.lower() not in (".uff", ".unv") or not source.is_file():
+        return None
+    try:
+        return read_geometry(source)
+    except InvalidParameterError:
+        return None
+
+
+#: An FRF bin's standard error is floored at this fraction of the hit's largest |H| (rounding, the
+#: model's form): without it a coherence of 1 would give one bin all the weight.
+COHERENCE_FLOOR = 1e-3
+
+
+def frf_sigma(hit: _Hit) -> FloatArray:
+    """(n_freq, n_ch) standard error of an averaged H1 from its coherence γ²: |H|·√((1 − γ²)/(2γ²))
+    (Bendat & Piersol, per average), at least :data:`COHERENCE_FLOOR` of the largest |H|."""
+    assert hit.coherence is not None
+    g2 = np.clip(hit.coherence, 1e-6, 1.0)
+    sigma = np.abs(hit.h1) * np.sqrt((1.0 - g2) / (2.0 * g2))
+    return np.asarray(np.maximum(sigma, COHERENCE_FLOOR * float(np.max(np.abs(hit.h1)))), dtype=np.float64)
 
 
 def _as_records_list(records: Any) -> list[Records]:

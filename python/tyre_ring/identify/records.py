@@ -51,12 +51,23 @@ from .._checks import integer
 from .._typing import ComplexArray, FloatArray
 from ..dispersion import FrfQuantity, order_frequency_hz, order_weights, sin2
 from ..errors import InvalidParameterError
+from ..io import Records
 from ..modal import critical_speed
 from ..signal import HitQuality
+from .exports import _prepare_frf
 from .model import FitParams, _model, _order_frequencies_hz, _tyre_of
 from .orders import ALIAS_MAC, _alias_groups, _classes, _lsfd_shapes, _mac, _match_orders, _suggest
 from .peaks import Candidate, Identification, identify
-from .prepare import _as_records_list, _check_length, _hits_half_delay, _peaks_hz, _prepare
+from .prepare import (
+    PositionArguments,
+    _as_records_list,
+    _check_length,
+    _geometry_of,
+    _Hit,
+    _hits_half_delay,
+    _peaks_hz,
+    _prepare,
+)
 from .solve import (
     _covariance,
     _Fit,
@@ -271,6 +282,8 @@ def identify_records(
     *,
     hit_element: int | None = None,
     sensor_elements: Sequence[int] | None = None,
+    hit_angle_deg: float | None = None,
+    sensor_angles_deg: Sequence[float] | None = None,
     bending: bool | None = None,
     fmax_hz: float | None = None,
     threads: int | None = None,
@@ -279,12 +292,18 @@ def identify_records(
     of each measured mode and the critical speed (the module docstring gives the method).
 
     Args:
-        records: :class:`tyre_ring.io.Records` of one hit (force and accelerometers), a file path,
-            or a list of them (several hits of one tyre, e.g. with the sensors moved: one fit).
+        records: :class:`tyre_ring.io.Records` of one hit (force and accelerometers) or an analyser's
+            FRF export (kind ``"frf"``, with ``"coherence"`` records where present; one hit per
+            reference point), a file path, or a list of them (several hits of one tyre, e.g. with the
+            sensors moved or a roving hammer: one fit).
         diameter: tyre diameter D, m.
         n_elements: N of the model.
         hit_element, sensor_elements: the element hit and the element of each response channel (in
             the records' order), where the records do not name them (``"element <i>"`` or UFF nodes).
+        hit_angle_deg, sensor_angles_deg: the same as angles round the ring, degrees, anywhere (not
+            rounded to elements: the model's FRF is continuous in angle); instead of the elements.
+            Without either, the file's node geometry (UFF dataset 15/2411) gives them where it has
+            every node (:mod:`tyre_ring.identify.positions`).
         bending: fit S_b (True), not (False), or when the data support it (None: an F-test).
         fmax_hz: top of the fitted band, Hz (None: above the highest measured mode).
         threads: kernel threads for the hammer runs of the half delay.
@@ -321,7 +340,8 @@ def identify_records(
     if not (isinstance(diameter, int | float) and math.isfinite(diameter) and diameter > 0):
         raise InvalidParameterError(f"diameter = {diameter!r} m must be a positive number")
     n_elements = integer(n_elements, "n_elements", minimum=3)
-    hits = [_prepare(r, n_elements, hit_element, sensor_elements) for r in _as_records_list(records)]
+    given = PositionArguments(hit_element, sensor_elements, hit_angle_deg, sensor_angles_deg)
+    hits = [h for r in _as_records_list(records) for h in _hits_of(r, n_elements, given)]
     fs_min = min(h.fs for h in hits)
     band_top = USABLE_BAND * fs_min / ANTI_ALIAS_OVERSAMPLING
     peak_hz, peak_zeta = _peaks_hz(hits, band_top)
@@ -395,6 +415,14 @@ def identify_records(
         if bending or p_value < BENDING_P_VALUE:
             best = with_b
     return _assemble(problem, best, fits, peak_hz, float(diameter), p_value, delay, delay_sigma, threads)
+
+
+def _hits_of(recs: Records, n_elements: int, given: PositionArguments) -> list[_Hit]:
+    """One file's hits: its time records' one, or one per reference point of an FRF export."""
+    geometry = _geometry_of(recs)
+    if "frf" in set(recs.kinds):
+        return _prepare_frf(recs, n_elements, given, geometry)
+    return [_prepare(recs, n_elements, given, geometry)]
 
 
 def _bending_start(p: FitParams, peak_hz: FloatArray, n_elements: int, resolution: float) -> FitParams:
@@ -513,7 +541,7 @@ def _assemble(
                 frequency_hz=hit.frequency_hz[band],
                 measured=hit.h1[band],
                 model=model,
-                noise=1.0 / w,
+                noise=1.0 / w if w.ndim == 1 else np.sqrt(np.mean(w**-2.0, axis=0)),
                 half_delay=hit.half_delay,
                 half_delay_uncertainty=hit.half_delay_sigma,
                 pulse_s=hit.pulse_s,
@@ -544,7 +572,8 @@ def _assemble(
             )
         )
     else:
-        parts.append("no sensor opposite the hit (or at the hit): the half delay was not measured")
+        notes = dict.fromkeys(h.delay_note for h in problem.hits if h.delay_note)
+        parts += [note for note in notes] or ["the half delay was not measured"]
     if math.isfinite(p_value):
         parts.append(
             f"bending S_b/m = {p.s_b:.4g} 1/s² (significant, p = {p_value:.2g})"

@@ -17,7 +17,7 @@ from ..simulate import Hammer
 from .delay import simulated_half_delays
 from .model import FitParams, _model, _model_jacobian, _tyre_of
 from .peaks import DEFAULT_TOTAL_MASS
-from .prepare import _Hit
+from .prepare import _Hit, frf_sigma
 
 #: The measured half delay enters the fit when the FRF-only fit's model delay lies within this many
 #: standard uncertainties of it; otherwise it is left out and the message says so.
@@ -44,7 +44,7 @@ class _Problem:
     hits: list[_Hit]
     bands: list[npt.NDArray[np.bool_]]
     n_elements: int
-    weights: list[FloatArray]  # per hit (n_ch,) 1/noise
+    weights: list[FloatArray]  # per hit (n_ch,) 1/noise, or (n_band, n_ch) for a weighted FRF export
     delay: float = math.nan  # measured half delay, s
     delay_sigma: float = math.nan
     delay_model: tuple[FloatArray, float, FloatArray] | None = None  # linear surrogate: (v0, T(v0), ∇T)
@@ -195,9 +195,18 @@ def _refit(problem: _Problem, start: FitParams, bending: bool, diameter: float, 
 
 
 def _weights_for(problem: _Problem, p: FitParams) -> list[FloatArray]:
-    """Each channel's weight: 1 / its rms residual (the noise in H1 the fit cannot explain)."""
+    """Each channel's weight: 1 / its rms residual (the noise in H1 the fit cannot explain); for an FRF
+    export with coherence, each bin's: 1 / the standard error its coherence gives, scaled so that its
+    channel's rms weighted residual is that of the rest."""
     out = []
     for hit, band in zip(problem.hits, problem.bands, strict=True):
+        if hit.coherence is not None:
+            sigma = frf_sigma(hit)[band]
+            misfit = np.abs(hit.h1[band] - _model(p, hit, band, problem.n_elements)) / sigma
+            # the coherence tells the shape of the noise over frequency, the residual its level
+            level = np.sqrt(np.mean(misfit**2, axis=0) / 2.0)
+            out.append(1.0 / (sigma * np.maximum(level, 1e-12)))
+            continue
         r = hit.h1[band] - _model(p, hit, band, problem.n_elements)
         rms = np.sqrt(np.mean(np.abs(r) ** 2, axis=0) / 2.0)
         floor = 1e-9 * float(np.max(np.abs(hit.h1[band])))
