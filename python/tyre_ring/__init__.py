@@ -16,6 +16,7 @@ from . import io, modal, rolling, rotating, units
 from ._core import __version__
 from .errors import (
     DivergenceError,
+    IdentificationError,
     InvalidParameterError,
     TooLargeError,
     TyreRingError,
@@ -45,6 +46,7 @@ __all__ = [
     "Front",
     "Hammer",
     "Identification",
+    "IdentificationError",
     "InitialState",
     "InvalidParameterError",
     "ModeShape",

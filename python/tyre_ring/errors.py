@@ -19,6 +19,7 @@ from typing import Any
 
 __all__ = [
     "DivergenceError",
+    "IdentificationError",
     "InvalidParameterError",
     "TooLargeError",
     "TyreRingError",
@@ -132,3 +133,26 @@ class DivergenceError(TyreRingError, ArithmeticError):
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (type(self), (str(self), self.step, self.time))
+
+
+class IdentificationError(TyreRingError):
+    """Identification found no tyre that explains the measurement: rather no answer than a confident
+    wrong one. The message says what did not fit and what to try.
+
+    Attributes:
+        reason: the failed check, in a few words (e.g. "the lowest modes are not explained").
+        evidence: the numbers behind it, JSON-ready (``tyre-ring identify --json`` prints them).
+
+    Example:
+        >>> e = IdentificationError("no fit", reason="pure noise", evidence={"peaks_hz": []})
+        >>> e.reason, e.evidence, isinstance(e, TyreRingError)
+        ('pure noise', {'peaks_hz': []}, True)
+    """
+
+    def __init__(self, message: str, reason: str, evidence: dict[str, Any] | None = None) -> None:
+        super().__init__(message)
+        self.reason = reason
+        self.evidence = dict(evidence or {})
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (str(self), self.reason, self.evidence))

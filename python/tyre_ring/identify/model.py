@@ -131,11 +131,13 @@ def _terms(p: FitParams, hit: _Hit, band: npt.NDArray[np.bool_], n_elements: int
     poles = -0.5 * beta[:, np.newaxis] + 1j * big_q
     dt = 1.0 / hit.fs
     nz = np.flatnonzero(hit.force)
-    tk = nz * dt
-    e_force = np.exp(-poles[..., np.newaxis] * tk)  # (O, 2, K)
-    laplace = (e_force @ hit.force[nz]) * dt
     n_t = hit.responses.shape[0] * dt
-    amp = p.inverse_mass * poles**k / (2j * big_q) * laplace * np.exp(poles * n_t)  # (O, 2)
+    # L(p)·e^{p n_t} as one sum of e^{p(n_t − t_k)}: its exponents have Re ≤ 0, so it cannot overflow
+    # however strongly a trial damps
+    lag = n_t - nz * dt
+    e_force = np.exp(poles[..., np.newaxis] * lag)  # (O, 2, K)
+    laplace_end = (e_force @ hit.force[nz]) * dt
+    amp = p.inverse_mass * poles**k / (2j * big_q) * laplace_end  # (O, 2)
     z = np.exp(-1j * w * dt)[:, np.newaxis, np.newaxis]  # (F, 1, 1)
     ez = np.exp(poles * dt)[np.newaxis] * z  # (F, O, 2)
     tail = amp[np.newaxis] / (1.0 - ez)  # (F, O, 2)
@@ -149,9 +151,13 @@ def _terms(p: FitParams, hit: _Hit, band: npt.NDArray[np.bool_], n_elements: int
     d_direct_k = -direct / den  # ∂/∂ω_n²
     d_direct_b = d_direct_k * 1j * w[:, np.newaxis]  # ∂/∂(c_n/m)
     # d ln T/dp at fixed Q, and the poles' and Q's derivatives by ω_n² and c_n/m
-    d_laplace = -(e_force @ (tk * hit.force[nz])) * dt
+    d_laplace_end = (e_force @ (lag * hit.force[nz])) * dt  # d(L e^{p n_t})/dp
+    # a trial damped so strongly that its tail underflowed has no tail to differentiate
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        ratio = d_laplace_end / laplace_end
+    ratio = np.where(np.isfinite(ratio), ratio, 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        g_fixed = np.where(np.abs(poles) > 0, k / poles, 0.0) + d_laplace / laplace + n_t
+        g_fixed = np.where(np.abs(poles) > 0, k / poles, 0.0) + ratio
     g_p = g_fixed[np.newaxis] + dt * ez / (1.0 - ez)  # (F, O, 2)
     dp_k, dq_k = 1j / (2.0 * big_q), 1.0 / (2.0 * big_q)
     dp_b, dq_b = -0.5 - 1j * beta[:, np.newaxis] / (4.0 * big_q), -beta[:, np.newaxis] / (4.0 * big_q)

@@ -82,6 +82,7 @@ class _Hit:
     delay_note: str = ""  # what became of the half delay, when it was not measured
     kind: Literal["time", "frf"] = "time"  # time records of a hit, or an analyser's FRF export
     coherence: FloatArray | None = None  # (n_freq, n_ch) of an averaged FRF export
+    noise_rms: FloatArray | None = None  # (n_ch,) each time record's noise, in its unit
     band_limited_delay: float = math.nan  # an export's half delay from its impulse response, s
     band_limited_delay_sigma: float = math.nan
 
@@ -266,6 +267,7 @@ def _prepare(
         force_spectrum=np.asarray(spectrum_f, dtype=np.complex128),
         positions=pos,
         delay_note=note,
+        noise_rms=record_noise_rms(x, fs, pretrigger_s=pretrigger if pretrigger * fs >= 32 else None),
     )
     return hit_rec
 
@@ -375,6 +377,19 @@ def frf_sigma(hit: _Hit) -> FloatArray:
     g2 = np.clip(hit.coherence, 1e-6, 1.0)
     sigma = np.abs(hit.h1) * np.sqrt((1.0 - g2) / (2.0 * g2))
     return np.asarray(np.maximum(sigma, COHERENCE_FLOOR * float(np.max(np.abs(hit.h1)))), dtype=np.float64)
+
+
+def bin_sigma(hit: _Hit) -> FloatArray | None:
+    """(n_freq, n_ch) standard error of each H1 bin: from an FRF export's coherence
+    (:func:`frf_sigma`), or for time records the white noise of each record through the force's
+    spectrum, σ√n/|F(ω)|; None when neither is known."""
+    if hit.coherence is not None:
+        return frf_sigma(hit)
+    if hit.noise_rms is None or hit.kind != "time":
+        return None
+    n = hit.responses.shape[0]
+    spectrum = np.maximum(np.abs(hit.force_spectrum), 1e-300)
+    return np.asarray(hit.noise_rms[np.newaxis, :] * math.sqrt(n) / spectrum[:, np.newaxis], dtype=np.float64)
 
 
 def _as_records_list(records: Any) -> list[Records]:

@@ -49,11 +49,12 @@ from scipy import stats
 
 from .._checks import integer
 from .._typing import ComplexArray, FloatArray
-from ..dispersion import FrfQuantity, order_frequency_hz, order_weights, sin2
-from ..errors import InvalidParameterError
+from ..dispersion import FrfQuantity, order_weights, sin2
+from ..errors import IdentificationError, InvalidParameterError
 from ..io import Records
 from ..modal import critical_speed
 from ..signal import HitQuality
+from .band import BandChoice, grow_band
 from .exports import _prepare_frf
 from .model import FitParams, _model, _order_frequencies_hz, _tyre_of
 from .orders import ALIAS_MAC, _alias_groups, _classes, _lsfd_shapes, _mac, _match_orders, _suggest
@@ -69,6 +70,7 @@ from .prepare import (
     _prepare,
 )
 from .solve import (
+    POSITIVE_FLOOR,
     _covariance,
     _Fit,
     _model_half_delays,
@@ -114,14 +116,20 @@ START_DAMPING_RATIO = 0.02
 START_DAMPING_RANGE = (0.003, 0.1)
 #: The fitted band runs from this fraction of the lowest peak ...
 BAND_BELOW = 0.6
-#: ... to this factor above the highest order any start puts below the band's top.
-BAND_ABOVE = 1.1
 #: Every start gets this many evaluations of the unweighted fit ...
 FIRST_PASS_EVALUATIONS = 12
 #: ... and this many of the best go on to convergence.
 FIRST_PASS_KEEP = 3
 #: The fit with bending starts from S_b/m = this fraction of S_n/m where the peaks do not give one.
 BENDING_START = 1e-3
+
+# when a fit does not support its answer (_refuse_if_unsupported)
+#: a stiffness or the mass scale within this factor of the solver's lower bound is on the bound
+BOUND_FACTOR = 10.0
+#: more than this share of the modes with a sensor pattern of another order refutes the orders
+MAX_PATTERN_DISAGREEMENT = 0.34
+#: at least this many modes must lie in the band the ring explains
+MIN_EXPLAINED_MODES = 3
 
 
 # --------------------------------------------------------------------------------------------------
@@ -151,7 +159,7 @@ class HitFit:
         >>> run = tr.simulate(truth, tr.Hammer(duration=3e-4), duration=0.25, integrator="exact",
         ...                   sensors=[0, 3, 6, 12])
         >>> fit = tr.identify_records(tr.measure.virtual_measurement(run, 4096.0, pretrigger_s=0.01),
-        ...                           diameter=0.6)
+        ...                           diameter=0.6, n_elements=24)
         >>> hit = fit.hits[0]
         >>> hit.hit_element, hit.sensor_elements, hit.measured.shape == hit.model.shape
         (0, (0, 3, 6, 12), True)
@@ -194,7 +202,7 @@ class ModeEvidence:
         >>> run = tr.simulate(truth, tr.Hammer(duration=3e-4), duration=0.25, integrator="exact",
         ...                   sensors=[0, 3, 6, 12])
         >>> fit = tr.identify_records(tr.measure.virtual_measurement(run, 4096.0, pretrigger_s=0.01),
-        ...                           diameter=0.6)
+        ...                           diameter=0.6, n_elements=24)
         >>> clearest = max(fit.modes, key=lambda m: m.mac)
         >>> clearest.mac > 0.9, clearest.order in fit.orders
         (True, True)
@@ -228,7 +236,7 @@ class RecordsIdentification(Identification):
         >>> run = tr.simulate(truth, tr.Hammer(duration=3e-4), duration=0.25, integrator="exact",
         ...                   sensors=[0, 3, 6, 12])
         >>> fit = tr.identify_records(tr.measure.virtual_measurement(run, 4096.0, pretrigger_s=0.01),
-        ...                           diameter=0.6)
+        ...                           diameter=0.6, n_elements=24)
         >>> isinstance(fit, tr.Identification), abs(fit.s_n_per_mass / 5e5 - 1) < 0.01, len(fit.hits)
         (True, True, 1)
     """
@@ -305,17 +313,21 @@ def identify_records(
             Without either, the file's node geometry (UFF dataset 15/2411) gives them where it has
             every node (:mod:`tyre_ring.identify.positions`).
         bending: fit S_b (True), not (False), or when the data support it (None: an F-test).
-        fmax_hz: top of the fitted band, Hz (None: above the highest measured mode).
+        fmax_hz: the highest the fitted band may reach, Hz (None: the records' usable band). The band
+            itself is where the ring explains the data (:mod:`tyre_ring.identify.band`), so the answer
+            does not depend on ``fmax_hz`` once it lies above that band.
         threads: kernel threads for the hammer runs of the half delay.
 
     Returns:
         :class:`RecordsIdentification`.
 
     Notes:
-        The band and the starts are heuristics, named constants of this module. The band's top is
-        ``USABLE_BAND`` of the anti-alias cut-off (the sampling rate over ``ANTI_ALIAS_OVERSAMPLING``),
-        its bottom ``BAND_BELOW`` of the lowest peak; with ``fmax_hz`` None it ends ``BAND_ABOVE``
-        times above the highest order a start puts below that top. The frequency-only search
+        The band and the starts are heuristics, named constants of this module and of
+        :mod:`tyre_ring.identify.band`. The band may reach ``USABLE_BAND`` of the anti-alias cut-off
+        (the sampling rate over ``ANTI_ALIAS_OVERSAMPLING``; an FRF export's whole band), its bottom
+        is ``BAND_BELOW`` of the lowest peak it holds; it grows peak by peak from the lowest while
+        the ring explains every peak in it, and the peaks it leaves out are listed. In each band tried
+        from scratch the frequency-only search
         (:func:`tyre_ring.identify`) runs on the ``START_PEAKS`` clearest peaks with a tolerance of
         ``START_TOLERANCE_HZ`` and of ``START_DELAY_SIGMAS`` standard uncertainties of the measured
         delay (at least ``START_DELAY_TOLERANCE_S``). Each assignment it keeps is a start: its S_f/m
@@ -342,8 +354,7 @@ def identify_records(
     n_elements = integer(n_elements, "n_elements", minimum=3)
     given = PositionArguments(hit_element, sensor_elements, hit_angle_deg, sensor_angles_deg)
     hits = [h for r in _as_records_list(records) for h in _hits_of(r, n_elements, given)]
-    fs_min = min(h.fs for h in hits)
-    band_top = USABLE_BAND * fs_min / ANTI_ALIAS_OVERSAMPLING
+    band_top = min(_usable_top(h) for h in hits)
     peak_hz, peak_zeta = _peaks_hz(hits, band_top)
     if peak_hz.size < 2:
         raise InvalidParameterError(
@@ -353,56 +364,75 @@ def identify_records(
     _check_length(hits, float(peak_hz[0]))
 
     delay, delay_sigma = _hits_half_delay(hits)
-
-    # starts: the frequency-only assignment search on the clearest peaks
-    use = peak_hz[: min(peak_hz.size, START_PEAKS)]
-    seed = identify(
-        use,
-        diameter=float(diameter),
-        n_elements=n_elements,
-        delay=delay if math.isfinite(delay) else None,
-        tolerance_hz=START_TOLERANCE_HZ,
-        delay_tolerance=max(START_DELAY_SIGMAS * delay_sigma, START_DELAY_TOLERANCE_S)
-        if math.isfinite(delay)
-        else START_DELAY_TOLERANCE_S,  # not used without a delay
-        threads=threads,
-    )
-    starts = [(seed.orders, seed.s_f_per_mass, seed.s_n_per_mass)] + [
-        (c.orders, c.s_f_per_mass, c.s_n_per_mass) for c in seed.alternatives
-    ]
     zeta0 = float(np.nanmedian(peak_zeta)) if np.any(np.isfinite(peak_zeta)) else START_DAMPING_RATIO
     zeta0 = min(max(zeta0, START_DAMPING_RANGE[0]), START_DAMPING_RANGE[1])
 
-    # the band: from below the lowest peak to above the highest mode any start puts below the cut-off
-    top_start = max(float(order_frequency_hz(a0, b0, n_elements // 2, n_elements)) for _, a0, b0 in starts)
-    f_model_top = fmax_hz if fmax_hz is not None else min(band_top, BAND_ABOVE * top_start)
-    f_low = BAND_BELOW * float(peak_hz[0])
-    bands = [(h.frequency_hz >= f_low) & (h.frequency_hz <= f_model_top) for h in hits]
-    scale_w = [
-        np.full(len(h.sensor_elements), 1.0 / float(np.max(np.abs(h.h1[b]))))
-        for h, b in zip(hits, bands, strict=True)
-    ]
-    problem = _Problem(hits=hits, bands=bands, n_elements=n_elements, weights=scale_w)
+    def from_scratch(bottom: float, top: float, first: int) -> tuple[_Problem, list[_Fit]]:
+        """Pass 1 in a band: every start of the frequency-only search on the peaks from ``first``."""
+        use = peak_hz[first : first + START_PEAKS]
+        seed = identify(
+            use,
+            diameter=float(diameter),
+            n_elements=n_elements,
+            delay=delay if math.isfinite(delay) else None,
+            tolerance_hz=START_TOLERANCE_HZ,
+            delay_tolerance=max(START_DELAY_SIGMAS * delay_sigma, START_DELAY_TOLERANCE_S)
+            if math.isfinite(delay)
+            else START_DELAY_TOLERANCE_S,  # not used without a delay
+            threads=threads,
+        )
+        starts = [(seed.s_f_per_mass, seed.s_n_per_mass)] + [
+            (c.s_f_per_mass, c.s_n_per_mass) for c in seed.alternatives
+        ]
+        problem = _problem_in(hits, n_elements, bottom, top)
+        first_fits: list[_Fit] = []
+        for a0, b0 in starts:
+            p0 = FitParams(
+                s_f=a0, s_n=b0, s_b=0.0, d_f=2.0 * zeta0 * math.sqrt(a0), d_n=0.0, inverse_mass=1.0
+            )
+            p0 = replace(p0, inverse_mass=_vp_gain(problem, p0))
+            first_fits.append(_solve(problem, p0, bending=False, max_nfev=FIRST_PASS_EVALUATIONS))
+        # the promising starts go on to convergence
+        kept = sorted(first_fits, key=lambda f: f.cost)[:FIRST_PASS_KEEP]
+        return problem, sorted((_solve(problem, f.params, bending=False) for f in kept), key=lambda f: f.cost)
 
-    # pass 1: every start, unweighted
-    first: list[_Fit] = []
-    for _, a0, b0 in starts:
-        p0 = FitParams(s_f=a0, s_n=b0, s_b=0.0, d_f=2.0 * zeta0 * math.sqrt(a0), d_n=0.0, inverse_mass=1.0)
-        p0 = replace(p0, inverse_mass=_vp_gain(problem, p0))
-        first.append(_solve(problem, p0, bending=False, max_nfev=FIRST_PASS_EVALUATIONS))
-    # the promising starts go on to convergence
-    first = sorted(first, key=lambda f: f.cost)[:FIRST_PASS_KEEP]
-    first = [_solve(problem, f.params, bending=False) for f in first]
-    best1 = min(first, key=lambda f: f.cost)
+    candidates: dict[float, list[_Fit]] = {}
+
+    def scratch_best(bottom: float, top: float, first: int) -> tuple[_Problem, _Fit]:
+        problem, fits = from_scratch(bottom, top, first)
+        candidates[top] = fits
+        return problem, fits[0]
+
+    def warm(bottom: float, top: float, fit: _Fit) -> tuple[_Problem, _Fit]:
+        problem = _problem_in(hits, n_elements, bottom, top)
+        return problem, _solve(problem, fit.params, bending=False)
+
+    limit = band_top if fmax_hz is None else min(band_top, float(fmax_hz))
+    choice, tried = grow_band(peak_hz, limit, BAND_BELOW, scratch_best, warm)
+    if choice is None:
+        raise IdentificationError(
+            f"{hits[0].source}: the ring does not explain the lowest measured modes (bands tried: "
+            + "; ".join(tried)
+            + "): no identification. Check the sensor angles and the hit position; a tyre far from the "
+            "radial ring may need the in-plane model",
+            reason="the lowest modes are not explained",
+            evidence={"peaks_hz": [float(f) for f in peak_hz], "bands_tried": list(tried)},
+        )
+    problem = choice.problem
+    # the other starts of the starting band, carried to the chosen band
+    start_fits = candidates.get(choice.top_hz) or [
+        warm(choice.bottom_hz, choice.top_hz, f)[1] for f in list(candidates.values())[-1][1:]
+    ]
+    first = sorted([choice.fit, *[f for f in start_fits if f is not choice.fit]], key=lambda f: f.cost)
+    all_peaks_hz = peak_hz
+    peak_hz = peak_hz[choice.first : choice.last + 1]
+    best1 = first[0]
     problem = replace(
         problem, weights=_weights_for(problem, best1.params), delay=delay, delay_sigma=delay_sigma
     )
 
     # pass 2: weighted by the noise, with the delay (a linear surrogate of the kernel's half delay)
-    fits = [
-        _refit(problem, f.params, False, float(diameter), threads)
-        for f in sorted(first, key=lambda f: f.cost)
-    ]
+    fits = [_refit(problem, f.params, False, float(diameter), threads) for f in first]
     fits.sort(key=lambda f: f.cost)
     best = fits[0]
     p_value = math.nan
@@ -414,7 +444,29 @@ def identify_records(
         p_value = float(stats.f.sf(max(f_stat, 0.0), 1, dof))
         if bending or p_value < BENDING_P_VALUE:
             best = with_b
-    return _assemble(problem, best, fits, peak_hz, float(diameter), p_value, delay, delay_sigma, threads)
+    result = _assemble(
+        problem, best, fits, peak_hz, float(diameter), p_value, delay, delay_sigma, threads, choice
+    )
+    _refuse_if_unsupported(result, best, choice, all_peaks_hz)
+    return result
+
+
+def _usable_top(hit: _Hit) -> float:
+    """The top of the band a hit's FRFs can be fitted in, Hz: below the anti-alias filter's roll-off
+    of time records; an FRF export's whole band (the analyser cut it)."""
+    if hit.kind == "frf":
+        return float(hit.frequency_hz[-1])
+    return USABLE_BAND * hit.fs / ANTI_ALIAS_OVERSAMPLING
+
+
+def _problem_in(hits: list[_Hit], n_elements: int, bottom: float, top: float) -> _Problem:
+    """The unweighted problem (each channel scaled by its largest FRF) in the band bottom..top, Hz."""
+    bands = [(h.frequency_hz >= bottom) & (h.frequency_hz <= top) for h in hits]
+    scale_w = [
+        np.full(len(h.sensor_elements), 1.0 / max(float(np.max(np.abs(h.h1[b]), initial=0.0)), 1e-300))
+        for h, b in zip(hits, bands, strict=True)
+    ]
+    return _Problem(hits=hits, bands=bands, n_elements=n_elements, weights=scale_w)
 
 
 def _hits_of(recs: Records, n_elements: int, given: PositionArguments) -> list[_Hit]:
@@ -438,6 +490,61 @@ def _bending_start(p: FitParams, peak_hz: FloatArray, n_elements: int, resolutio
     if not (s_f > 0 and s_n > 0 and s_b > 0):
         return replace(p, s_b=BENDING_START * p.s_n)
     return replace(p, s_f=float(s_f), s_n=float(s_n), s_b=float(s_b))
+
+
+def _refuse_if_unsupported(
+    result: RecordsIdentification, best: _Fit, choice: BandChoice, peak_hz: FloatArray
+) -> None:
+    """Raise :class:`~tyre_ring.IdentificationError` when the fit does not support its answer: a
+    parameter on its bound, an uncertainty past the value, orders the sensor pattern contradicts."""
+    where = result.hits[0].source if result.hits else "the records"
+    p = best.params
+    evidence: dict[str, object] = {
+        "band_hz": [choice.bottom_hz, choice.top_hz],
+        "peaks_hz": [float(f) for f in peak_hz],
+        "left_out_hz": list(choice.left_out_hz),
+        "orders": list(result.orders),
+        "critical_speed_kmh": result.critical_speed * 3.6 if math.isfinite(result.critical_speed) else None,
+        "fit_rms": result.fit_rms,
+    }
+    at_bound = [
+        name for name in ("s_f", "s_n", "inverse_mass") if getattr(p, name) <= BOUND_FACTOR * POSITIVE_FLOOR
+    ]
+    v_err = result.standard_errors.get("critical_speed_kmh", math.nan) / 3.6
+    disagree = [m for m in result.modes if m.pattern_order != m.order and m.pattern_order not in m.aliases]
+    problems: list[tuple[str, str]] = []
+    if at_bound:
+        problems.append(("a parameter on its bound", f"{', '.join(at_bound)} sit on the fit's lower bound"))
+    if not (math.isfinite(result.critical_speed) and math.isfinite(v_err)) or v_err >= result.critical_speed:
+        problems.append(
+            (
+                "the uncertainty exceeds the value",
+                f"the critical speed {3.6 * result.critical_speed:.4g} ± {3.6 * v_err:.2g} km/h is not "
+                "determined",
+            )
+        )
+    if result.modes and len(disagree) > MAX_PATTERN_DISAGREEMENT * len(result.modes):
+        problems.append(
+            (
+                "the orders contradict the sensor pattern",
+                f"the sensor pattern contradicts the order of {len(disagree)} of {len(result.modes)} modes",
+            )
+        )
+    if len(result.orders) < MIN_EXPLAINED_MODES:
+        problems.append(
+            ("too few modes explained", f"only {len(result.orders)} mode(s) in the band the ring explains")
+        )
+    if not problems:
+        return
+    evidence["failed"] = [reason for reason, _ in problems]
+    raise IdentificationError(
+        f"{where}: no identification: " + "; ".join(text for _, text in problems) + f" (band "
+        f"{choice.bottom_hz:.0f}-{choice.top_hz:.0f} Hz, orders {list(result.orders)}). Try: sensors at "
+        "other angles (the suggestion in the message of a fit that holds), a longer record or more "
+        "averages, --fmax-hz, or the in-plane model for a tyre far from the radial ring",
+        reason=problems[0][0],
+        evidence=evidence,
+    )
 
 
 def _candidate(
@@ -468,6 +575,7 @@ def _assemble(
     delay: float,
     delay_sigma: float,
     threads: int | None,
+    choice: BandChoice,
 ) -> RecordsIdentification:
     n_el = problem.n_elements
     p = best.params
@@ -602,6 +710,12 @@ def _assemble(
     if unexplained:
         parts.append(
             "peaks the model does not explain: " + ", ".join(f"{f:.1f}" for f in unexplained) + " Hz"
+        )
+    if choice.left_out_hz:
+        parts.append(
+            "peaks left out of the fit, outside the band the ring explains: "
+            + ", ".join(f"{f:.1f}" for f in choice.left_out_hz)
+            + " Hz (membrane or cavity modes, side walls, or orders past the model)"
         )
     if ambiguous:
         speeds = ", ".join(f"{c.critical_speed_kmh:.0f}" for c in alternatives)
