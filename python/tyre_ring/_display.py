@@ -33,16 +33,16 @@ Cell = str | int | float | None
 MAX_ROWS = 20
 
 
-def number(value: Cell, spec: str = ".4g") -> str:
-    """A cell as text: numbers by ``spec``, NaN and None as "–", booleans as yes/no."""
+def number(value: Cell, spec: str = ".4g", missing: str = "–") -> str:
+    """A cell as text: numbers by ``spec``, NaN and None as ``missing``, booleans as yes/no."""
     if value is None:
-        return "–"
+        return missing
     if isinstance(value, bool):
         return "yes" if value else "no"
     if isinstance(value, int):
         return str(value)
     if isinstance(value, float):
-        return "–" if math.isnan(value) else format(value, spec)
+        return missing if math.isnan(value) else format(value, spec)
     return str(value)
 
 
@@ -76,13 +76,17 @@ def short_list(values: Sequence[Cell], max_items: int = 8) -> str:
 
 
 def _cells(
-    rows: Sequence[Sequence[Cell]], formats: Sequence[str] | None, n_columns: int, max_rows: int
+    rows: Sequence[Sequence[Cell]],
+    formats: Sequence[str] | None,
+    n_columns: int,
+    max_rows: int | None,
+    missing: str = "–",
 ) -> tuple[list[list[str]], int | None, int]:
     """The rows to show as text, the index after which the elision mark goes (None: all shown) and how
     many rows it stands for."""
     specs = list(formats) if formats is not None else [".4g"] * n_columns
-    cells = [[number(v, s) for v, s in zip(row, specs, strict=True)] for row in rows]
-    if len(cells) <= max_rows:
+    cells = [[number(v, s, missing) for v, s in zip(row, specs, strict=True)] for row in rows]
+    if max_rows is None or len(cells) <= max_rows:
         return cells, None, 0
     head = (max_rows + 1) // 2
     tail = max_rows - head
@@ -92,8 +96,12 @@ def _cells(
 @dataclass(frozen=True)
 class Table:
     """A table of a result: header, rows of cells with one number format per column, a title and a
-    footer; shown as aligned text (numbers right-aligned) or as escaped HTML, the middle elided past
-    ``max_rows`` rows.
+    footer; shown as aligned text or as escaped HTML, the middle elided past ``max_rows`` rows (None:
+    every row, as a command prints them).
+
+    Text columns are right-aligned unless ``align`` gives ``"<"`` (left) for a column, and as wide as
+    their header and cells, or ``widths`` where that is wider; a missing cell (None, NaN) reads
+    ``missing``.
 
     Example:
         >>> print(Table(["n", "f Hz"], [[1, 82.2], [2, 95.4]], formats=[".0f", ".1f"]).text())
@@ -102,6 +110,16 @@ class Table:
         2  95.4
         >>> "<td>82.2</td>" in Table(["n", "f Hz"], [[1, 82.2]], formats=["d", ".1f"]).html()
         True
+
+        A command's table: a left-aligned name, a column wider than its header, "-" where a value is
+        missing, no row elided:
+
+        >>> rows = [["front", 1.5], ["rear", None]]
+        >>> print(Table(["sensor", "ms"], rows, formats=["", ".3f"], align="<>", widths=[0, 8],
+        ...             missing="-", max_rows=None).text())
+        sensor        ms
+        front      1.500
+        rear           -
     """
 
     headers: Sequence[str]
@@ -109,23 +127,35 @@ class Table:
     formats: Sequence[str] | None = None
     title: str = ""
     footer: str = ""
-    max_rows: int = MAX_ROWS
+    max_rows: int | None = MAX_ROWS
+    align: Sequence[str] | None = None
+    widths: Sequence[int] | None = None
+    missing: str = "–"
 
     def text(self) -> str:
-        shown, cut, hidden = _cells(self.rows, self.formats, len(self.headers), self.max_rows)
-        widths = [max([len(h)] + [len(r[i]) for r in shown]) for i, h in enumerate(self.headers)]
+        shown, cut, hidden = _cells(self.rows, self.formats, len(self.headers), self.max_rows, self.missing)
+        least = list(self.widths) if self.widths is not None else [0] * len(self.headers)
+        widths = [max([len(h), least[i]] + [len(r[i]) for r in shown]) for i, h in enumerate(self.headers)]
+        sides = list(self.align) if self.align is not None else [">"] * len(self.headers)
+
+        def line(cells: Sequence[str]) -> str:
+            return "  ".join(
+                c.ljust(w) if side == "<" else c.rjust(w)
+                for c, w, side in zip(cells, widths, sides, strict=True)
+            ).rstrip()
+
         lines = [self.title] if self.title else []
-        lines.append("  ".join(h.rjust(w) for h, w in zip(self.headers, widths, strict=True)).rstrip())
+        lines.append(line(self.headers))
         for k, row in enumerate(shown):
             if cut is not None and k == cut:
                 lines.append(f"... {hidden} more rows ...")
-            lines.append("  ".join(c.rjust(w) for c, w in zip(row, widths, strict=True)).rstrip())
+            lines.append(line(row))
         if self.footer:
             lines.append(self.footer)
         return "\n".join(lines)
 
     def html(self) -> str:
-        shown, cut, hidden = _cells(self.rows, self.formats, len(self.headers), self.max_rows)
+        shown, cut, hidden = _cells(self.rows, self.formats, len(self.headers), self.max_rows, self.missing)
         out = ['<div class="tyre-ring">']
         if self.title:
             out.append(f"<p><b>{html.escape(self.title)}</b></p>")

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from . import __version__
+from ._display import Cell, Table
 from .errors import InvalidParameterError, TyreRingError, UnstableStepError
 from .identify import identify
 from .io import read_records
@@ -82,6 +83,19 @@ def _print_json(data: Any) -> None:
     print(json.dumps(data, indent=2, allow_nan=False))
 
 
+def _print_table(
+    headers: Sequence[str],
+    rows: Sequence[Sequence[Cell]],
+    formats: Sequence[str],
+    *,
+    align: str | None = None,
+    widths: Sequence[int] | None = None,
+) -> None:
+    """A command's table: every row, "-" where a value is missing (JSON's null)."""
+    table = Table(headers, rows, formats, align=align, widths=widths, missing="-", max_rows=None)
+    print(table.text())
+
+
 def _modes_data(tyre: Tyre, orders: Sequence[int]) -> dict[str, Any]:
     m = modes(tyre)
     rows = wave_speed_table(tyre, orders)
@@ -97,11 +111,12 @@ def _modes_data(tyre: Tyre, orders: Sequence[int]) -> dict[str, Any]:
 
 
 def _print_modes(data: dict[str, Any]) -> None:
-    print(f"{'order':>5}  {'frequency Hz':>12}  {'damping %':>9}  {'wave speed km/h':>15}")
-    for n, f, z, v in zip(
-        data["orders"], data["frequency_hz"], data["damping_ratio"], data["wave_speed_kmh"], strict=True
-    ):
-        print(f"{n:>5}  {f:>12.1f}  {100 * z:>9.2f}  {v:>15.1f}")
+    columns = (data["orders"], data["frequency_hz"], data["damping_ratio"], data["wave_speed_kmh"])
+    _print_table(
+        ["order", "frequency Hz", "damping %", "wave speed km/h"],
+        [[n, f, 100 * z, v] for n, f, z, v in zip(*columns, strict=True)],
+        ["d", ".1f", ".2f", ".1f"],
+    )
     print(f"critical speed over the resolved orders: {data['critical_speed_kmh']:.1f} km/h")
 
 
@@ -128,16 +143,13 @@ def _print_rotating_modes(data: dict[str, Any]) -> None:
         f"rotating ring at {data['speed_kmh']:g} km/h (centrifugal tension share "
         f"{data['centrifugal_tension_share']:.3f}); radial branch, Hz"
     )
-    print(f"{'order':>5}  {'forward':>9}  {'backward':>9}  {'ground fwd':>10}  {'ground bwd':>10}")
-    for row in zip(
-        data["orders"],
-        data["forward_hz"],
-        data["backward_hz"],
-        data["ground_forward_hz"],
-        data["ground_backward_hz"],
-        strict=True,
-    ):
-        print(f"{row[0]:>5}  {row[1]:>9.1f}  {row[2]:>9.1f}  {row[3]:>10.1f}  {row[4]:>10.1f}")
+    keys = ("orders", "forward_hz", "backward_hz", "ground_forward_hz", "ground_backward_hz")
+    _print_table(
+        ["order", "forward", "backward", "ground fwd", "ground bwd"],
+        [list(row) for row in zip(*(data[key] for key in keys), strict=True)],
+        ["d", ".1f", ".1f", ".1f", ".1f"],
+        widths=[5, 9, 9, 10, 10],
+    )
     print(f"standing-wave (critical) speed over orders 1-9: {data['critical_speed_kmh']:.1f} km/h")
 
 
@@ -173,9 +185,8 @@ def _hammer_run(args: argparse.Namespace, snapshot_every: int | None = None) -> 
 
 
 def _print_hammer(summary: dict[str, Any]) -> None:
-    print(f"{'sensor':>6}  {'arrival ms':>10}")
-    for s, a in zip(summary["sensors"], summary["arrival_ms"], strict=True):
-        print(f"{s:>6}  {'-' if a is None else f'{a:.3f}':>10}")
+    rows = [[s, a] for s, a in zip(summary["sensors"], summary["arrival_ms"], strict=True)]
+    _print_table(["sensor", "arrival ms"], rows, ["d", ".3f"])
     half = summary["half_delay_ms"]
     print(f"half delay (hit to opposite point): {'-' if half is None else f'{half:.3f}'} ms")
     if summary["half_delay_speed_kmh"] is not None:
@@ -317,14 +328,17 @@ def cmd_identify(args: argparse.Namespace) -> int:
         if args.save:
             _wrote(args.save, "the tyre", to_stderr=True)
         return 0
-    print(f"{'order':>5}  {'measured Hz':>11}  {'model Hz':>9}  {'residual Hz':>11}")
     measured = (
         sorted(_float_list(args.freqs_hz, "--freqs-hz"))
         if not args.orders
         else _float_list(args.freqs_hz, "--freqs-hz")
     )
-    for n, f, r in zip(fit.orders, measured, fit.residual_hz, strict=True):
-        print(f"{n:>5}  {f:>11.1f}  {f + r:>9.1f}  {r:>11.2f}")
+    _print_table(
+        ["order", "measured Hz", "model Hz", "residual Hz"],
+        [[n, f, f + r, r] for n, f, r in zip(fit.orders, measured, fit.residual_hz, strict=True)],
+        ["d", ".1f", ".1f", ".2f"],
+        widths=[5, 11, 9, 11],
+    )
     print(f"S_f/m = {fit.s_f_per_mass:.6g} 1/s², S_n/m = {fit.s_n_per_mass:.6g} 1/s²")
     print(f"critical speed: {fit.critical_speed_kmh:.1f} km/h")
     if not math.isnan(fit.half_delay):
@@ -374,12 +388,12 @@ def _identify_records(args: argparse.Namespace) -> int:
             if path is not None:
                 _wrote(path, what, to_stderr=True)
         return 0
-    print(f"{'order':>5}  {'measured Hz':>11}  {'model Hz':>9}  {'zeta %':>6}  {'MAC':>5}")
-    for m in fit.modes:
-        print(
-            f"{m.order:>5}  {m.frequency_hz:>11.2f}  {m.model_frequency_hz:>9.2f}  "
-            f"{100 * m.damping_ratio:>6.2f}  {m.mac:>5.2f}"
-        )
+    _print_table(
+        ["order", "measured Hz", "model Hz", "zeta %", "MAC"],
+        [[m.order, m.frequency_hz, m.model_frequency_hz, 100 * m.damping_ratio, m.mac] for m in fit.modes],
+        ["d", ".2f", ".2f", ".2f", ".2f"],
+        widths=[5, 11, 9, 6, 5],
+    )
     err = fit.standard_errors
     print(
         f"S_f/m = {fit.s_f_per_mass:.6g} ± {err.get('s_f_per_mass', math.nan):.2g} 1/s², "
@@ -418,22 +432,25 @@ def _print_analysis(out: dict[str, Any]) -> None:
     if out["force_channel"] is not None:
         print(f"force channel (not analysed as a response): {out['force_channel']}")
     width = max(len("channel"), *(len(c) for c in channels))
-    print(f"{'channel':<{width}}  {'unit':<10}  peaks Hz (damping %)")
+    rows: list[list[Cell]] = []
     for c, u, fr, z in zip(channels, out["units"], out["peaks_hz"], out["damping_ratios"], strict=True):
         peaks = ", ".join(
             f"{f:.1f}" + ("" if d is None else f" ({100 * d:.1f})") for f, d in zip(fr, z, strict=True)
         )
-        print(f"{c:<{width}}  {u or '-':<10}  {peaks or '-'}")
+        rows.append([c, u or "-", peaks or "-"])
+    _print_table(
+        ["channel", "unit", "peaks Hz (damping %)"], rows, ["", "", ""], align="<<<", widths=[0, 10, 0]
+    )
     if out["delays_ms"] is not None and len(channels) > 1:
         print(f"cross-correlation delay after {channels[0]!r}:")
-        print(f"{'channel':<{width}}  {'delay ms':>9}  {'inverted':>8}  {'coefficient':>11}")
-        for c, d, inv, r in zip(
-            channels[1:], out["delays_ms"], out["inverted"], out["correlation"], strict=True
-        ):
-            if d is None:
-                print(f"{c:<{width}}  {'-':>9}  {'-':>8}  {'-':>11}")
-            else:
-                print(f"{c:<{width}}  {d:>9.3f}  {'yes' if inv else 'no':>8}  {r:>11.3f}")
+        delays = zip(channels[1:], out["delays_ms"], out["inverted"], out["correlation"], strict=True)
+        _print_table(
+            ["channel", "delay ms", "inverted", "coefficient"],
+            [[c, d, None if d is None else bool(inv), None if d is None else r] for c, d, inv, r in delays],
+            ["", ".3f", "", ".3f"],
+            align="<>>>",
+            widths=[width, 9, 8, 11],
+        )
     if out["arrival_ms"] is not None:
         print(f"first arrival after {channels[0]!r}, ms: {_fmt_list(out['arrival_ms'], 3)}")
     if len(channels) > 1:
@@ -662,11 +679,13 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             f"tyre{label}: critical speed {_fmt(row['critical_speed_kmh'], '.1f')} km/h, standing waves "
             f"from {_fmt(onset, '.0f')} km/h, hammer half delay {_fmt(row['half_delay_ms'], '.2f')} ms"
         )
-        print(f"{'km/h':>7}  {'standing':>8}  {'order':>5}  {'amplitude mm':>12}")
-        for v, s, o, a in zip(
-            speeds, row["standing_wave"], row["dominant_order"], row["amplitude_m"], strict=True
-        ):
-            print(f"{v:>7.1f}  {'yes' if s else 'no':>8}  {o:>5}  {1e3 * a:>12.3f}")
+        columns = (speeds, row["standing_wave"], row["dominant_order"], row["amplitude_m"])
+        _print_table(
+            ["km/h", "standing", "order", "amplitude mm"],
+            [[v, s, o, 1e3 * a] for v, s, o, a in zip(*columns, strict=True)],
+            [".1f", "", "d", ".3f"],
+            widths=[7, 8, 5, 12],
+        )
     return 0
 
 
