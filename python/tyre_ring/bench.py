@@ -42,13 +42,13 @@ import numpy.typing as npt
 from . import _core
 from .dispersion import order_damping, order_stiffness
 from .model import Tyre
+from .paper import DEFAULT_PRESET
 from .simulate import Hammer, MovingLoad, TyreBatch, simulate
 
 __all__ = ["SIZES", "Size", "run_bench", "table"]
 
 FloatArray = npt.NDArray[np.float64]
 
-PRESET = "pirelli-175-70-r13"
 #: Time step of every figure, s: 20 µs, the preset's default step (well inside its stability limit).
 STEP_S = 2e-5
 
@@ -746,7 +746,7 @@ def run_bench(quick: bool = False) -> dict[str, Any]:
         >>> json.loads(json.dumps(result))["quick"]   # JSON-ready
         True
     """
-    tyre = Tyre.preset(PRESET)
+    tyre = Tyre.preset(DEFAULT_PRESET)
     pick = 1 if quick else 0
     figures = {
         "batch_symplectic_euler": _figure_batch(tyre, SIZES["batch"][pick]),

@@ -26,10 +26,9 @@ from .identify import identify
 from .io import read_records
 from .modal import critical_speed, modes, wave_speed_table
 from .model import Tyre, presets
+from .paper import DEFAULT_PRESET
 from .rolling import SteadyWave, speed_sweep, steady_wave
 from .simulate import Excitation, Hammer, MovingLoad, Run, simulate
-
-DEFAULT_TYRE = "pirelli-175-70-r13"
 
 #: Exit statuses (documented in the epilog of ``tyre-ring --help``).
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -278,8 +277,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
     _visual_modules()
     from .report import build_report
 
-    tyre = Tyre.preset(DEFAULT_TYRE)
-    _note(f"tyre-ring {__version__} demo: {tyre.name} ({presets()[DEFAULT_TYRE]})")
+    tyre = Tyre.preset(DEFAULT_PRESET)
+    _note(f"tyre-ring {__version__} demo: {tyre.name} ({presets()[DEFAULT_PRESET]})")
     _note(f"writing the report to {args.out}/{' (quick mode)' if args.quick else ''}")
     report = build_report(args.out, quick=args.quick, log=_note)
     n = report.numbers
@@ -363,7 +362,7 @@ def _identify_records(args: argparse.Namespace) -> int:
             )
     from .frf_fit import identify_records  # here: the other commands start without scipy
 
-    plot_path = _output(args.plot, (".png", ".pdf", ".svg"), "--plot")
+    plot_path = _output(args.plot, PLOT_SUFFIXES, "--plot")
     recs = [read_records(path) for path in args.records]
     fit = identify_records(
         recs,
@@ -692,7 +691,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 def _add_tyre(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--tyre",
-        default=DEFAULT_TYRE,
+        default=DEFAULT_PRESET,
         metavar="PRESET|FILE",
         help=f"a preset name ({', '.join(presets())}) or a .toml/.json tyre file (default: %(default)s)",
     )

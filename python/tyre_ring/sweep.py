@@ -48,6 +48,7 @@ import numpy.typing as npt
 from .dispersion import order_damping, order_stiffness, order_weights
 from .errors import InvalidParameterError
 from .model import Tyre
+from .paper import DEFAULT_PRESET
 from .units import UNITS as _UNITS
 
 if sys.version_info >= (3, 11):
@@ -287,7 +288,7 @@ def parse_config(config: Mapping[str, Any], base_dir: Path | None = None) -> Swe
             f"unknown key(s) in [sweep]: {sorted(set(sweep) - {'analysis', 'chunk_size'})}"
         )
 
-    tyre_cfg = config.get("tyre", {"preset": "pirelli-175-70-r13"})
+    tyre_cfg = config.get("tyre", {"preset": DEFAULT_PRESET})
     if not isinstance(tyre_cfg, Mapping) or len(tyre_cfg) != 1 or not ({"preset", "file"} & set(tyre_cfg)):
         raise InvalidParameterError("[tyre] takes exactly one of preset = NAME or file = PATH")
     if "preset" in tyre_cfg:
