@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from typing import Literal
 
 import numpy as np
 import pytest
@@ -155,3 +156,17 @@ def test_tyres_pickle_with_their_kernel_ring(preset: tr.Tyre) -> None:
         back = pickle.loads(pickle.dumps(tyre))
         assert back == tyre and back.name == tyre.name
         assert back.stability_limit() == tyre.stability_limit()
+
+
+@pytest.mark.parametrize("integrator", ["euler", "symplectic_euler", "exact"])
+def test_default_dt_is_the_step_simulate_takes_without_dt(
+    preset: tr.Tyre, integrator: Literal["euler", "symplectic_euler", "exact"]
+) -> None:
+    # the CLI sizes its snapshots from it: it must be the step of the run, without running one
+    bumpy = preset.replace(s_n=np.linspace(0.9, 1.1, 72) * preset.s_n)
+    excitations = [tr.Hammer(), tr.Hammer(duration=1e-4), tr.MovingLoad(200 / 3.6), tr.ModeShape(order=3)]
+    for tyre in (preset, bumpy):
+        for excitation in excitations:
+            run = tr.simulate(tyre, excitation, duration=1e-3, integrator=integrator)
+            assert tyre.default_dt(integrator, excitation) == run.dt, (integrator, excitation)
+    assert preset.default_dt(integrator) > 0

@@ -28,7 +28,7 @@ from .modal import critical_speed, modes, wave_speed_table
 from .model import Tyre, presets
 from .paper import DEFAULT_PRESET
 from .rolling import SteadyWave, speed_sweep, steady_wave
-from .simulate import Excitation, Hammer, MovingLoad, Run, simulate
+from .simulate import Hammer, MovingLoad, Run, simulate
 
 #: Exit statuses (documented in the epilog of ``tyre-ring --help``).
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -235,13 +235,6 @@ def _wrote(path: Path, what: str, to_stderr: bool) -> None:
     print(f"wrote {what}: {path}", file=sys.stderr if to_stderr else sys.stdout)
 
 
-def _default_dt(tyre: Tyre, excitation: Excitation, dt: float | None) -> float:
-    """The step a run of this tyre and excitation takes (dt=None: the kernel's safe default)."""
-    if dt is not None:
-        return dt
-    return simulate(tyre, excitation, duration=1e-3, record_every=10_000).dt
-
-
 def cmd_hammer(args: argparse.Namespace) -> int:
     plot_path = _output(args.plot, PLOT_SUFFIXES, "--plot")
     anim_path = _output(args.animate, ANIMATION_SUFFIXES, "--animate")
@@ -252,7 +245,8 @@ def cmd_hammer(args: argparse.Namespace) -> int:
         # the same run with snapshots of the whole ring (they do not change the stepping), at most ~400
         tyre = _tyre(args.tyre)
         hammer = Hammer(element=args.element, impulse=args.impulse_ns, duration=args.pulse_s)
-        steps = args.duration_s / _default_dt(tyre, hammer, args.dt_s)
+        dt = tyre.default_dt(args.integrator, hammer) if args.dt_s is None else args.dt_s
+        steps = args.duration_s / dt
         run = _hammer_run(args, snapshot_every=max(1, math.ceil(steps / 400)))
     summary = run.summary()
     if args.json:
@@ -554,7 +548,7 @@ def cmd_roll(args: argparse.Namespace) -> int:
         if anim_path is not None:
             # the same load time-stepped: the force footprint, whose steady state is the wave above
             load = MovingLoad(args.speed_kmh / 3.6, depth=args.depth_m, mode="force")
-            steps = args.duration_s / _default_dt(tyre, load, None)
+            steps = args.duration_s / tyre.default_dt("symplectic_euler", load)
             run = simulate(
                 tyre, load, duration=args.duration_s, snapshot_every=max(1, math.ceil(steps / 150)),
                 record_every=max(1, math.ceil(steps)),

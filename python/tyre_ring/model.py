@@ -13,7 +13,7 @@ import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
-from typing import Any, TypeAlias
+from typing import Any, Protocol, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
@@ -57,6 +57,13 @@ def _parameter(name: str, value: object, n: int) -> Parameter:
         )
     array.setflags(write=False)
     return array
+
+
+class _Excitation(Protocol):
+    """An excitation of :mod:`tyre_ring.simulate` (Hammer, ModeShape, InitialState, MovingLoad): what
+    the kernel runs for it on a tyre."""
+
+    def _to_core(self, tyre: Tyre) -> _core.Excitation: ...
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -230,6 +237,26 @@ class Tyre:
     def stability_limit(self, integrator: _core._Integrator = "symplectic_euler") -> float:
         """The largest stable time step of ``integrator`` on this tyre, s (inf for "exact")."""
         return float(self.ring.stability_limit(integrator))
+
+    def default_dt(
+        self, integrator: _core._Integrator = "symplectic_euler", excitation: _Excitation | None = None
+    ) -> float:
+        """The time step ``simulate(tyre, excitation, dt=None)`` takes with ``integrator``, s: the
+        kernel's safe default (docs/physics.md §4), below the stability limit and resolving the highest
+        mode and the excitation's own time scale (a hammer pulse, a load ramp). Without an excitation,
+        the step of the free ring (as a :class:`~tyre_ring.Stepper` takes it). Nothing is simulated.
+
+        Example:
+            >>> import tyre_ring as tr
+            >>> tyre = tr.Tyre.preset("pirelli-175-70-r13")
+            >>> hammer = tr.Hammer(duration=1e-4)
+            >>> tyre.default_dt("symplectic_euler", hammer) == tr.simulate(tyre, hammer, duration=1e-3).dt
+            True
+            >>> tyre.default_dt() >= tyre.default_dt(excitation=hammer)
+            True
+        """
+        core = None if excitation is None else excitation._to_core(self)
+        return float(self.ring.default_dt(integrator, core))
 
     # ---- copies ---------------------------------------------------------------------------
     def replace(self, **changes: Any) -> Tyre:
