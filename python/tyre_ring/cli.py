@@ -5,12 +5,16 @@ paths of written files) on stdout, progress and notes on stderr; an error is one
 exit status 1 for bad data or a failed run, 2 for a command line that cannot run as given (argparse's
 own code), 130 on Ctrl-C; a closed pipe (``tyre-ring modes | head -1``) ends quietly; ``--debug`` or
 ``TYRE_RING_DEBUG=1`` adds the traceback.
+
+Each command is a ``cmd_*`` function (its docstring is the description of its ``--help``) and a small
+``_add_*`` function that adds its sub-parser; what the commands share (exit statuses, flags, output
+files, printing) is in :mod:`tyre_ring.cli_base`, the sweep command in :mod:`tyre_ring.cli_sweep`,
+the analysis of ``analyze`` and its text in :mod:`tyre_ring.cli_analyze`.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import sys
@@ -19,19 +23,41 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from . import __version__
-from ._display import Cell, Table
+from . import __version__, cli_sweep
+from .cli_base import (
+    ANIMATION_SUFFIXES,
+    EXIT_FAILED,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    EXIT_USAGE,
+    PLOT_SUFFIXES,
+    Subparsers,
+    UsageError,
+    add_depth,
+    add_dt,
+    add_integrator,
+    add_json,
+    add_output,
+    add_tyre,
+    float_list,
+    int_list,
+    load_tyre,
+    note,
+    output_file,
+    print_json,
+    print_table,
+    subcommand,
+    visual_modules,
+    wrote,
+)
 from .errors import InvalidParameterError, TyreRingError, UnstableStepError
 from .identify import identify
 from .io import read_records
 from .modal import critical_speed, modes, wave_speed_table
 from .model import Tyre, presets
 from .paper import DEFAULT_PRESET
-from .rolling import SteadyWave, speed_sweep, steady_wave
+from .rolling import SteadyWave, steady_wave
 from .simulate import Hammer, MovingLoad, Run, simulate
-
-#: Exit statuses (documented in the epilog of ``tyre-ring --help``).
-EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 EPILOG = """\
 output:
@@ -47,52 +73,6 @@ exit status:
 
 errors are one line on stderr; --debug (or TYRE_RING_DEBUG=1) adds the traceback.
 """
-
-
-class UsageError(InvalidParameterError):
-    """A command line that cannot run as given (a malformed or contradictory flag): exit status 2."""
-
-
-def _tyre(spec: str) -> Tyre:
-    path = Path(spec)
-    if path.suffix in (".toml", ".json") or path.exists():
-        return Tyre.load(path)
-    return Tyre.preset(spec)
-
-
-def _int_list(text: str, what: str) -> list[int]:
-    """'0,18,36' or '1-9' or '1-3,7' as a list of integers."""
-    out: list[int] = []
-    try:
-        for part in text.split(","):
-            part = part.strip()
-            if "-" in part[1:]:
-                lo, hi = part.split("-", 1)
-                out.extend(range(int(lo), int(hi) + 1))
-            else:
-                out.append(int(part))
-    except ValueError:
-        raise UsageError(f"{what} must be integers like '0,18,36' or '1-9', got {text!r}") from None
-    if not out:
-        raise UsageError(f"{what} is empty")
-    return out
-
-
-def _print_json(data: Any) -> None:
-    print(json.dumps(data, indent=2, allow_nan=False))
-
-
-def _print_table(
-    headers: Sequence[str],
-    rows: Sequence[Sequence[Cell]],
-    formats: Sequence[str],
-    *,
-    align: str | None = None,
-    widths: Sequence[int] | None = None,
-) -> None:
-    """A command's table: every row, "-" where a value is missing (JSON's null)."""
-    table = Table(headers, rows, formats, align=align, widths=widths, missing="-", max_rows=None)
-    print(table.text())
 
 
 def _modes_data(tyre: Tyre, orders: Sequence[int]) -> dict[str, Any]:
@@ -111,7 +91,7 @@ def _modes_data(tyre: Tyre, orders: Sequence[int]) -> dict[str, Any]:
 
 def _print_modes(data: dict[str, Any]) -> None:
     columns = (data["orders"], data["frequency_hz"], data["damping_ratio"], data["wave_speed_kmh"])
-    _print_table(
+    print_table(
         ["order", "frequency Hz", "damping %", "wave speed km/h"],
         [[n, f, 100 * z, v] for n, f, z, v in zip(*columns, strict=True)],
         ["d", ".1f", ".2f", ".1f"],
@@ -143,7 +123,7 @@ def _print_rotating_modes(data: dict[str, Any]) -> None:
         f"{data['centrifugal_tension_share']:.3f}); radial branch, Hz"
     )
     keys = ("orders", "forward_hz", "backward_hz", "ground_forward_hz", "ground_backward_hz")
-    _print_table(
+    print_table(
         ["order", "forward", "backward", "ground fwd", "ground bwd"],
         [list(row) for row in zip(*(data[key] for key in keys), strict=True)],
         ["d", ".1f", ".1f", ".1f", ".1f"],
@@ -153,25 +133,25 @@ def _print_rotating_modes(data: dict[str, Any]) -> None:
 
 
 def cmd_modes(args: argparse.Namespace) -> int:
-    tyre = _tyre(args.tyre)
+    tyre = load_tyre(args.tyre)
     if getattr(args, "rotating", False):
-        data = _rotating_modes_data(tyre, _int_list(args.orders, "--orders"), args.speed_kmh)
+        data = _rotating_modes_data(tyre, int_list(args.orders, "--orders"), args.speed_kmh)
         if args.json:
-            _print_json(data)
+            print_json(data)
         else:
             _print_rotating_modes(data)
         return 0
-    data = _modes_data(tyre, _int_list(args.orders, "--orders"))
+    data = _modes_data(tyre, int_list(args.orders, "--orders"))
     if args.json:
-        _print_json(data)
+        print_json(data)
     else:
         _print_modes(data)
     return 0
 
 
 def _hammer_run(args: argparse.Namespace, snapshot_every: int | None = None) -> Run:
-    tyre = _tyre(args.tyre)
-    sensors = _int_list(args.sensors, "--sensors") if args.sensors else None
+    tyre = load_tyre(args.tyre)
+    sensors = int_list(args.sensors, "--sensors") if args.sensors else None
     return simulate(
         tyre,
         Hammer(element=args.element, impulse=args.impulse_ns, duration=args.pulse_s),
@@ -185,7 +165,7 @@ def _hammer_run(args: argparse.Namespace, snapshot_every: int | None = None) -> 
 
 def _print_hammer(summary: dict[str, Any]) -> None:
     rows = [[s, a] for s, a in zip(summary["sensors"], summary["arrival_ms"], strict=True)]
-    _print_table(["sensor", "arrival ms"], rows, ["d", ".3f"])
+    print_table(["sensor", "arrival ms"], rows, ["d", ".3f"])
     half = summary["half_delay_ms"]
     print(f"half delay (hit to opposite point): {'-' if half is None else f'{half:.3f}'} ms")
     if summary["half_delay_speed_kmh"] is not None:
@@ -194,71 +174,30 @@ def _print_hammer(summary: dict[str, Any]) -> None:
         print(f"front speed (least squares over the sensors): {summary['front_speed_kmh']:.1f} km/h")
 
 
-#: Figure formats ``--plot`` writes (by the suffix) and animation formats of ``--animate``.
-PLOT_SUFFIXES = (".png", ".pdf", ".svg")
-ANIMATION_SUFFIXES = (".gif", ".mp4")
-
-
-def _output(path: Path | None, suffixes: Sequence[str], flag: str) -> Path | None:
-    """Check an output file's suffix before any work is done; create its folder."""
-    if path is None:
-        return None
-    if path.suffix.lower() not in suffixes:
-        raise UsageError(
-            f"{flag} {path}: the name must end in {', '.join(suffixes)} (the suffix picks the format)"
-        )
-    if path.exists() and path.is_dir():
-        raise UsageError(f"{flag} {path}: is a folder, give a file name")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return path
-
-
-def _visual_modules() -> tuple[Any, Any]:
-    """tyre_ring.plot and tyre_ring.animate, or a clear error without the plot extra."""
-    try:
-        from . import animate, plot
-    except ImportError as exc:
-        raise InvalidParameterError(
-            f"figures and animations need matplotlib and pillow ({exc.name} is missing): "
-            "pip install 'tyre-ring[plot]'"
-        ) from None
-    return plot, animate
-
-
-def _note(line: str) -> None:
-    """Progress or a note: on stderr, so that stdout holds the results only."""
-    print(line, file=sys.stderr, flush=True)
-
-
-def _wrote(path: Path, what: str, to_stderr: bool) -> None:
-    """Say where a file went: on stdout, or on stderr when stdout carries JSON."""
-    print(f"wrote {what}: {path}", file=sys.stderr if to_stderr else sys.stdout)
-
-
 def cmd_hammer(args: argparse.Namespace) -> int:
-    plot_path = _output(args.plot, PLOT_SUFFIXES, "--plot")
-    anim_path = _output(args.animate, ANIMATION_SUFFIXES, "--animate")
+    plot_path = output_file(args.plot, PLOT_SUFFIXES, "--plot")
+    anim_path = output_file(args.animate, ANIMATION_SUFFIXES, "--animate")
     if plot_path is None and anim_path is None:
         run = _hammer_run(args)
     else:
-        plot, animate = _visual_modules()
+        plot, animate = visual_modules()
         # the same run with snapshots of the whole ring (they do not change the stepping), at most ~400
-        tyre = _tyre(args.tyre)
+        tyre = load_tyre(args.tyre)
         hammer = Hammer(element=args.element, impulse=args.impulse_ns, duration=args.pulse_s)
         dt = tyre.default_dt(args.integrator, hammer) if args.dt_s is None else args.dt_s
         steps = args.duration_s / dt
         run = _hammer_run(args, snapshot_every=max(1, math.ceil(steps / 400)))
     summary = run.summary()
     if args.json:
-        _print_json(summary)
+        print_json(summary)
     else:
         _print_hammer(summary)
     if plot_path is not None:
         plot.fig2_wave_fronts(run).savefig(plot_path, dpi=150)
-        _wrote(plot_path, "the wave fronts (Fig. 2)", args.json)
+        wrote(plot_path, "the wave fronts (Fig. 2)", args.json)
     if anim_path is not None:
         out = animate.ring(run, anim_path, fps=25, duration_s=4.0)
-        _wrote(anim_path, f"the animation ({out.n_frames} frames)", args.json)
+        wrote(anim_path, f"the animation ({out.n_frames} frames)", args.json)
     return 0
 
 
@@ -268,31 +207,21 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from the paper's measured peaks with and without the hammer delay, the rolling tyre at 150 and
     230 km/h, a speed sweep and three pressures. Writes DIR/report.html with its PNG figures and GIF
     animations beside it (about 20 s)."""
-    _visual_modules()
+    visual_modules()
     from .report import build_report
 
     tyre = Tyre.preset(DEFAULT_PRESET)
-    _note(f"tyre-ring {__version__} demo: {tyre.name} ({presets()[DEFAULT_PRESET]})")
-    _note(f"writing the report to {args.out}/{' (quick mode)' if args.quick else ''}")
-    report = build_report(args.out, quick=args.quick, log=_note)
+    note(f"tyre-ring {__version__} demo: {tyre.name} ({presets()[DEFAULT_PRESET]})")
+    note(f"writing the report to {args.out}/{' (quick mode)' if args.quick else ''}")
+    report = build_report(args.out, quick=args.quick, log=note)
     n = report.numbers
     print(
         f"critical speed {n['critical_speed_kmh']:.0f} km/h; hammer delay {n['half_delay_ms']:.1f} ms "
         f"(paper 14-17 ms); standing waves from {n['onset_speed_kmh']:.0f} km/h"
     )
-    _note(f"wrote {len(report.files)} files in {report.seconds:.1f} s")
+    note(f"wrote {len(report.files)} files in {report.seconds:.1f} s")
     print(f"report: {report.html.resolve()}")
     return 0
-
-
-def _float_list(text: str, what: str) -> list[float]:
-    try:
-        values = [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise UsageError(f"{what} must be numbers like '82,114,136', got {text!r}") from None
-    if not values:
-        raise UsageError(f"{what} is empty")
-    return values
 
 
 def cmd_identify(args: argparse.Namespace) -> int:
@@ -307,26 +236,26 @@ def cmd_identify(args: argparse.Namespace) -> int:
     if args.plot is not None:
         raise UsageError("--plot draws the FRF fit of --records; it has nothing to draw for --freqs-hz")
     fit = identify(
-        _float_list(args.freqs_hz, "--freqs-hz"),
+        float_list(args.freqs_hz, "--freqs-hz"),
         diameter=args.diameter_m,
         n_elements=args.n_elements,
         delay=None if args.delay_ms is None else 1e-3 * args.delay_ms,
-        orders=_int_list(args.orders, "--orders") if args.orders else None,
+        orders=int_list(args.orders, "--orders") if args.orders else None,
         mass=args.mass_kg,
     )
     if args.save:
         fit.tyre.replace(name="identified").save(args.save)
     if args.json:
-        _print_json(fit.to_json())
+        print_json(fit.to_json())
         if args.save:
-            _wrote(args.save, "the tyre", to_stderr=True)
+            wrote(args.save, "the tyre", to_stderr=True)
         return 0
     measured = (
-        sorted(_float_list(args.freqs_hz, "--freqs-hz"))
+        sorted(float_list(args.freqs_hz, "--freqs-hz"))
         if not args.orders
-        else _float_list(args.freqs_hz, "--freqs-hz")
+        else float_list(args.freqs_hz, "--freqs-hz")
     )
-    _print_table(
+    print_table(
         ["order", "measured Hz", "model Hz", "residual Hz"],
         [[n, f, f + r, r] for n, f, r in zip(fit.orders, measured, fit.residual_hz, strict=True)],
         ["d", ".1f", ".1f", ".2f"],
@@ -343,7 +272,7 @@ def cmd_identify(args: argparse.Namespace) -> int:
         )
     print(fit.message)
     if args.save:
-        _wrote(args.save, "the tyre", to_stderr=False)
+        wrote(args.save, "the tyre", to_stderr=False)
     return 0
 
 
@@ -356,16 +285,14 @@ def _identify_records(args: argparse.Namespace) -> int:
             )
     from .frf_fit import identify_records  # here: the other commands start without scipy
 
-    plot_path = _output(args.plot, PLOT_SUFFIXES, "--plot")
+    plot_path = output_file(args.plot, PLOT_SUFFIXES, "--plot")
     recs = [read_records(path) for path in args.records]
     fit = identify_records(
         recs,
         diameter=args.diameter_m,
         n_elements=args.n_elements,
         hit_element=args.hit_element,
-        sensor_elements=_int_list(args.sensor_elements, "--sensor-elements")
-        if args.sensor_elements
-        else None,
+        sensor_elements=int_list(args.sensor_elements, "--sensor-elements") if args.sensor_elements else None,
         bending={"auto": None, "yes": True, "no": False}[args.bending],
         fmax_hz=args.fmax_hz,
     )
@@ -376,12 +303,12 @@ def _identify_records(args: argparse.Namespace) -> int:
 
         identified_frfs(fit).savefig(plot_path, dpi=120)
     if args.json:
-        _print_json(fit.to_json())
+        print_json(fit.to_json())
         for path, what in ((args.save, "the tyre"), (plot_path, "the plot")):
             if path is not None:
-                _wrote(path, what, to_stderr=True)
+                wrote(path, what, to_stderr=True)
         return 0
-    _print_table(
+    print_table(
         ["order", "measured Hz", "model Hz", "zeta %", "MAC"],
         [[m.order, m.frequency_hz, m.model_frequency_hz, 100 * m.damping_ratio, m.mac] for m in fit.modes],
         ["d", ".2f", ".2f", ".2f", ".2f"],
@@ -401,60 +328,8 @@ def _identify_records(args: argparse.Namespace) -> int:
     print(fit.message)
     for path, what in ((args.save, "the tyre"), (plot_path, "the plot")):
         if path is not None:
-            _wrote(path, what, to_stderr=False)
+            wrote(path, what, to_stderr=False)
     return 0
-
-
-def _fmt_list(values: Sequence[float | None], digits: int = 1) -> str:
-    if not values:
-        return "-"
-    return ", ".join("-" if v is None else f"{v:.{digits}f}" for v in values)
-
-
-def _print_analysis(out: dict[str, Any]) -> None:
-    channels: list[str] = out["channels"]
-    if out["kind"] == "time":
-        n = out["n_samples"]
-        print(
-            f"{out['source']}: {len(channels)} time records, {n} samples at {out['fs_hz']:g} Hz "
-            f"({n / out['fs_hz']:g} s)"
-        )
-        print(f"spectrum: {out['spectrum_method']}, resolution {out['resolution_hz']:.4g} Hz")
-    else:
-        print(f"{out['source']}: {len(channels)} {out['kind']} records")
-    if out["force_channel"] is not None:
-        print(f"force channel (not analysed as a response): {out['force_channel']}")
-    width = max(len("channel"), *(len(c) for c in channels))
-    rows: list[list[Cell]] = []
-    for c, u, fr, z in zip(channels, out["units"], out["peaks_hz"], out["damping_ratios"], strict=True):
-        peaks = ", ".join(
-            f"{f:.1f}" + ("" if d is None else f" ({100 * d:.1f})") for f, d in zip(fr, z, strict=True)
-        )
-        rows.append([c, u or "-", peaks or "-"])
-    _print_table(
-        ["channel", "unit", "peaks Hz (damping %)"], rows, ["", "", ""], align="<<<", widths=[0, 10, 0]
-    )
-    if out["delays_ms"] is not None and len(channels) > 1:
-        print(f"cross-correlation delay after {channels[0]!r}:")
-        delays = zip(channels[1:], out["delays_ms"], out["inverted"], out["correlation"], strict=True)
-        _print_table(
-            ["channel", "delay ms", "inverted", "coefficient"],
-            [[c, d, None if d is None else bool(inv), None if d is None else r] for c, d, inv, r in delays],
-            ["", ".3f", "", ".3f"],
-            align="<>>>",
-            widths=[width, 9, 8, 11],
-        )
-    if out["arrival_ms"] is not None:
-        print(f"first arrival after {channels[0]!r}, ms: {_fmt_list(out['arrival_ms'], 3)}")
-    if len(channels) > 1:
-        print(f"mode peaks (all channels), Hz: {_fmt_list(out['mode_peaks_hz'])}")
-        nodes = [f"{d['frequency_hz']:.1f} Hz at {d['channel']}" for d in out["near_nodes"]]
-        print(f"near a node (peak almost disappears): {', '.join(nodes) or '-'}")
-    if out["frf_peaks_hz"] is not None:
-        for c, fr in zip(channels, out["frf_peaks_hz"], strict=True):
-            print(f"FRF peaks {c}, Hz: {_fmt_list(fr)}")
-    for note in out["notes"]:
-        _note(f"note: {note}")
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
@@ -466,9 +341,9 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     fs = args.fs_hz
     if fs is not None and not (math.isfinite(fs) and fs > 0.0):
         raise UsageError(f"--fs-hz must be a positive number, got {fs:g}")
-    plot_path = _output(args.plot, PLOT_SUFFIXES, "--plot")
-    plot = _visual_modules()[0] if plot_path is not None else None
-    from .cli_analyze import analyze_records  # here: the other commands start without scipy
+    plot_path = output_file(args.plot, PLOT_SUFFIXES, "--plot")
+    plot = visual_modules()[0] if plot_path is not None else None
+    from .cli_analyze import analyze_records, print_analysis  # here: the other commands start without scipy
 
     records = read_records(args.file, fs_hz=fs)
     try:
@@ -477,29 +352,13 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         message = str(exc).replace("give fs_hz", "give --fs-hz")
         raise InvalidParameterError(f"{args.file}: {message}") from None
     if args.json:
-        _print_json(out)
+        print_json(out)
     else:
-        _print_analysis(out)
+        print_analysis(out)
     if plot is not None and plot_path is not None:
         plot.measured_spectra(records, out).savefig(plot_path, dpi=150)
-        _wrote(plot_path, "the spectra and their peaks", args.json)
+        wrote(plot_path, "the spectra and their peaks", args.json)
     return 0
-
-
-def _speeds_kmh(text: str) -> list[float]:
-    """'100:300:10' (start:stop:step, stop included) or '150,230'."""
-    try:
-        if ":" in text:
-            start, stop, step = (float(v) for v in text.split(":"))
-            if step <= 0 or stop < start:
-                raise ValueError
-            count = math.floor((stop - start) / step + 1e-9) + 1
-            return [start + i * step for i in range(count)]
-        return _float_list(text, "--speeds-kmh")
-    except ValueError:
-        raise UsageError(
-            f"--speeds-kmh must be like '100:300:10' (start:stop:step) or '150,230', got {text!r}"
-        ) from None
 
 
 def _roll_data(wave: SteadyWave) -> dict[str, Any]:
@@ -520,18 +379,18 @@ def _roll_data(wave: SteadyWave) -> dict[str, Any]:
 def cmd_roll(args: argparse.Namespace) -> int:
     if not args.speed_kmh > 0:
         raise UsageError(f"--speed-kmh = {args.speed_kmh} must be positive")
-    tyre = _tyre(args.tyre)
+    tyre = load_tyre(args.tyre)
     if args.pressure_mpa is not None:
         tyre = tyre.at_pressure(1e6 * args.pressure_mpa)
-    plot_path = _output(args.plot, PLOT_SUFFIXES, "--plot")
-    anim_path = _output(args.animate, ANIMATION_SUFFIXES, "--animate")
+    plot_path = output_file(args.plot, PLOT_SUFFIXES, "--plot")
+    anim_path = output_file(args.animate, ANIMATION_SUFFIXES, "--animate")
     if not (math.isfinite(args.duration_s) and args.duration_s > 0):
         raise UsageError(f"--duration-s = {args.duration_s} must be positive")
-    visuals = _visual_modules() if plot_path is not None or anim_path is not None else None
+    visuals = visual_modules() if plot_path is not None or anim_path is not None else None
     wave = steady_wave(tyre, args.speed_kmh / 3.6, depth=args.depth_m)
     data = _roll_data(wave)
     if args.json:
-        _print_json(data)
+        print_json(data)
     else:
         verdict = "a standing wave" if wave.standing_wave else "no standing wave"
         print(f"rolling at {wave.speed_kmh:.1f} km/h: {verdict}")
@@ -544,7 +403,7 @@ def cmd_roll(args: argparse.Namespace) -> int:
         plot, animate = visuals
         if plot_path is not None:
             plot.fig6_steady_wave(wave, tyre).savefig(plot_path, dpi=150)
-            _wrote(plot_path, "the steady wave (Fig. 6)", args.json)
+            wrote(plot_path, "the steady wave (Fig. 6)", args.json)
         if anim_path is not None:
             # the same load time-stepped: the force footprint, whose steady state is the wave above
             load = MovingLoad(args.speed_kmh / 3.6, depth=args.depth_m, mode="force")
@@ -554,169 +413,8 @@ def cmd_roll(args: argparse.Namespace) -> int:
                 record_every=max(1, math.ceil(steps)),
             )  # fmt: skip
             out = animate.ring(run, anim_path, fps=25, steady_profile=wave.profile)
-            _wrote(anim_path, f"the rolling tyre in the load frame ({out.n_frames} frames)", args.json)
+            wrote(anim_path, f"the rolling tyre in the load frame ({out.n_frames} frames)", args.json)
     return 0
-
-
-def _config_sweep(args: argparse.Namespace) -> int:
-    from .sweep import load_config, run_sweep
-
-    if args.out is None:
-        raise UsageError("--config needs --out RESULTS.zarr")
-    spec = load_config(args.config)
-    client = None
-    cluster = None
-    if args.scheduler and args.local_cluster:
-        raise UsageError("give --scheduler or --local-cluster, not both")
-    if args.local_cluster:
-        from dask.distributed import Client, LocalCluster
-
-        cluster = LocalCluster(
-            n_workers=args.local_cluster, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
-        )
-        client = Client(cluster)
-    elif args.scheduler:
-        client = args.scheduler
-    if not args.quiet:
-        _note(
-            f"sweep: {spec.analysis} over {' × '.join(f'{n} ({v.size})' for n, v in spec.grid.items())}: "
-            f"{spec.n_runs} runs in {spec.n_chunks} chunks -> {args.out}"
-        )
-    try:
-        report = run_sweep(
-            spec, args.out, client=client, threads=args.threads, progress=not args.quiet and None
-        )
-    finally:
-        if client is not None and not isinstance(client, str):
-            client.close()
-        if cluster is not None:
-            cluster.close()
-    if args.json:
-        _print_json(
-            {
-                "out": str(args.out),
-                "analysis": spec.analysis,
-                "grid": {name: int(values.size) for name, values in spec.grid.items()},
-                "n_runs": spec.n_runs,
-                "n_chunks": report.n_chunks,
-                "computed": report.computed,
-                "skipped": report.skipped,
-                "seconds": report.seconds,
-                "complete": not report.interrupted,
-            }
-        )
-    if report.interrupted:
-        done = report.skipped + report.computed
-        _note(
-            f"tyre-ring: interrupted: {done} of {report.n_chunks} chunks are saved in {args.out}; "
-            "run the same command again to resume"
-        )
-        return EXIT_INTERRUPTED
-    if not args.json:
-        # the written store is the result: on stdout; --quiet keeps the counts off
-        counts = (
-            ""
-            if args.quiet
-            else (
-                f"{report.computed} chunks computed, {report.skipped} already done, {report.seconds:.1f} s; "
-            )
-        )
-        print(f"sweep: {counts}results in {args.out}")
-    return EXIT_OK
-
-
-#: Shortest simulated time of a sweep's hammer run, s; slower tyres get HAMMER_CROSSINGS times the time
-#: a front at their critical speed needs to reach the opposite point.
-HAMMER_MIN_DURATION_S = 0.06
-HAMMER_CROSSINGS = 3.0
-
-
-def _fmt(value: float | None, spec: str) -> str:
-    """A number for a text table, or "-" where there is none (JSON's null)."""
-    return "-" if value is None else format(value, spec)
-
-
-def cmd_sweep(args: argparse.Namespace) -> int:
-    if args.config is not None:
-        return _config_sweep(args)
-    tyre = _tyre(args.tyre)
-    speeds = _speeds_kmh(args.speeds_kmh)
-    if min(speeds) <= 0:
-        raise UsageError(f"--speeds-kmh must be positive, got {args.speeds_kmh!r}")
-    pressures = _float_list(args.pressures_mpa, "--pressures-mpa") if args.pressures_mpa else [None]
-    rows: list[dict[str, Any]] = []
-    for p in pressures:
-        t = tyre if p is None else tyre.at_pressure(1e6 * p)
-        sweep = speed_sweep(t, [v / 3.6 for v in speeds], depth=args.depth_m)
-        half_round = math.pi * t.diameter / 2
-        duration = max(HAMMER_MIN_DURATION_S, HAMMER_CROSSINGS * half_round / sweep.critical_speed)
-        delay = simulate(t, Hammer(), duration=duration, sensors=[t.n_elements // 2]).half_delay
-        row: dict[str, Any] = {
-            "pressure_mpa": p,
-            "critical_speed_kmh": 3.6 * sweep.critical_speed,
-            "onset_speed_kmh": None if math.isnan(sweep.onset_speed) else 3.6 * sweep.onset_speed,
-            "half_delay_ms": None if math.isnan(delay) else 1e3 * delay,
-            "speeds_kmh": speeds,
-            "standing_wave": [bool(b) for b in sweep.standing_wave],
-            "dominant_order": [int(o) for o in sweep.dominant_order],
-            "amplitude_m": [float(a) for a in sweep.amplitude],
-        }
-        rows.append(row)
-    if args.json:
-        _print_json({"sweeps": rows})
-        return 0
-    for row in rows:
-        label = "" if row["pressure_mpa"] is None else f" at {row['pressure_mpa']} MPa"
-        onset = row["onset_speed_kmh"]
-        print(
-            f"tyre{label}: critical speed {_fmt(row['critical_speed_kmh'], '.1f')} km/h, standing waves "
-            f"from {_fmt(onset, '.0f')} km/h, hammer half delay {_fmt(row['half_delay_ms'], '.2f')} ms"
-        )
-        columns = (speeds, row["standing_wave"], row["dominant_order"], row["amplitude_m"])
-        _print_table(
-            ["km/h", "standing", "order", "amplitude mm"],
-            [[v, s, o, 1e3 * a] for v, s, o, a in zip(*columns, strict=True)],
-            [".1f", "", "d", ".3f"],
-            widths=[7, 8, 5, 12],
-        )
-    return 0
-
-
-def _add_tyre(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--tyre",
-        default=DEFAULT_PRESET,
-        metavar="PRESET|FILE",
-        help=f"a preset name ({', '.join(presets())}) or a .toml/.json tyre file (default: %(default)s)",
-    )
-
-
-def _add_json(p: argparse.ArgumentParser, instead_of: str = "a table") -> None:
-    p.add_argument("--json", action="store_true", help=f"print JSON instead of {instead_of}")
-
-
-def _add_output(p: argparse.ArgumentParser, flag: str, help: str) -> None:
-    """A file to write (a figure or an animation), by its suffix: see :func:`_output`."""
-    p.add_argument(flag, type=Path, default=None, metavar="PATH", help=help)
-
-
-def _add_integrator(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--integrator",
-        default="symplectic_euler",
-        choices=["euler", "symplectic_euler", "exact"],
-        help="time integrator (default: %(default)s)",
-    )
-
-
-def _add_dt(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--dt-s", type=float, default=None, help="time step, s (default: a safe step)")
-
-
-def _add_depth(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--depth-m", type=float, default=None, help="static deflection of the load, m (default 0.005)"
-    )
 
 
 def cmd_live(args: argparse.Namespace) -> int:
@@ -727,7 +425,7 @@ def cmd_live(args: argparse.Namespace) -> int:
     from .live import serve
 
     serve(
-        _tyre(args.tyre),
+        load_tyre(args.tyre),
         host=args.host,
         port=args.port,
         integrator=args.integrator,
@@ -747,39 +445,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     result = run_bench(quick=args.quick)
     if args.json:
-        _print_json(result)
+        print_json(result)
     else:
         print(table(result))
     return 0
 
 
-def _command(
-    sub: argparse._SubParsersAction[argparse.ArgumentParser],
-    name: str,
-    run: Callable[[argparse.Namespace], int],
-    **options: Any,
-) -> argparse.ArgumentParser:
-    """The subcommand ``name`` that calls ``run``; run's docstring (one paragraph) is its description."""
-    about = None if run.__doc__ is None else " ".join(run.__doc__.split())
-    p = sub.add_parser(name, description=about, **options)
-    p.set_defaults(func=run)
-    return p
-
-
-def parser() -> argparse.ArgumentParser:
-    top = argparse.ArgumentParser(
-        prog="tyre-ring",
-        description="The ring model of tyre vibration (Semsey 1992): simulate, analyse, identify.",
-        epilog=EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    top.add_argument("--version", action="version", version=f"tyre-ring {__version__}")
-    top.add_argument(
-        "--debug", action="store_true", help="show the traceback of an error (or TYRE_RING_DEBUG=1)"
-    )
-    sub = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
-
-    p = _command(
+def _add_demo(sub: Subparsers) -> None:
+    p = subcommand(
         sub,
         "demo",
         cmd_demo,
@@ -796,12 +469,14 @@ def parser() -> argparse.ArgumentParser:
         "--quick", action="store_true", help="small, few-frame animations and coarse figures (a few seconds)"
     )
 
-    p = _command(
+
+def _add_modes(sub: Subparsers) -> None:
+    p = subcommand(
         sub, "modes", cmd_modes, help="eigenfrequencies, damping and wave speed of each order (Table 1)"
     )
-    _add_tyre(p)
+    add_tyre(p)
     p.add_argument("--orders", default="1-9", help="orders, e.g. 1-9 or 1,2,4 (default: %(default)s)")
-    _add_json(p)
+    add_json(p)
     p.add_argument(
         "--rotating",
         action="store_true",
@@ -811,13 +486,15 @@ def parser() -> argparse.ArgumentParser:
         "--speed-kmh", type=float, default=0.0, help="rolling speed for --rotating, km/h (default: 0)"
     )
 
-    p = _command(
+
+def _add_hammer(sub: Subparsers) -> None:
+    p = subcommand(
         sub, "hammer", cmd_hammer, help="a hammer hit: arrival times, half delay and wave-front speed"
     )
-    _add_tyre(p)
+    add_tyre(p)
     p.add_argument("--duration-s", type=float, default=0.05, help="simulated time, s (default: %(default)s)")
-    _add_dt(p)
-    _add_integrator(p)
+    add_dt(p)
+    add_integrator(p)
     p.add_argument("--sensors", default=None, help="sensor elements, e.g. 0,18,36,54 (default: N/4 apart)")
     p.add_argument("--element", type=int, default=0, help="the element hit (default: %(default)s)")
     p.add_argument(
@@ -826,13 +503,13 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--pulse-s", type=float, default=0.0, help="hammer pulse duration, s; 0 is an ideal impulse"
     )
-    _add_json(p)
-    _add_output(p, "--plot", "also draw the wave fronts (the paper's Fig. 2) to PATH (.png, .pdf or .svg)")
-    _add_output(
-        p, "--animate", "also animate the hit to PATH (.gif, or .mp4 with ffmpeg): 4 s at 25 frames/s"
-    )
+    add_json(p)
+    add_output(p, "--plot", "also draw the wave fronts (the paper's Fig. 2) to PATH (.png, .pdf or .svg)")
+    add_output(p, "--animate", "also animate the hit to PATH (.gif, or .mp4 with ffmpeg): 4 s at 25 frames/s")
 
-    p = _command(
+
+def _add_identify(sub: Subparsers) -> None:
+    p = subcommand(
         sub,
         "identify",
         cmd_identify,
@@ -859,7 +536,7 @@ def parser() -> argparse.ArgumentParser:
         help="with --records: fit S_b (yes), not (no), or when the data support it (auto, an F-test)",
     )  # fmt: skip
     p.add_argument("--fmax-hz", type=float, default=None, help="with --records: top of the fitted band, Hz")
-    _add_output(
+    add_output(
         p,
         "--plot",
         "with --records: draw the measured FRFs against the fitted model's and the measured mode "
@@ -870,10 +547,12 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--diameter-m", type=float, default=0.6, help="tyre diameter, m (default: %(default)s)")
     p.add_argument("--n-elements", type=int, default=72, help="elements of the model (default: %(default)s)")
     p.add_argument("--mass-kg", type=float, default=None, help="element mass, kg (default: 3.6 kg / N)")
-    _add_json(p)
+    add_json(p)
     p.add_argument("--save", type=Path, default=None, help="write the identified tyre to a .toml/.json file")
 
-    p = _command(
+
+def _add_analyze(sub: Subparsers) -> None:
+    p = subcommand(
         sub,
         "analyze",
         cmd_analyze,
@@ -899,22 +578,25 @@ def parser() -> argparse.ArgumentParser:
         help="sample rate, Hz, for files without a time axis (a bare .npy, a CSV without a time column); "
         "overrides the file's own",
     )
-    _add_json(p)
-    _add_output(p, "--plot", "also draw each channel's spectrum with its peaks to PATH (.png, .pdf or .svg)")
-    p = _command(
+    add_json(p)
+    add_output(p, "--plot", "also draw each channel's spectrum with its peaks to PATH (.png, .pdf or .svg)")
+
+
+def _add_roll(sub: Subparsers) -> None:
+    p = subcommand(
         sub, "roll", cmd_roll, help="a rolling tyre: is there a standing wave, of which order (steady state)"
     )
-    _add_tyre(p)
+    add_tyre(p)
     p.add_argument("--speed-kmh", type=float, required=True, help="rolling speed, km/h")
-    _add_depth(p)
+    add_depth(p)
     p.add_argument("--pressure-mpa", type=float, default=None, help="inflate the tyre to this pressure, MPa")
-    _add_json(p, "text")
-    _add_output(
+    add_json(p, "text")
+    add_output(
         p,
         "--plot",
         "also draw the steady wave in the load frame (the paper's Fig. 6) to PATH (.png, .pdf, .svg)",
     )
-    _add_output(
+    add_output(
         p,
         "--animate",
         "also time-step the rolling load and animate it in the load frame to PATH (.gif or .mp4)",
@@ -924,34 +606,15 @@ def parser() -> argparse.ArgumentParser:
         help="simulated time of the --animate run, s (default: %(default)s; the load ramps on in 50 ms)",
     )  # fmt: skip
 
-    p = _command(
-        sub, "sweep", cmd_sweep, help="standing waves over rolling speeds (and pressures); the onset speed"
-    )
-    _add_tyre(p)
-    p.add_argument(
-        "--speeds-kmh", default="100:300:10", help="start:stop:step or a list (default: %(default)s)"
-    )
-    p.add_argument("--pressures-mpa", default=None, help="pressures to compare, e.g. 0.15,0.2,0.25")
-    _add_depth(p)
-    _add_json(p, "tables")
-    p.add_argument(
-        "--config",
-        type=Path,
-        default=None,
-        help="a large sweep from a TOML file (see examples/): chunked, resumable, written to --out",
-    )
-    p.add_argument("--out", type=Path, default=None, help="results folder (Zarr) of a --config sweep")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run chunks on a Dask scheduler")
-    p.add_argument("--local-cluster", type=int, default=None, metavar="N", help="start N local Dask workers")
-    p.add_argument("--threads", type=int, default=None, help="kernel threads per chunk (default: every core)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar or messages")
-    p = _command(
+
+def _add_live(sub: Subparsers) -> None:
+    p = subcommand(
         sub,
         "live",
         cmd_live,
         help="the paper's real-time program in the browser: hit the ring, start modes, roll it",
     )
-    _add_tyre(p)
+    add_tyre(p)
     p.add_argument("--port", type=int, default=8016, help="port, 0 for any free one (default: %(default)s)")
     p.add_argument(
         "--host",
@@ -959,22 +622,47 @@ def parser() -> argparse.ArgumentParser:
         help="address to bind (default: %(default)s, this machine only; another one warns)",
     )
     p.add_argument("--open", action="store_true", help="open the page in the default browser")
-    _add_integrator(p)
-    _add_dt(p)
+    add_integrator(p)
+    add_dt(p)
     p.add_argument(
         "--allow-unstable",
         action="store_true",
         help="keep the step when a slider makes it unstable, to watch the integrator blow up (it resets)",
     )
 
-    p = _command(
+
+def _add_bench(sub: Subparsers) -> None:
+    p = subcommand(
         sub,
         "bench",
         cmd_bench,
         help="kernel throughput in element-steps/s, against NumPy and the scalar path in the same process",
     )
-    _add_json(p)
+    add_json(p)
     p.add_argument("--quick", action="store_true", help="tiny sizes: a smoke test, not a measurement")
+
+
+def parser() -> argparse.ArgumentParser:
+    top = argparse.ArgumentParser(
+        prog="tyre-ring",
+        description="The ring model of tyre vibration (Semsey 1992): simulate, analyse, identify.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    top.add_argument("--version", action="version", version=f"tyre-ring {__version__}")
+    top.add_argument(
+        "--debug", action="store_true", help="show the traceback of an error (or TYRE_RING_DEBUG=1)"
+    )
+    sub = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    _add_demo(sub)
+    _add_modes(sub)
+    _add_hammer(sub)
+    _add_identify(sub)
+    _add_analyze(sub)
+    _add_roll(sub)
+    cli_sweep.add_parser(sub)
+    _add_live(sub)
+    _add_bench(sub)
     for command in sub.choices.values():
         # after the command too (tyre-ring modes --debug); SUPPRESS keeps the top-level value otherwise
         command.add_argument(

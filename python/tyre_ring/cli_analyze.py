@@ -8,11 +8,14 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Sequence
 from typing import Any, Literal
 
 import numpy as np
 
 from tyre_ring._checks import positive
+from tyre_ring._display import Cell
+from tyre_ring.cli_base import note, print_table
 from tyre_ring.errors import InvalidParameterError
 from tyre_ring.io import Records, read_records
 from tyre_ring.signal import (
@@ -32,7 +35,7 @@ from tyre_ring.signal import (
     spectrum_noise_floor,
 )
 
-__all__ = ["analyze_records"]
+__all__ = ["analyze_records", "print_analysis"]
 
 
 def _json_float(v: float) -> float | None:
@@ -383,3 +386,56 @@ def analyze_records(records: Any, fs_hz: float | None = None) -> dict[str, Any]:
     elif out["peaks_hz"]:
         out["mode_peaks_hz"] = [v for v in out["peaks_hz"][0] if v is not None]
     return out
+
+
+# ---- the text of the JSON (tyre-ring analyze without --json) ---------------------------------------
+def _fmt_list(values: Sequence[float | None], digits: int = 1) -> str:
+    if not values:
+        return "-"
+    return ", ".join("-" if v is None else f"{v:.{digits}f}" for v in values)
+
+
+def print_analysis(out: dict[str, Any]) -> None:
+    channels: list[str] = out["channels"]
+    if out["kind"] == "time":
+        n = out["n_samples"]
+        print(
+            f"{out['source']}: {len(channels)} time records, {n} samples at {out['fs_hz']:g} Hz "
+            f"({n / out['fs_hz']:g} s)"
+        )
+        print(f"spectrum: {out['spectrum_method']}, resolution {out['resolution_hz']:.4g} Hz")
+    else:
+        print(f"{out['source']}: {len(channels)} {out['kind']} records")
+    if out["force_channel"] is not None:
+        print(f"force channel (not analysed as a response): {out['force_channel']}")
+    width = max(len("channel"), *(len(c) for c in channels))
+    rows: list[list[Cell]] = []
+    for c, u, fr, z in zip(channels, out["units"], out["peaks_hz"], out["damping_ratios"], strict=True):
+        peaks = ", ".join(
+            f"{f:.1f}" + ("" if d is None else f" ({100 * d:.1f})") for f, d in zip(fr, z, strict=True)
+        )
+        rows.append([c, u or "-", peaks or "-"])
+    print_table(
+        ["channel", "unit", "peaks Hz (damping %)"], rows, ["", "", ""], align="<<<", widths=[0, 10, 0]
+    )
+    if out["delays_ms"] is not None and len(channels) > 1:
+        print(f"cross-correlation delay after {channels[0]!r}:")
+        delays = zip(channels[1:], out["delays_ms"], out["inverted"], out["correlation"], strict=True)
+        print_table(
+            ["channel", "delay ms", "inverted", "coefficient"],
+            [[c, d, None if d is None else bool(inv), None if d is None else r] for c, d, inv, r in delays],
+            ["", ".3f", "", ".3f"],
+            align="<>>>",
+            widths=[width, 9, 8, 11],
+        )
+    if out["arrival_ms"] is not None:
+        print(f"first arrival after {channels[0]!r}, ms: {_fmt_list(out['arrival_ms'], 3)}")
+    if len(channels) > 1:
+        print(f"mode peaks (all channels), Hz: {_fmt_list(out['mode_peaks_hz'])}")
+        nodes = [f"{d['frequency_hz']:.1f} Hz at {d['channel']}" for d in out["near_nodes"]]
+        print(f"near a node (peak almost disappears): {', '.join(nodes) or '-'}")
+    if out["frf_peaks_hz"] is not None:
+        for c, fr in zip(channels, out["frf_peaks_hz"], strict=True):
+            print(f"FRF peaks {c}, Hz: {_fmt_list(fr)}")
+    for line in out["notes"]:
+        note(f"note: {line}")
