@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import ast
 import json
+from pathlib import Path
 
 import pytest
 
+from tyre_ring import bench
 from tyre_ring.bench import run_bench, table
 from tyre_ring.cli import main
+
+PACKAGE = Path(bench.__file__).resolve().parent
 
 FIGURES = ("batch_symplectic_euler", "ring_end_to_end", "exact", "moving_load")
 RATIOS = (
@@ -61,3 +66,60 @@ def test_bench_command_prints_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["bench", "--quick", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert set(RATIOS) <= set(data["ratios"])
+
+
+def test_bench_finds_the_references_of_the_checkout(result: dict[str, object]) -> None:
+    refs = result["references"]
+    assert refs["folder"] == str(bench.CHECKOUT_REFERENCES) and refs["note"] == ""  # type: ignore[index]
+    assert "numpy" not in refs["omitted"]  # type: ignore[index]
+
+
+def test_bench_from_a_wheel_runs_what_it_can_and_says_what_it_omits(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # an installed wheel: no benches/ beside the package
+    monkeypatch.setattr(bench, "CHECKOUT_REFERENCES", tmp_path / "benches")
+    assert main(["bench", "--quick", "--json"]) == 0
+    captured = capsys.readouterr()
+    data = json.loads(captured.out)
+    assert data["references"]["folder"] is None
+    assert data["references"]["omitted"] == ["numpy", "c_reference"]
+    assert "sdist" in data["references"]["note"] and "--references" in data["references"]["note"]
+    assert "note: omitted numpy, c_reference" in captured.err and "sdist" in captured.err
+    for name, fig in data["figures"].items():
+        assert set(fig["references"]["numpy"]) == {"omitted"}, name
+        assert fig["cpu_rate"] > 0 and "rust_scalar" in fig["references"]
+    assert "omitted" in data["c_reference"]
+    assert not [r for r in data["ratios"] if "numpy" in r or "_c_" in r]
+    assert {"batch_vs_rust_scalar", "threads_2_vs_1", "exact_vs_rust_scalar"} <= set(data["ratios"])
+    assert "batch_vs_numpy" not in data["targets"] and "kernel_vs_c_interleaved" not in data["targets"]
+    text = table(data)
+    assert "omitted: numpy, c_reference:" in text and "NumPy references omitted" in text
+
+
+def test_bench_references_option(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["bench", "--quick", "--json", "--references", str(bench.CHECKOUT_REFERENCES)]) == 0
+    assert "batch_vs_numpy" in json.loads(capsys.readouterr().out)["ratios"]
+    # a folder without them was asked for: an error, not a silent omission
+    assert main(["bench", "--quick", "--references", str(tmp_path)]) == 1
+    assert "no benchmark references in" in capsys.readouterr().err
+
+
+def test_the_package_reaches_into_benches_only_through_the_lookup() -> None:
+    # the wheel is the product: benches/ is found by --references or CHECKOUT_REFERENCES, nowhere else;
+    # a path into it is a string "benches", "benches/..." or ".../benches..." (prose, with spaces, aside)
+    paths = [
+        (path.relative_to(PACKAGE).as_posix(), node.lineno)
+        for path in sorted(PACKAGE.rglob("*.py"))
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+        if isinstance(node, ast.Constant)
+        and isinstance(node.value, str)
+        and " " not in node.value
+        and (node.value == "benches" or node.value.startswith("benches/") or "/benches" in node.value)
+    ]
+    lookup = next(
+        n
+        for n, line in enumerate((PACKAGE / "bench.py").read_text(encoding="utf-8").splitlines(), 1)
+        if line.startswith("CHECKOUT_REFERENCES = ")
+    )
+    assert paths == [("bench.py", lookup)]

@@ -14,13 +14,17 @@ Sizes are a middle way between ``tyre-ring bench`` and its ``--quick`` mode.
 from __future__ import annotations
 
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, ClassVar
 
 from tyre_ring import bench
-from tyre_ring.bench import Size
+from tyre_ring.bench import References, Size
 from tyre_ring.model import Tyre
+from tyre_ring.paper import DEFAULT_PRESET
 
-TYRE = Tyre.preset(bench.PRESET)
+TYRE = Tyre.preset(DEFAULT_PRESET)
+#: The NumPy and C references: benches/references.py, beside this folder.
+REFERENCES = bench.find_references(Path(__file__).resolve().parents[1])
 
 Figure = dict[str, Any]
 
@@ -47,14 +51,14 @@ RATE = "G element-steps/s"
 
 
 class _Figure:
-    """A figure of ``tyre-ring bench``, measured once in ``setup``: ``figure(TYRE, size)``."""
+    """A figure of ``tyre-ring bench``, measured once in ``setup``: ``figure(TYRE, size, REFERENCES)``."""
 
     timeout = 300
-    figure: ClassVar[Callable[[Tyre, Size], Figure]]
+    figure: ClassVar[Callable[[Tyre, Size, References], Figure]]
     size: ClassVar[Size]
 
     def setup(self) -> None:
-        self.fig = type(self).figure(TYRE, self.size)
+        self.fig = type(self).figure(TYRE, self.size, REFERENCES)
 
 
 class _BatchFigure(_Figure):
@@ -94,8 +98,11 @@ class Exact(_BatchFigure):
 class HammerAnalysis(_Figure):
     """A hammer analysis by exact at 1/omega_max (continuous fronts) against fine steps."""
 
-    figure = bench._figure_hammer
     size = Size(grid=(16, 16), repeats=2)
+
+    def setup(self) -> None:
+        self.fig = bench._figure_hammer(TYRE, self.size)  # no reference of its own
+
     track_less_work_than_fine_symplectic = _track(lambda fig: fig["less_work_than_fine_symplectic"], "ratio")
     track_largest_difference_from_fine_exact = _track(
         lambda fig: max(fig["max_rel_diff_vs_fine_exact"].values()), "relative"
@@ -119,7 +126,7 @@ class CReference:
     timeout = 300
 
     def setup(self) -> None:
-        self.fig = bench._figure_c_reference(TYRE, Size(tyres=256, steps=1000, repeats=2), 0.0)
+        self.fig = bench._figure_c_reference(TYRE, Size(tyres=256, steps=1000, repeats=2), 0.0, REFERENCES)
         if "omitted" in self.fig:
             raise NotImplementedError(self.fig["omitted"])
 

@@ -6,7 +6,14 @@ step. Each figure is measured next to
 - ``numpy``: the same equations written in NumPy, vectorised over the batch (and over the ring), and
 - ``rust_scalar``: the straightforward path of the kernel, each ring stepped alone by a plain loop
   (``kernel="scalar"``); where the figure *is* that path (one ring, ``exact``, moving loads) the
-  ratio is 1 by construction and says so.
+  ratio is 1 by construction and says so;
+- and once, ``c_reference``: the same loops compiled from C.
+
+The NumPy and C references are a second copy of the kernel's equations, so they are not in the wheel:
+they are ``benches/references.py`` (with ``benches/c/``) of a source checkout or of the sdist, found by
+``run_bench(references=DIR)`` (``tyre-ring bench --references DIR``) or, without it, in the checkout
+beside the package (:data:`CHECKOUT_REFERENCES`). Without them the bench measures the kernel against its
+scalar path only and says which figures it omits and how to get them (docs/performance.md).
 
 Speeds are reported as ratios to those references because the machine may be shared and noisy:
 both sides of a ratio see the same machine at nearly the same time. Each timing is the best of a
@@ -21,33 +28,101 @@ Example:
 
 from __future__ import annotations
 
-import ctypes
-import hashlib
+import importlib.util
 import math
 import os
 import platform
 import resource
-import shutil
-import subprocess
-import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from . import _core
-from .dispersion import order_damping, order_stiffness
+from . import __version__, _core
+from .errors import InvalidParameterError
 from .model import Tyre
 from .paper import DEFAULT_PRESET
 from .simulate import Hammer, MovingLoad, TyreBatch, simulate
 
-__all__ = ["SIZES", "Size", "run_bench", "table"]
+__all__ = ["CHECKOUT_REFERENCES", "SIZES", "References", "Size", "find_references", "run_bench", "table"]
 
 FloatArray = npt.NDArray[np.float64]
+
+#: Where a source checkout keeps the references: ``benches/`` beside ``python/tyre_ring``.
+CHECKOUT_REFERENCES = Path(__file__).resolve().parents[2] / "benches"
+#: How to get the references from an installed wheel (they ship in the sdist).
+REFERENCES_HOW = (
+    "the NumPy and C references ship in the sdist, not in the wheel: "
+    f"`pip download --no-deps --no-binary tyre-ring tyre-ring=={__version__}`, unpack it and run "
+    f"`tyre-ring bench --references tyre_ring-{__version__}/benches` (docs/performance.md)"
+)
+
+
+@dataclass(frozen=True)
+class References:
+    """The benchmark's references (``references.py`` of a ``benches/`` folder, loaded) and where they
+    are; ``module`` is None and ``why`` says why when there are none."""
+
+    module: ModuleType | None
+    where: Path | None
+    why: str = ""
+
+
+_LOADED: dict[Path, ModuleType] = {}
+
+
+def find_references(directory: Path | None = None) -> References:
+    """The references in ``directory`` (a ``benches/`` folder) or, when None, in the source checkout
+    beside the package; none (with the reason and :data:`REFERENCES_HOW`) outside a checkout.
+
+    A ``directory`` given without them is an error: the caller asked for them there.
+
+    Example:
+        >>> find_references().module is not None   # a source checkout has them
+        True
+        >>> import tempfile
+        >>> find_references(Path(tempfile.gettempdir()))
+        Traceback (most recent call last):
+        ...
+        tyre_ring.errors.InvalidParameterError: no benchmark references in ...
+    """
+    folder = CHECKOUT_REFERENCES if directory is None else Path(directory)
+    source = (folder / "references.py").resolve()
+    if not source.is_file():
+        if directory is not None:
+            raise InvalidParameterError(
+                f"no benchmark references in {directory} (no references.py): give the benches/ "
+                "folder of a source checkout or of the unpacked sdist"
+            )
+        return References(
+            None, None, f"no references beside the package (an installed wheel); {REFERENCES_HOW}"
+        )
+    if source not in _LOADED:
+        spec = importlib.util.spec_from_file_location("tyre_ring_bench_references", source)
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        _LOADED[source] = module
+    return References(_LOADED[source], source.parent)
+
+
+def _numpy_reference(
+    refs: References, run: Callable[[ModuleType], FloatArray], work: float, kernel: FloatArray
+) -> dict[str, Any]:
+    """A figure's NumPy reference: its rate and its largest difference from the kernel's values
+    ``kernel`` (``run`` returns the same values, by NumPy), or why it is omitted."""
+    module = refs.module
+    if module is None:
+        return {"omitted": refs.why}
+    t, values = _time(lambda: run(module), 1)
+    assert isinstance(values, np.ndarray)
+    return {**_rate(work, t), "max_rel_diff": _max_rel(values, kernel)}
+
 
 #: Time step of every figure, s: 20 µs, the preset's default step (well inside its stability limit).
 STEP_S = 2e-5
@@ -165,145 +240,6 @@ def _coefficients(batch: TyreBatch) -> dict[str, FloatArray]:
     return {name: column(name) for name in ("mass", "s_f", "d_f", "s_n", "d_n")}
 
 
-# ---------------------------------------------------------------- NumPy references of the same equations
-
-
-def numpy_symplectic(
-    c: dict[str, FloatArray],
-    x: FloatArray,
-    v: FloatArray,
-    steps: int,
-    dt: float,
-    sensors: list[int],
-    after_step: Callable[[float], None] | None = None,
-) -> FloatArray:
-    """Symplectic Euler of uniform rings (B, N) with NumPy; the displacement of the sensors at every step.
-
-    The kernel's equations (docs/physics.md §1, §4) in the kernel's order of operations, so on uniform
-    rings without bending the result is the kernel's to the bit. ``after_step(t)``, if given, may
-    change x and v in place after each step (a constraint), t the time reached.
-    """
-    neg_s_f, d_f, s_n, d_n = -c["s_f"], c["d_f"], c["s_n"], c["d_n"]
-    inv_m = 1.0 / c["mass"]
-    out = np.empty((steps + 1, x.shape[0], len(sensors)))
-    for k in range(steps + 1):
-        out[k] = x[:, sensors]
-        if k == steps:
-            break
-        near_x = np.roll(x, 1, axis=1) + np.roll(x, -1, axis=1)
-        near_v = np.roll(v, 1, axis=1) + np.roll(v, -1, axis=1)
-        f = neg_s_f * x - d_f * v - s_n * (2.0 * x - near_x) - d_n * (2.0 * v - near_v)
-        a = f * inv_m
-        v += dt * a
-        x += dt * v
-        if after_step is not None:
-            after_step((k + 1) * dt)
-    return out
-
-
-def numpy_single_ring(
-    c: dict[str, FloatArray], x: FloatArray, v: FloatArray, steps: int, dt: float, sensors: list[int]
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """One ring as the kernel runs it from :func:`simulate`: x, v and a of every sensor at every step."""
-    neg_s_f, d_f, s_n, d_n = -c["s_f"][0, 0], c["d_f"][0, 0], c["s_n"][0, 0], c["d_n"][0, 0]
-    inv_m = 1.0 / c["mass"][0, 0]
-    shape = (steps + 1, len(sensors))
-    xs, vs, acc = np.empty(shape), np.empty(shape), np.empty(shape)
-    for k in range(steps + 1):
-        near_x = np.roll(x, 1) + np.roll(x, -1)
-        near_v = np.roll(v, 1) + np.roll(v, -1)
-        a = (neg_s_f * x - d_f * v - s_n * (2.0 * x - near_x) - d_n * (2.0 * v - near_v)) * inv_m
-        xs[k], vs[k], acc[k] = x[sensors], v[sensors], a[sensors]
-        if k == steps:
-            break
-        v += dt * a
-        x += dt * v
-    return xs, vs, acc
-
-
-def _fourier_basis(n: int) -> tuple[FloatArray, npt.NDArray[np.int64]]:
-    """Orthonormal real Fourier basis (N, N) and the order of each column."""
-    theta = 2.0 * np.pi * np.arange(n) / n
-    cols: list[FloatArray] = [np.full(n, 1.0 / math.sqrt(n))]
-    orders = [0]
-    for k in range(1, (n - 1) // 2 + 1):
-        cols += [math.sqrt(2.0 / n) * np.cos(k * theta), math.sqrt(2.0 / n) * np.sin(k * theta)]
-        orders += [k, k]
-    if n % 2 == 0:
-        cols.append(np.cos(np.pi * np.arange(n)) / math.sqrt(n))
-        orders.append(n // 2)
-    return np.stack(cols, axis=1), np.array(orders)
-
-
-def numpy_exact(
-    c: dict[str, FloatArray], v0: FloatArray, steps: int, dt: float, sensors: list[int]
-) -> FloatArray:
-    """The exact integrator with NumPy: modal coordinates, one 2×2 propagator per order and tyre."""
-    n = v0.shape[1]
-    basis, orders = _fourier_basis(n)
-    m = c["mass"]
-    w2 = order_stiffness(c["s_f"], c["s_n"], orders, n) / m  # (B, N)
-    sigma = order_damping(c["d_f"], c["d_n"], orders, n) / (2.0 * m)
-    wd = np.sqrt(np.maximum(w2 - sigma**2, 1e-300))
-    e = np.exp(-sigma * dt)
-    cs, sn = e * np.cos(wd * dt), e * np.sin(wd * dt) / wd
-    p00, p01, p10, p11 = cs + sigma * sn, sn, -w2 * sn, cs - sigma * sn
-    q = np.zeros_like(v0)
-    p = v0 @ basis
-    rows = basis[sensors].T  # (N, n_sensors)
-    out = np.empty((steps + 1, v0.shape[0], len(sensors)))
-    for k in range(steps + 1):
-        out[k] = q @ rows
-        if k == steps:
-            break
-        q, p = p00 * q + p01 * p, p10 * q + p11 * p
-    return out
-
-
-def numpy_moving_load(
-    c: dict[str, FloatArray],
-    radius: float,
-    speeds: FloatArray,
-    depth: float,
-    ramps: tuple[float, float],
-    steps: int,
-    dt: float,
-    sensors: list[int],
-) -> FloatArray:
-    """Symplectic Euler with the prescribed moving load (docs/physics.md §6) of the kernel, with NumPy."""
-    b = speeds.shape[0]
-    n = int(c["n"][0, 0])
-    load_ramp, speed_ramp = ramps
-    theta = 2.0 * np.pi * np.arange(n) / n
-    omega_final = (speeds / radius).reshape(-1, 1)
-    x = np.zeros((b, n))
-    v = np.zeros((b, n))
-
-    def constrain(t: float) -> None:
-        u = t / speed_ramp
-        if u >= 1.0:
-            ri, r1 = 0.5 + (u - 1.0), 1.0
-        else:
-            ri = 0.5 * u * u + (math.cos(2 * math.pi * u) - 1.0) / (4 * math.pi**2)
-            r1 = u - math.sin(2 * math.pi * u) / (2 * math.pi)
-        angle, omega = omega_final * speed_ramp * ri, omega_final * r1
-        w = min(t / load_ramp, 1.0)
-        d = depth * (w - math.sin(2 * math.pi * w) / (2 * math.pi))
-        rate = depth * (1.0 - math.cos(2 * math.pi * w)) / load_ramp if w < 1.0 else 0.0
-        if d <= 0.0:
-            return
-        psi = theta - angle
-        cos, sin = np.cos(psi), np.sin(psi)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xr = (radius - d) / cos - radius
-            vr = -rate / cos - (radius - d) * sin / (cos * cos) * omega
-        inside = (cos > 0.0) & (xr < 0.0)
-        x[inside] = xr[inside]
-        v[inside] = vr[inside]
-
-    return numpy_symplectic(c, x, v, steps, dt, sensors, after_step=constrain)
-
-
 def _max_rel(a: FloatArray, b: FloatArray) -> float:
     scale = float(np.max(np.abs(b))) or 1.0
     return float(np.max(np.abs(a - b))) / scale
@@ -312,7 +248,7 @@ def _max_rel(a: FloatArray, b: FloatArray) -> float:
 # ---------------------------------------------------------------- the figures
 
 
-def _figure_batch(tyre: Tyre, s: Size) -> dict[str, Any]:
+def _figure_batch(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
     b, steps, n = s.tyres, s.steps, tyre.n_elements
     batch = _batch(tyre, b)
     rings = batch.rings()
@@ -342,9 +278,12 @@ def _figure_batch(tyre: Tyre, s: Size) -> dict[str, Any]:
     x0 = np.zeros((b, n))
     v0 = np.zeros((b, n))
     v0[:, 0] = Hammer().impulse / c["mass"][:, 0]
-    ref, x_np = _time(lambda: numpy_symplectic(c, x0.copy(), v0.copy(), ns, STEP_S, [0]), 1)
-    assert isinstance(x_np, np.ndarray)
-    numpy_diff = _max_rel(x_np[:, :, 0].T, out.displacement[:, : ns + 1, 0])
+    numpy = _numpy_reference(
+        refs,
+        lambda m: m.numpy_symplectic(c, x0.copy(), v0.copy(), ns, STEP_S, [0])[:, :, 0].T,
+        b * n * ns,
+        out.displacement[:, : ns + 1, 0],
+    )
     work = b * n * steps
     fig = {
         "what": (
@@ -354,7 +293,7 @@ def _figure_batch(tyre: Tyre, s: Size) -> dict[str, Any]:
         ),
         **_rate(work, one),
         "references": {
-            "numpy": {**_rate(b * n * ns, ref), "max_rel_diff": numpy_diff},
+            "numpy": numpy,
             "rust_scalar": {**_rate(b * n * ss, scalar), "bit_identical": same},
         },
         "two_threads": _rate(work, two),
@@ -369,7 +308,7 @@ def _figure_batch(tyre: Tyre, s: Size) -> dict[str, Any]:
     return fig
 
 
-def _figure_ring(tyre: Tyre, s: Size) -> dict[str, Any]:
+def _figure_ring(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
     steps, n = s.steps, tyre.n_elements
     hammer = Hammer()
     end, _ = _time(lambda: simulate(tyre, hammer, duration=steps * STEP_S, dt=STEP_S), s.repeats)
@@ -390,9 +329,12 @@ def _figure_ring(tyre: Tyre, s: Size) -> dict[str, Any]:
     sensors = [0, n // 4, n // 2, 3 * n // 4]
     v0 = np.zeros(n)
     v0[0] = hammer.impulse / float(c["mass"][0, 0])
-    ref, ref_out = _time(lambda: numpy_single_ring(c, np.zeros(n), v0.copy(), ns, STEP_S, sensors), 1)
-    assert isinstance(ref_out, tuple)
-    diff = _max_rel(ref_out[2], out.acceleration[0, : ns + 1])
+    numpy = _numpy_reference(
+        refs,
+        lambda m: m.numpy_single_ring(c, np.zeros(n), v0.copy(), ns, STEP_S, sensors)[2],
+        n * ns,
+        out.acceleration[0, : ns + 1],
+    )
     work = n * steps
     return {
         "what": (
@@ -406,13 +348,13 @@ def _figure_ring(tyre: Tyre, s: Size) -> dict[str, Any]:
             "CPU time of simulate() beyond the binding's call (both on one step) / simulate()'s"
         ),
         "references": {
-            "numpy": {**_rate(n * ns, ref), "max_rel_diff": diff},
+            "numpy": numpy,
             "rust_scalar": {"note": "one ring runs the scalar path itself: ratio 1 by construction"},
         },
     }
 
 
-def _figure_exact(tyre: Tyre, s: Size) -> dict[str, Any]:
+def _figure_exact(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
     b, steps, n = s.tyres, s.steps, tyre.n_elements
     batch = _batch(tyre, b)
     rings, exc = batch.rings(), [Hammer()._to_core(tyre)]
@@ -422,9 +364,12 @@ def _figure_exact(tyre: Tyre, s: Size) -> dict[str, Any]:
     ns = s.numpy_steps
     v0 = np.zeros((b, n))
     v0[:, 0] = Hammer().impulse / c["mass"][:, 0]
-    ref, x_np = _time(lambda: numpy_exact(c, v0, ns, STEP_S, [0]), 1)
-    assert isinstance(x_np, np.ndarray)
-    diff = _max_rel(x_np[:, :, 0].T, out.displacement[:, : ns + 1, 0])
+    numpy = _numpy_reference(
+        refs,
+        lambda m: m.numpy_exact(c, v0, ns, STEP_S, [0])[:, :, 0].T,
+        b * n * ns,
+        out.displacement[:, : ns + 1, 0],
+    )
     ss = s.scalar_steps
     scalar, outs = _time(
         lambda: _core_run(rings, exc, ss, integrator="exact", sensors=[0], kernel="scalar"), s.repeats
@@ -442,7 +387,7 @@ def _figure_exact(tyre: Tyre, s: Size) -> dict[str, Any]:
         **_rate(work, t),
         "symplectic_euler_same_run": _rate(work, symp),
         "references": {
-            "numpy": {**_rate(b * n * ns, ref), "max_rel_diff": diff},
+            "numpy": numpy,
             "rust_scalar": {**_rate(b * n * ss, scalar), "equal": same},
         },
     }
@@ -576,7 +521,7 @@ def _figure_sweep(s: Size) -> dict[str, Any]:
     }
 
 
-def _figure_moving_load(tyre: Tyre, s: Size) -> dict[str, Any]:
+def _figure_moving_load(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
     b, steps, n = s.tyres, s.steps, tyre.n_elements
     speeds = np.linspace(100.0, 300.0, b) / 3.6
     ramps = (0.01, 0.05)
@@ -589,9 +534,12 @@ def _figure_moving_load(tyre: Tyre, s: Size) -> dict[str, Any]:
     c["n"] = np.array([[n]], dtype=np.float64)
     ns = s.numpy_steps
     depth = loads[0].depth_for(tyre.radius)
-    ref, x_np = _time(lambda: numpy_moving_load(c, tyre.radius, speeds, depth, ramps, ns, STEP_S, [0]), 1)
-    assert isinstance(x_np, np.ndarray)
-    diff = _max_rel(x_np[:, :, 0].T, out.displacement[:, : ns + 1, 0])
+    numpy = _numpy_reference(
+        refs,
+        lambda m: m.numpy_moving_load(c, tyre.radius, speeds, depth, ramps, ns, STEP_S, [0])[:, :, 0].T,
+        b * n * ns,
+        out.displacement[:, : ns + 1, 0],
+    )
     work = b * n * steps
     return {
         "what": (
@@ -600,86 +548,18 @@ def _figure_moving_load(tyre: Tyre, s: Size) -> dict[str, Any]:
         ),
         **_rate(work, t),
         "references": {
-            "numpy": {**_rate(b * n * ns, ref), "max_rel_diff": diff},
+            "numpy": numpy,
             "rust_scalar": {"note": "moving loads run each ring alone: ratio 1 by construction"},
         },
     }
 
 
-# ---------------------------------------------------------------- a compiled reference (C)
-
-#: The C loops of the same equations (a source checkout only: the figure says so when absent).
-C_SOURCE = Path(__file__).resolve().parents[2] / "benches" / "c" / "ring_ref.c"
-#: no fused multiply-add, as in the kernel: both loops then give the kernel's bits, checked below
-C_FLAGS = ("-O3", "-march=native", "-ffp-contract=off", "-shared", "-fPIC")
-
-
-def c_reference() -> tuple[ctypes.CDLL | None, str]:
-    """Build the C reference once (cached in the temp dir by source and flags) and load it.
-
-    Returns (library, how it was built) or (None, why there is none).
-    """
-    if not C_SOURCE.is_file():
-        return None, f"no C source at {C_SOURCE} (not a source checkout)"
-    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
-    if compiler is None:
-        return None, "no C compiler found (cc, gcc, clang or $CC)"
-    source = C_SOURCE.read_bytes()
-    key = hashlib.sha256(source + " ".join((compiler, *C_FLAGS)).encode()).hexdigest()[:16]
-    target = Path(tempfile.gettempdir()) / f"tyre-ring-cref-{key}" / "ring_ref.so"
-    how = f"{compiler} {' '.join(C_FLAGS)}"
-    if not target.is_file():
-        target.parent.mkdir(parents=True, exist_ok=True)
-        partial = target.with_suffix(f".{os.getpid()}.so")
-        done = subprocess.run(
-            [compiler, *C_FLAGS, "-o", str(partial), str(C_SOURCE)], capture_output=True, text=True
-        )
-        if done.returncode != 0:
-            return None, f"the C reference did not build ({how}): {done.stderr.strip()[:300]}"
-        partial.replace(target)
-    try:
-        lib = ctypes.CDLL(str(target))
-    except OSError as exc:
-        return None, f"the C reference did not load: {exc}"
-    pointer = ctypes.POINTER(ctypes.c_double)
-    for name in ("ring_straight", "ring_interleaved"):
-        fn = getattr(lib, name)
-        fn.argtypes = [
-            ctypes.c_int,
-            ctypes.c_int,
-            ctypes.c_int,
-            ctypes.c_double,
-            pointer,
-            pointer,
-            pointer,
-            pointer,
-        ]
-        fn.restype = None
-    return lib, how
-
-
-def _c_run(
-    lib: ctypes.CDLL, loop: str, c: dict[str, FloatArray], v0: FloatArray, steps: int, dt: float
-) -> FloatArray:
-    """One C loop over the batch from x = 0, v = v0; element 0's displacement (B, steps + 1)."""
-    b, n = v0.shape
-    coef = np.ascontiguousarray(
-        np.hstack([-c["s_f"], c["d_f"], c["s_n"], c["d_n"], 1.0 / c["mass"]]), dtype=np.float64
-    )
-    x = np.zeros((b, n))
-    v = np.ascontiguousarray(v0, dtype=np.float64).copy()
-    out = np.empty((b, steps + 1))
-
-    def ptr(a: FloatArray) -> Any:
-        return a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
-
-    getattr(lib, loop)(b, n, steps, dt, ptr(coef), ptr(x), ptr(v), ptr(out))
-    return out
-
-
-def _figure_c_reference(tyre: Tyre, s: Size, kernel_cpu_rate: float) -> dict[str, Any]:
+def _figure_c_reference(tyre: Tyre, s: Size, kernel_cpu_rate: float, refs: References) -> dict[str, Any]:
     """The C loops on the batch figure's tyres, run next to the lane kernel (one thread each)."""
-    lib, how = c_reference()
+    if refs.module is None:
+        return {"omitted": refs.why}
+    c_run = refs.module.c_run
+    lib, how = refs.module.c_reference()
     if lib is None:
         return {"omitted": how}
     b, steps, n = s.tyres, s.steps, tyre.n_elements
@@ -696,7 +576,8 @@ def _figure_c_reference(tyre: Tyre, s: Size, kernel_cpu_rate: float) -> dict[str
     for loop in ("ring_straight", "ring_interleaved"):
 
         def run_c(loop: str = loop) -> FloatArray:
-            return _c_run(lib, loop, c, v0, steps, STEP_S)
+            values: FloatArray = c_run(lib, loop, c, v0, steps, STEP_S)
+            return values
 
         t, x = _time(run_c, s.repeats)
         assert isinstance(x, np.ndarray)
@@ -735,8 +616,12 @@ def _target(target: float, measured: float, met: bool | None = None) -> dict[str
     return {"target": target, "measured": measured, "met": measured >= target if met is None else met}
 
 
-def run_bench(quick: bool = False) -> dict[str, Any]:
+def run_bench(quick: bool = False, references: Path | None = None) -> dict[str, Any]:
     """Run every figure (``quick``: tiny sizes, for tests) and return the JSON-ready result.
+
+    ``references``: the ``benches/`` folder holding the NumPy and C references (default: the source
+    checkout's, when there is one; see :func:`find_references`). Without them the figures keep their
+    kernel and scalar-path numbers; ``result["references"]["omitted"]`` names what was left out.
 
     Example:
         >>> import json
@@ -746,49 +631,59 @@ def run_bench(quick: bool = False) -> dict[str, Any]:
         >>> json.loads(json.dumps(result))["quick"]   # JSON-ready
         True
     """
+    refs = find_references(references)
     tyre = Tyre.preset(DEFAULT_PRESET)
     pick = 1 if quick else 0
     figures = {
-        "batch_symplectic_euler": _figure_batch(tyre, SIZES["batch"][pick]),
-        "ring_end_to_end": _figure_ring(tyre, SIZES["ring"][pick]),
-        "exact": _figure_exact(tyre, SIZES["exact"][pick]),
-        "moving_load": _figure_moving_load(tyre, SIZES["moving_load"][pick]),
+        "batch_symplectic_euler": _figure_batch(tyre, SIZES["batch"][pick], refs),
+        "ring_end_to_end": _figure_ring(tyre, SIZES["ring"][pick], refs),
+        "exact": _figure_exact(tyre, SIZES["exact"][pick], refs),
+        "moving_load": _figure_moving_load(tyre, SIZES["moving_load"][pick], refs),
     }
     batch = figures["batch_symplectic_euler"]
     ring = figures["ring_end_to_end"]
-    c_ref = _figure_c_reference(tyre, SIZES["c_reference"][pick], batch["cpu_rate"])
+    c_ref = _figure_c_reference(tyre, SIZES["c_reference"][pick], batch["cpu_rate"], refs)
     hammer = _figure_hammer(tyre, SIZES["hammer"][pick])
     sweep = _figure_sweep(SIZES["sweep"][pick])
     exact = figures["exact"]
 
-    def vs(fig: dict[str, Any], ref: str, key: str = "cpu_rate") -> float:
-        return float(fig[key] / fig["references"][ref][key])
+    def vs(fig: dict[str, Any], ref: str, rate: float | None = None) -> float | None:
+        """The figure's CPU rate (or ``rate``) over its reference's; None where that was omitted."""
+        reference = fig["references"][ref]
+        if "cpu_rate" not in reference:
+            return None
+        return float((fig["cpu_rate"] if rate is None else rate) / reference["cpu_rate"])
 
-    ratios = {
+    measured = {
         "batch_vs_numpy": vs(batch, "numpy"),
         "batch_vs_rust_scalar": vs(batch, "rust_scalar"),
         "threads_2_vs_1": float(batch["two_threads"]["rate"] / batch["rate"]),
         "record_all_three_vs_displacement": float(batch["record_all_three"]["rate"] / batch["rate"]),
         "ring_vs_numpy": vs(ring, "numpy"),
-        "ring_kernel_vs_numpy": float(ring["kernel"]["cpu_rate"] / ring["references"]["numpy"]["cpu_rate"]),
+        "ring_kernel_vs_numpy": vs(ring, "numpy", ring["kernel"]["cpu_rate"]),
         "exact_vs_numpy": vs(figures["exact"], "numpy"),
         "moving_load_vs_numpy": vs(figures["moving_load"], "numpy"),
     }
+    ratios = {name: value for name, value in measured.items() if value is not None}
     ratios["exact_vs_symplectic_euler"] = float(
         exact["cpu_rate"] / exact["symplectic_euler_same_run"]["cpu_rate"]
     )
-    ratios["exact_vs_rust_scalar"] = vs(exact, "rust_scalar")
+    ratios["exact_vs_rust_scalar"] = float(exact["cpu_rate"] / exact["references"]["rust_scalar"]["cpu_rate"])
     ratios["hammer_less_work"] = float(hammer["less_work_than_fine_symplectic"])
     ratios["sweep_end_to_end_vs_kernel"] = float(sweep["end_to_end_vs_kernel"])
     if "omitted" not in c_ref:
         ratios["kernel_vs_c_straight"] = float(c_ref["kernel_vs_straight"])
         ratios["kernel_vs_c_interleaved"] = float(c_ref["kernel_vs_interleaved"])
     worst = max(hammer["max_rel_diff_vs_fine_exact"].values())
-    targets = {
+    against_numpy: dict[str, dict[str, Any]] = {
+        name: _target(TARGETS[name], ratios[name])
+        for name in ("batch_vs_numpy", "ring_vs_numpy")
+        if name in ratios
+    }
+    targets: dict[str, dict[str, Any]] = {
         "batch_rate_g_per_s": _target(TARGETS["batch_rate_g"], batch["cpu_rate"] / 1e9),
         "threads_2_vs_1": _target(TARGETS["threads_speedup"], ratios["threads_2_vs_1"]),
-        "batch_vs_numpy": _target(TARGETS["batch_vs_numpy"], ratios["batch_vs_numpy"]),
-        "ring_vs_numpy": _target(TARGETS["ring_vs_numpy"], ratios["ring_vs_numpy"]),
+        **against_numpy,
         "python_share": _target(
             TARGETS["python_share_max"],
             ring["python_share"],
@@ -820,6 +715,12 @@ def run_bench(quick: bool = False) -> dict[str, Any]:
             "use CPU time except thread scaling (wall time); references run "
             "in the same process just before or after their figure"
         ),
+        "references": {
+            "folder": None if refs.where is None else str(refs.where),
+            "omitted": (["numpy"] if refs.module is None else [])
+            + (["c_reference"] if "omitted" in c_ref else []),
+            "note": refs.why,
+        },
         "figures": figures,
         "c_reference": c_ref,
         "hammer_analysis": hammer,
@@ -878,18 +779,24 @@ def table(result: dict[str, Any]) -> str:
         f"tyre-ring bench ({result['unit']}; G = 1e9/s)",
         f"machine: {result['machine']['cpus']} CPUs, kernel ISA {result['machine']['kernel_isa']}, "
         f"load average {result['machine']['load_average']}",
+    ]
+    omitted = result["references"]["omitted"]
+    if omitted:
+        why = result["references"]["note"] or result["c_reference"]["omitted"]
+        lines.append(f"omitted: {', '.join(omitted)}: {why}")
+    lines += [
         "",
         f"{'figure':<34} {'G/s wall':>8} {'G/s cpu':>8} {'NumPy G/s':>9} {'ratio':>8} "
         f"{'scalar G/s':>10} {'ratio':>7}",
     ]
     for name, fig in f.items():
         refs = fig["references"]
-        np_rate = refs["numpy"]["cpu_rate"]
+        np_rate = refs["numpy"].get("cpu_rate")
         sc = refs["rust_scalar"]
         sc_rate = sc.get("cpu_rate")
         lines.append(
-            f"{name:<34} {_g(fig['rate'])} {_g(fig['cpu_rate'])} {_g(np_rate):>9} "
-            f"{fig['cpu_rate'] / np_rate:8.1f} "
+            f"{name:<34} {_g(fig['rate'])} {_g(fig['cpu_rate'])} "
+            + (f"{_g(np_rate):>9} {fig['cpu_rate'] / np_rate:8.1f} " if np_rate else f"{'-':>9} {'-':>8} ")
             + (
                 f"{_g(sc_rate):>10} {fig['cpu_rate'] / sc_rate:7.2f}"
                 if sc_rate
@@ -911,14 +818,18 @@ def table(result: dict[str, Any]) -> str:
         f"   Python's share of simulate(): {100 * r['python_share']:.1f} %"
     )
     m = b["memory"]
+    numpy_diffs = [fig["references"]["numpy"].get("max_rel_diff") for fig in f.values()]
+    agree = (
+        f"NumPy references agree to {max(numpy_diffs):.1e} (relative)"
+        if None not in numpy_diffs
+        else "NumPy references omitted"
+    )
     lines += [
         "",
         f"memory of the batch: records {m['recorded_bytes'] / 1e6:.1f} MB, other outputs "
         f"{m['other_output_bytes'] / 1e6:.2f} MB, kernel state {m['state_bytes_per_thread'] / 1e3:.1f} kB "
         f"per thread; peak RSS grew {m['peak_rss_growth_bytes'] / 1e6:.1f} MB",
-        f"bit-identical to the scalar path: {b['references']['rust_scalar']['bit_identical']}; NumPy "
-        f"references agree to {max(fig['references']['numpy']['max_rel_diff'] for fig in f.values()):.1e} "
-        "(relative)",
+        f"bit-identical to the scalar path: {b['references']['rust_scalar']['bit_identical']}; {agree}",
         "",
         _c_line(result["c_reference"]),
         *_analysis_lines(result),

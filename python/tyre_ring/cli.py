@@ -443,7 +443,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
     JSON of the figures and their ratios. The full run takes about a minute."""
     from .bench import run_bench, table
 
-    result = run_bench(quick=args.quick)
+    result = run_bench(quick=args.quick, references=args.references)
+    refs = result["references"]
+    if refs["omitted"]:
+        note(
+            f"note: omitted {', '.join(refs['omitted'])}: {refs['note'] or result['c_reference']['omitted']}"
+        )
     if args.json:
         print_json(result)
     else:
@@ -640,6 +645,14 @@ def _add_bench(sub: Subparsers) -> None:
     )
     add_json(p)
     p.add_argument("--quick", action="store_true", help="tiny sizes: a smoke test, not a measurement")
+    p.add_argument(
+        "--references",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="the benches/ folder with the NumPy and C references (default: the source checkout's; "
+        "from an installed wheel, the unpacked sdist's: docs/performance.md)",
+    )
 
 
 def parser() -> argparse.ArgumentParser:
