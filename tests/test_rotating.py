@@ -12,7 +12,7 @@ import pytest
 
 import tyre_ring as tr
 from tyre_ring.cli import main
-from tyre_ring.rotating import comparison_table, plot_rotating_comparison
+from tyre_ring.rotating import comparison_table
 
 PRESET = tr.Tyre.preset("pirelli-175-70-r13")
 
@@ -186,8 +186,11 @@ def test_figure_is_agg_safe() -> None:
     import matplotlib
 
     matplotlib.use("Agg")
+    from tyre_ring.plot import plot_rotating_comparison  # the figure lives with the others, in plot/
+
     fig = plot_rotating_comparison(PRESET, speeds_kmh=[0, 100, 250])
     assert len(fig.axes) == 2
+    assert "plot_rotating_comparison" not in tr.rotating.__all__  # the analysis draws nothing
 
 
 def test_cli_modes_rotating(capsys: pytest.CaptureFixture[str]) -> None:

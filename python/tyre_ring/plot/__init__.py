@@ -11,8 +11,9 @@ The figures take results, never run a simulation: the pressure figure takes the 
 :func:`tyre_ring.pressure.pressure_table`. One sub-module per family: :mod:`~tyre_ring.plot.style`
 (palette, fonts, figure factory), :mod:`~tyre_ring.plot.ring` (ring pictures: Fig. 1, any shape, mode
 shapes), :mod:`~tyre_ring.plot.time_domain` (Figs. 2 and 5, space-time), :mod:`~tyre_ring.plot.spectra`
-(Figs. 3 and 4, measured spectra), :mod:`~tyre_ring.plot.modal` (Table 1, identification) and
-:mod:`~tyre_ring.plot.rolling` (Fig. 6, speed response, pressure); every name is re-exported here.
+(Figs. 3 and 4, measured spectra), :mod:`~tyre_ring.plot.modal` (Table 1, identification),
+:mod:`~tyre_ring.plot.rolling` (Fig. 6, speed response, pressure) and :mod:`~tyre_ring.plot.rotating`
+(the rotating ring against the stationary one); every name is re-exported here.
 
 Conventions: element i sits at ring angle θ_i = 2πi/N; on the page, element 0 is at the top
 (``zero_angle_deg=90``) and the index increases counter-clockwise. Radial displacements are
@@ -50,6 +51,7 @@ from .ring import (
     road_distance,
 )
 from .rolling import critical_speed_vs_pressure, fig6_steady_wave, speed_response, steady_wave_profiles
+from .rotating import plot_rotating_comparison
 from .spectra import NODE_DROP_DB, fig3_spectra, fig4_cross_correlation, identified_frfs, measured_spectra
 from .style import COLORS, EXCURSION, FONT_SIZE, RIM_FRACTION, SMALL_FONT_SIZE, auto_exaggeration
 from .time_domain import fig2_wave_fronts, fig5_time_records, space_time
@@ -85,6 +87,7 @@ __all__ = [
     "mode_shapes",
     "page_angles",
     "patch_width_deg",
+    "plot_rotating_comparison",
     "pressure_table",
     "ring_axes",
     "ring_shape",
