@@ -9,10 +9,10 @@ from pathlib import Path
 import pytest
 
 from tyre_ring import bench
-from tyre_ring.bench import run_bench, table
+from tyre_ring.bench import references, run_bench, table
 from tyre_ring.cli import main
 
-PACKAGE = Path(bench.__file__).resolve().parent
+PACKAGE = Path(bench.__file__).resolve().parent.parent
 
 FIGURES = ("batch_symplectic_euler", "ring_end_to_end", "exact", "moving_load")
 RATIOS = (
@@ -78,7 +78,7 @@ def test_bench_from_a_wheel_runs_what_it_can_and_says_what_it_omits(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     # an installed wheel: no benches/ beside the package
-    monkeypatch.setattr(bench, "CHECKOUT_REFERENCES", tmp_path / "benches")
+    monkeypatch.setattr(references, "CHECKOUT_REFERENCES", tmp_path / "benches")
     assert main(["bench", "--quick", "--json"]) == 0
     captured = capsys.readouterr()
     data = json.loads(captured.out)
@@ -119,7 +119,9 @@ def test_the_package_reaches_into_benches_only_through_the_lookup() -> None:
     ]
     lookup = next(
         n
-        for n, line in enumerate((PACKAGE / "bench.py").read_text(encoding="utf-8").splitlines(), 1)
+        for n, line in enumerate(
+            (PACKAGE / "bench" / "references.py").read_text(encoding="utf-8").splitlines(), 1
+        )
         if line.startswith("CHECKOUT_REFERENCES = ")
     )
-    assert paths == [("bench.py", lookup)]
+    assert paths == [("bench/references.py", lookup)]

@@ -1,4 +1,4 @@
-"""asv benchmarks over the figures of ``tyre-ring bench`` (python/tyre_ring/bench.py).
+"""asv benchmarks over the figures of ``tyre-ring bench`` (python/tyre_ring/bench/figures.py).
 
 Run from ``benches/`` with the installed package (nothing is rebuilt per commit)::
 
@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from tyre_ring import bench
-from tyre_ring.bench import References, Size
+from tyre_ring.bench import References, Size, figures
 from tyre_ring.model import Tyre
 from tyre_ring.paper import DEFAULT_PRESET
 
@@ -71,7 +71,7 @@ class _BatchFigure(_Figure):
 class Batch(_BatchFigure):
     """Batched symplectic Euler: 256 tyres, N = 72, one thread, sensor 0 (the lane kernel)."""
 
-    figure = bench._figure_batch
+    figure = figures.figure_batch
     size = Size(tyres=256, steps=4000, numpy_steps=100, scalar_steps=400, repeats=2)
     track_two_threads_vs_one = _track(lambda fig: fig["two_threads"]["rate"] / fig["rate"], "ratio")
 
@@ -79,7 +79,7 @@ class Batch(_BatchFigure):
 class Ring(_Figure):
     """One ring from Python end to end against the NumPy single-ring reference."""
 
-    figure = bench._figure_ring
+    figure = figures.figure_ring
     size = Size(steps=10_000, numpy_steps=1_000, repeats=3)
     track_vs_numpy = _track(_vs_numpy, "ratio")
     track_python_share = _track(lambda fig: fig["python_share"], "share")
@@ -88,7 +88,7 @@ class Ring(_Figure):
 class Exact(_BatchFigure):
     """`exact` on a batch of 64 tyres at the explicit integrators' step."""
 
-    figure = bench._figure_exact
+    figure = figures.figure_exact
     size = Size(tyres=64, steps=2000, numpy_steps=200, scalar_steps=200, repeats=2)
     track_vs_symplectic_euler = _track(
         lambda fig: fig["cpu_rate"] / fig["symplectic_euler_same_run"]["cpu_rate"], "ratio"
@@ -101,7 +101,7 @@ class HammerAnalysis(_Figure):
     size = Size(grid=(16, 16), repeats=2)
 
     def setup(self) -> None:
-        self.fig = bench._figure_hammer(TYRE, self.size)  # no reference of its own
+        self.fig = figures.figure_hammer(TYRE, self.size)  # no reference of its own
 
     track_less_work_than_fine_symplectic = _track(lambda fig: fig["less_work_than_fine_symplectic"], "ratio")
     track_largest_difference_from_fine_exact = _track(
@@ -115,7 +115,7 @@ class Sweep:
     timeout = 300
 
     def setup(self) -> None:
-        self.fig = bench._figure_sweep(Size(grid=(40, 50), repeats=2))
+        self.fig = figures.figure_sweep(Size(grid=(40, 50), repeats=2))
 
     track_end_to_end_vs_kernel = _track(lambda fig: fig["end_to_end_vs_kernel"], "ratio")
 
@@ -126,7 +126,7 @@ class CReference:
     timeout = 300
 
     def setup(self) -> None:
-        self.fig = bench._figure_c_reference(TYRE, Size(tyres=256, steps=1000, repeats=2), 0.0, REFERENCES)
+        self.fig = figures.figure_c_reference(TYRE, Size(tyres=256, steps=1000, repeats=2), 0.0, REFERENCES)
         if "omitted" in self.fig:
             raise NotImplementedError(self.fig["omitted"])
 
