@@ -172,6 +172,17 @@ def _numpy_reference(
 
 
 def figure_batch(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
+    """Batched symplectic Euler on ``s.tyres`` variants of ``tyre`` (the lane kernel, one thread),
+    against NumPy and the scalar path, on two threads, recording x, v and a, and its memory.
+
+    Example:
+        >>> from tyre_ring.bench import SIZES, find_references
+        >>> tyre, refs = Tyre.preset("pirelli-175-70-r13"), find_references()
+        >>> fig = figure_batch(tyre, SIZES["batch"][1], refs)
+        >>> refs_of = fig["references"]
+        >>> refs_of["rust_scalar"]["bit_identical"], refs_of["numpy"]["max_rel_diff"] < 1e-9
+        (True, True)
+    """
     b, steps, n = s.tyres, s.steps, tyre.n_elements
     batch = _batch(tyre, b)
     rings = batch.rings()
@@ -232,6 +243,16 @@ def figure_batch(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
 
 
 def figure_ring(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
+    """One ring through ``simulate()`` from Python end to end, the kernel call alone, Python's share,
+    and the NumPy single-ring reference.
+
+    Example:
+        >>> from tyre_ring.bench import SIZES, find_references
+        >>> tyre, refs = Tyre.preset("pirelli-175-70-r13"), find_references()
+        >>> fig = figure_ring(tyre, SIZES["ring"][1], refs)
+        >>> 0 <= fig["python_share"] < 1, fig["references"]["numpy"]["max_rel_diff"] < 1e-9
+        (True, True)
+    """
     steps, n = s.steps, tyre.n_elements
     hammer = Hammer()
     end, _ = _time(lambda: simulate(tyre, hammer, duration=steps * STEP_S, dt=STEP_S), s.repeats)
@@ -278,6 +299,16 @@ def figure_ring(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
 
 
 def figure_exact(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
+    """``exact`` on a batch (the batched modal kernel) against NumPy's modal propagator, the
+    ring-by-ring path and symplectic Euler on the same batch.
+
+    Example:
+        >>> from tyre_ring.bench import SIZES, find_references
+        >>> tyre, refs = Tyre.preset("pirelli-175-70-r13"), find_references()
+        >>> fig = figure_exact(tyre, SIZES["exact"][1], refs)
+        >>> fig["references"]["rust_scalar"]["equal"], fig["references"]["numpy"]["max_rel_diff"] < 1e-9
+        (True, True)
+    """
     b, steps, n = s.tyres, s.steps, tyre.n_elements
     batch = _batch(tyre, b)
     rings, exc = batch.rings(), [Hammer()._to_core(tyre)]
@@ -353,7 +384,14 @@ def _fronts_only(
 
 def figure_hammer(tyre: Tyre, s: Size) -> dict[str, Any]:
     """A hammer analysis (half delay and front speed only) by the sweep's default (exact at 1/ω_max)
-    against exact and symplectic Euler at the explicit step, on the same tyres."""
+    against exact and symplectic Euler at the explicit step, on the same tyres.
+
+    Example:
+        >>> from tyre_ring.bench import SIZES
+        >>> fig = figure_hammer(Tyre.preset("pirelli-175-70-r13"), SIZES["hammer"][1])
+        >>> fig["tyres"], max(fig["max_rel_diff_vs_fine_exact"].values()) < 1e-3
+        (8, True)
+    """
     from ..sweep import ANALYSES, hammer_integrator
 
     batch = _hammer_grid(tyre, *s.grid)
@@ -402,7 +440,14 @@ def figure_hammer(tyre: Tyre, s: Size) -> dict[str, Any]:
 
 def figure_sweep(s: Size) -> dict[str, Any]:
     """One chunk of a hammer sweep end to end (grid to arrays, kernel, results) against the kernel
-    call alone on the same tyres, one thread."""
+    call alone on the same tyres, one thread.
+
+    Example:
+        >>> from tyre_ring.bench import SIZES
+        >>> fig = figure_sweep(SIZES["sweep"][1])
+        >>> fig["runs"], fig["end_to_end_vs_kernel"] > 0
+        (8, True)
+    """
     from ..sweep import hammer_integrator, parse_config, run_chunk
 
     rows, cols = s.grid
@@ -445,6 +490,15 @@ def figure_sweep(s: Size) -> dict[str, Any]:
 
 
 def figure_moving_load(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
+    """Prescribed moving loads of 100-300 km/h (each ring alone, symplectic Euler) against NumPy.
+
+    Example:
+        >>> from tyre_ring.bench import SIZES, find_references
+        >>> tyre, refs = Tyre.preset("pirelli-175-70-r13"), find_references()
+        >>> fig = figure_moving_load(tyre, SIZES["moving_load"][1], refs)
+        >>> fig["references"]["numpy"]["max_rel_diff"] < 1e-9
+        True
+    """
     b, steps, n = s.tyres, s.steps, tyre.n_elements
     speeds = np.linspace(100.0, 300.0, b) / 3.6
     ramps = (0.01, 0.05)
@@ -478,7 +532,16 @@ def figure_moving_load(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
 
 
 def figure_c_reference(tyre: Tyre, s: Size, kernel_cpu_rate: float, refs: References) -> dict[str, Any]:
-    """The C loops on the batch figure's tyres, run next to the lane kernel (one thread each)."""
+    """The C loops on the batch figure's tyres, run next to the lane kernel (one thread each);
+    ``{"omitted": why}`` without the references or a C compiler.
+
+    Example:
+        >>> from tyre_ring.bench import SIZES, find_references
+        >>> tyre, refs = Tyre.preset("pirelli-175-70-r13"), find_references()
+        >>> fig = figure_c_reference(tyre, SIZES["c_reference"][1], 0.0, refs)
+        >>> "omitted" in fig or (fig["straight"]["bit_identical"] and fig["interleaved"]["bit_identical"])
+        True
+    """
     if refs.module is None:
         return {"omitted": refs.why}
     c_run = refs.module.c_run

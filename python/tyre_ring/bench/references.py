@@ -31,7 +31,13 @@ REFERENCES_HOW = (
 @dataclass(frozen=True)
 class References:
     """The benchmark's references (``references.py`` of a ``benches/`` folder, loaded) and where they
-    are; ``module`` is None and ``why`` says why when there are none."""
+    are; ``module`` is None and ``why`` says why when there are none.
+
+    Example:
+        >>> refs = find_references()   # in a source checkout: benches/ beside the package
+        >>> refs.where == CHECKOUT_REFERENCES, callable(refs.module.numpy_symplectic)
+        (True, True)
+    """
 
     module: ModuleType | None
     where: Path | None
