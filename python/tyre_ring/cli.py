@@ -8,7 +8,7 @@ own code), 130 on Ctrl-C; a closed pipe (``tyre-ring modes | head -1``) ends qui
 
 Each command is a ``cmd_*`` function (its docstring is the description of its ``--help``) and a small
 ``_add_*`` function that adds its sub-parser; what the commands share (exit statuses, flags, output
-files, printing) is in :mod:`tyre_ring.cli_base`, the sweep command in :mod:`tyre_ring.cli_sweep`,
+files, printing) is in :mod:`tyre_ring._cli_base`, the sweep command in :mod:`tyre_ring.cli_sweep`,
 the analysis of ``analyze`` and its text in :mod:`tyre_ring.cli_analyze`.
 """
 
@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from . import __version__, cli_sweep
-from .cli_base import (
+from ._cli_base import (
     ANIMATION_SUFFIXES,
     EXIT_FAILED,
     EXIT_INTERRUPTED,

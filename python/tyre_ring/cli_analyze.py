@@ -14,8 +14,8 @@ from typing import Any, Literal
 import numpy as np
 
 from tyre_ring._checks import positive
+from tyre_ring._cli_base import note, print_table
 from tyre_ring._display import Cell
-from tyre_ring.cli_base import note, print_table
 from tyre_ring.errors import InvalidParameterError
 from tyre_ring.io import Records, read_records
 from tyre_ring.signal import (
@@ -35,7 +35,7 @@ from tyre_ring.signal import (
     spectrum_noise_floor,
 )
 
-__all__ = ["analyze_records", "print_analysis"]
+__all__ = ["analyze_records"]
 
 
 def _json_float(v: float) -> float | None:

@@ -9,7 +9,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from .cli_base import (
+from ._cli_base import (
     EXIT_INTERRUPTED,
     EXIT_OK,
     Subparsers,
@@ -26,8 +26,6 @@ from .cli_base import (
 )
 from .rolling import speed_sweep
 from .simulate import Hammer, simulate
-
-__all__ = ["add_parser", "cmd_sweep"]
 
 
 def _speeds_kmh(text: str) -> list[float]:
