@@ -4,6 +4,7 @@ server's threads and sessions, the command, and the page in headless Chromium.""
 from __future__ import annotations
 
 import base64
+import http.client
 import io
 import json
 import math
@@ -25,6 +26,7 @@ import pytest
 
 import tyre_ring as tr
 from tyre_ring.live import LiveServer, LiveSession
+from tyre_ring.live.server import TOKEN_HEADER
 from tyre_ring.live.session import order_amplitudes
 
 PRESET = "pirelli-175-70-r13"
@@ -212,8 +214,11 @@ def server(tyre: tr.Tyre) -> Iterator[LiveServer]:
 
 
 def _post(srv: LiveServer, path: str, body: object) -> tuple[int, dict[str, Any]]:
+    """A POST as the page sends it: with the server's token (the page reads it from its meta tag)."""
     data = body if isinstance(body, bytes) else json.dumps(body).encode()
-    request = urllib.request.Request(srv.url + path.lstrip("/"), data=data, method="POST")
+    request = urllib.request.Request(
+        srv.url + path.lstrip("/"), data=data, method="POST", headers={TOKEN_HEADER: srv.token}
+    )
     try:
         with urllib.request.urlopen(request, timeout=10) as r:
             return r.status, json.loads(r.read())
@@ -238,6 +243,87 @@ def test_the_server_binds_loopback_and_answers_bad_requests(server: LiveServer) 
     assert status == 400 and "JSON" in body["error"]
     assert _post(server, "/api/frame", b"[1, 2]")[0] == 400
     assert _post(server, "/api/teleport", {})[0] == 404
+
+
+def _raw(
+    srv: LiveServer, method: str, path: str, headers: dict[str, str], body: bytes | None = None
+) -> tuple[int, str]:
+    """A request with exactly these headers (Host included), to the server on loopback."""
+    conn = http.client.HTTPConnection("127.0.0.1", srv.server_address[1], timeout=10)
+    try:
+        conn.putrequest(method, path, skip_host=True, skip_accept_encoding=True)
+        for name, value in {**headers, "Content-Length": str(len(body or b""))}.items():
+            conn.putheader(name, value)
+        conn.endheaders(body)
+        r = conn.getresponse()
+        return r.status, r.read().decode()
+    finally:
+        conn.close()
+
+
+def test_the_server_answers_its_own_origin_only(
+    server: LiveServer, capfd: pytest.CaptureFixture[str]
+) -> None:
+    port = server.server_address[1]
+    own = f"127.0.0.1:{port}"
+    page = _raw(server, "GET", "/", {"Host": own})
+    assert page[0] == 200 and f'content="{server.token}"' in page[1]  # the page holds the token
+    for name in ("localhost", "127.0.0.1", "[::1]", "LOCALHOST"):
+        assert _raw(server, "GET", "/api/status", {"Host": f"{name}:{port}"})[0] == 200, name
+    capfd.readouterr()
+    # DNS rebinding: a foreign name that resolves here is refused, page and API alike
+    for path in ("/", "/live.js", "/api/status"):
+        status, body = _raw(server, "GET", path, {"Host": f"attacker.example:{port}"})
+        assert status == 403 and "attacker.example" in body and "--allow-host" in body
+    assert _raw(server, "GET", "/", {})[0] == 403  # no Host at all
+    forged = {"Host": own, "Content-Type": "text/plain"}
+    json_body = b"{}"
+    # a cross-origin form or fetch (text/plain needs no preflight): refused by its Origin, token or not
+    for origin in ("http://attacker.example", "null", f"http://localhost:{port}", f"https://{own}"):
+        for token in ({}, {TOKEN_HEADER: server.token}):
+            headers = {**forged, "Origin": origin, **token}
+            assert _raw(server, "POST", "/api/session", headers, json_body)[0] == 403, headers
+    # no Origin (a non-browser client, or an old browser's form): the token decides
+    assert _raw(server, "POST", "/api/session", forged, json_body)[0] == 403
+    assert _raw(server, "POST", "/api/session", {**forged, TOKEN_HEADER: "guess"}, json_body)[0] == 403
+    assert (
+        _raw(server, "POST", "/api/session", {**forged, "Host": "evil.test", TOKEN_HEADER: server.token})[0]
+        == 403
+    )
+    assert len(server.sessions) == 0  # nothing refused opened a session
+    err = capfd.readouterr().err
+    assert err.count("tyre-ring live: refused ") == 4 + 8 + 3 and "attacker.example" in err
+    # the page's own requests: same Origin and the token
+    good = {**forged, "Origin": f"http://{own}", TOKEN_HEADER: server.token}
+    status, body = _raw(server, "POST", "/api/session", good, json_body)
+    assert status == 200 and json.loads(body)["session"] in server.sessions
+    assert (
+        _raw(
+            server,
+            "POST",
+            "/api/session",
+            {**good, "Origin": f"http://LOCALHOST:{port}", "Host": f"localhost:{port}"},
+            json_body,
+        )[0]
+        == 200
+    )
+    assert capfd.readouterr().err == ""
+
+
+def test_allow_host_adds_a_name(tyre: tr.Tyre) -> None:
+    srv = LiveServer(("127.0.0.1", 0), tyre, allow_hosts=["Ring.Local"])
+    thread = threading.Thread(target=srv.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
+    thread.start()
+    try:
+        host = f"ring.local:{srv.server_address[1]}"
+        assert _raw(srv, "GET", "/", {"Host": host})[0] == 200
+        headers = {"Host": host, "Origin": f"http://{host}", TOKEN_HEADER: srv.token}
+        assert _raw(srv, "POST", "/api/session", headers, b"{}")[0] == 200
+        assert _raw(srv, "GET", "/", {"Host": "other.local"})[0] == 403
+    finally:
+        srv.shutdown()
+        srv.server_close()
+        thread.join(timeout=5)
 
 
 def test_twenty_viewers_come_and_go_without_leaking(server: LiveServer) -> None:
@@ -312,6 +398,9 @@ def test_the_command_serves_and_stops_on_ctrl_c() -> None:
 # ---- the page in headless Chromium ----------------------------------------------------------------
 class Chromium:
     """Headless Chromium driven over the DevTools protocol on a pipe (no network, no driver)."""
+
+    #: the server whose page it shows (set by the fixture)
+    server: LiveServer | None = None
 
     def __init__(self, binary: str, width: int = 1200, height: int = 760) -> None:
         theirs_in, self._to_browser = os.pipe()
@@ -399,6 +488,7 @@ def page(tyre: tr.Tyre) -> Iterator[Chromium]:
     thread = threading.Thread(target=srv.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
     thread.start()
     browser = Chromium(binary)
+    browser.server = srv
     try:
         browser.call("Page.enable")
         browser.call("Page.navigate", {"url": srv.url})
@@ -467,3 +557,28 @@ def test_the_page_refuses_a_bad_value_with_a_message_and_runs_on(page: Chromium,
     assert table[3]["order"] == 4 and math.isclose(
         table[3]["wave_speed_kmh"], soft.wave_speed_kmh, rel_tol=1e-12
     )
+
+
+def test_a_cross_origin_post_from_the_browser_is_refused_and_a_closed_tab_closes(
+    page: Chromium, capfd: pytest.CaptureFixture[str]
+) -> None:
+    # last of the page tests: it navigates away. localhost is another origin than 127.0.0.1
+    srv = page.server
+    assert srv is not None and len(srv.sessions) == 1
+    other = f"http://localhost:{srv.server_address[1]}/api/session"
+    for mode in ("no-cors", "cors"):  # a simple text/plain POST needs no preflight
+        page.js(
+            f"fetch({other!r}, {{method: 'POST', mode: {mode!r}, headers: {{'Content-Type': 'text/plain'}},"
+            " body: '{}'}).then(() => 'sent', () => 'failed')"
+        )
+    # with the page's token the request is not simple: the preflight (OPTIONS) is refused first
+    page.js(
+        f"fetch({other!r}, {{method: 'POST', headers: {{'X-Tyre-Ring-Token': "
+        "document.querySelector('meta[name=\"tyre-ring-token\"]').content}, body: '{}'})"
+        ".then(() => 'sent', () => 'failed')"
+    )
+    assert len(srv.sessions) == 1
+    refused = capfd.readouterr().err
+    assert refused.count("refused POST '/api/session': Origin 'http://127.0.0.1:") == 2, refused
+    page.call("Page.navigate", {"url": "about:blank"})
+    assert _wait(lambda: len(srv.sessions) == 0, tries=250)  # the page's keep-alive close

@@ -722,6 +722,7 @@ def cmd_live(args: argparse.Namespace) -> int:
         dt=args.dt_s,
         allow_unstable=args.allow_unstable,
         open_browser=args.open,
+        allow_hosts=args.allow_host,
     )
     return 0
 
@@ -946,6 +947,10 @@ def parser() -> argparse.ArgumentParser:
         default="127.0.0.1",
         help="address to bind (default: %(default)s, this machine only; another one warns)",
     )
+    p.add_argument(
+        "--allow-host", action="append", default=[], metavar="HOST",
+        help="also answer requests for this host name (repeatable; default: the bound address and loopback)",
+    )  # fmt: skip
     p.add_argument("--open", action="store_true", help="open the page in the default browser")
     _add_integrator(p)
     _add_dt(p)

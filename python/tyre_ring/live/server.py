@@ -6,6 +6,13 @@ clock and returns the frame, ``POST /api/close`` ends a session (the page sends 
 ``GET /api/status`` counts the sessions. A request is one short-lived thread; a session that no frame
 has asked for in ``idle_s`` seconds is dropped, and at most ``max_sessions`` live at once, so viewers
 coming and going leak neither threads nor memory.
+
+The server answers its own page only (docs/live.md, "Who may talk to it"): every request must name
+an allowed host in its ``Host`` header (the bound address, ``localhost``, ``127.0.0.1``, ``[::1]``
+and the ``allow_hosts``), which defeats DNS rebinding; every POST must carry the server's token in
+the ``X-Tyre-Ring-Token`` header (the page it serves holds it; a foreign page can neither read it
+nor send a custom header without a preflight, which is refused) and, when it has an ``Origin``, the
+server's own. Anything else is answered 403, with a line on stderr.
 """
 
 from __future__ import annotations
@@ -15,7 +22,7 @@ import secrets
 import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
@@ -31,6 +38,28 @@ __all__ = ["LiveServer", "serve"]
 #: The largest request body read, bytes (a frame's commands are a few hundred).
 MAX_BODY = 64 * 1024
 STATIC = {"/": ("page.html", "text/html; charset=utf-8"), "/live.js": ("live.js", "text/javascript")}
+#: The header every POST carries the server's token in (the page reads it from its meta tag).
+TOKEN_HEADER = "X-Tyre-Ring-Token"
+#: The page's placeholder for the token, replaced when the page is served.
+TOKEN_PLACEHOLDER = b"TYRE_RING_TOKEN"
+#: The host names always allowed in a request's Host header, besides the bound address.
+LOOPBACK_HOSTS = ("localhost", "127.0.0.1", "[::1]")
+
+
+def host_name(value: str) -> str:
+    """The host of a ``Host`` header or an address, lower case, without the port (``[::1]`` kept
+    bracketed, a bare IPv6 address bracketed).
+
+    Example:
+        >>> host_name("LocalHost:8016"), host_name("[::1]:8016"), host_name("::1"), host_name("127.0.0.1")
+        ('localhost', '[::1]', '[::1]', '127.0.0.1')
+    """
+    value = value.strip().lower()
+    if value.startswith("["):
+        return value[: value.find("]") + 1] if "]" in value else value
+    if value.count(":") > 1:  # a bare IPv6 address
+        return f"[{value}]"
+    return value.split(":", 1)[0]
 
 
 class LiveServer(ThreadingHTTPServer):
@@ -58,6 +87,7 @@ class LiveServer(ThreadingHTTPServer):
         allow_unstable: bool = False,
         idle_s: float = 30.0,
         max_sessions: int = 32,
+        allow_hosts: Iterable[str] = (),
     ) -> None:
         # check the tyre and step before listening: a bad tyre is a message, not a broken page
         self.make_session: Callable[[], LiveSession] = lambda: LiveSession(
@@ -68,11 +98,23 @@ class LiveServer(ThreadingHTTPServer):
         self.sessions_lock = threading.Lock()
         self.idle_s = idle_s
         self.max_sessions = max_sessions
+        #: The secret every POST must carry (:data:`TOKEN_HEADER`); the served page holds it.
+        self.token = secrets.token_urlsafe(24)
         self.page = {
-            path: (resources.files(__package__).joinpath("static", name).read_bytes(), kind)
+            path: (
+                resources.files(__package__)
+                .joinpath("static", name)
+                .read_bytes()
+                .replace(TOKEN_PLACEHOLDER, self.token.encode()),
+                kind,
+            )
             for path, (name, kind) in STATIC.items()
         }
         super().__init__(address, LiveHandler)
+        #: The host names a request's Host header may give (any port).
+        self.allowed_hosts = frozenset(
+            {host_name(str(self.server_address[0])), *LOOPBACK_HOSTS, *(host_name(h) for h in allow_hosts)}
+        )
 
     @property
     def url(self) -> str:
@@ -131,7 +173,40 @@ class LiveHandler(BaseHTTPRequestHandler):
     def _error(self, status: HTTPStatus, message: str) -> None:
         self._json({"error": message}, status)
 
+    def _refusal(self, post: bool) -> str | None:
+        """Why this request is refused (None: it is not): a Host that is not this server's, and for
+        a POST a foreign Origin or a missing or wrong token."""
+        host = self.headers.get("Host")
+        if host is None:
+            return "no Host header"
+        if host_name(host) not in self.server.allowed_hosts:
+            allowed = ", ".join(sorted(self.server.allowed_hosts))
+            return (
+                f"Host {host!r} is not this server's (allowed: {allowed}; "
+                "tyre-ring live --allow-host HOST adds one)"
+            )
+        if not post:
+            return None
+        origin = self.headers.get("Origin")
+        if origin is not None and origin.strip().lower() != f"http://{host.strip().lower()}":
+            return f"Origin {origin!r} is not this page's (http://{host})"
+        if not secrets.compare_digest(self.headers.get(TOKEN_HEADER, ""), self.server.token):
+            return f"no valid {TOKEN_HEADER} header (the page served at / sends it)"
+        return None
+
+    def _refused(self, post: bool) -> bool:
+        """Answer 403 and say so on stderr if the request is refused."""
+        reason = self._refusal(post)
+        if reason is None:
+            return False
+        method = "POST" if post else "GET"
+        print(f"tyre-ring live: refused {method} {self.path[:200]!r}: {reason}", file=sys.stderr, flush=True)
+        self._error(HTTPStatus.FORBIDDEN, f"refused: {reason}")
+        return True
+
     def do_GET(self) -> None:
+        if self._refused(post=False):
+            return
         path = self.path.split("?", 1)[0]
         if path in self.server.page:
             body, kind = self.server.page[path]
@@ -161,6 +236,8 @@ class LiveHandler(BaseHTTPRequestHandler):
         return data
 
     def do_POST(self) -> None:
+        if self._refused(post=True):
+            return
         try:
             data = self._body()
             if self.path == "/api/session":
@@ -201,12 +278,14 @@ def serve(
     allow_unstable: bool = False,
     open_browser: bool = False,
     ready: Callable[[LiveServer], object] | None = None,
+    allow_hosts: Iterable[str] = (),
 ) -> None:
     """Serve the live viewer until Ctrl-C (it stops within a poll interval, 0.1 s).
 
     Binds ``host`` (loopback unless asked otherwise: then a warning, since anyone who can reach the
-    address can drive the simulation). Prints the URL; ``open_browser`` opens it; ``ready`` is called
-    with the server once it listens.
+    address can drive the simulation). Requests must name this server's address, a loopback name or
+    one of ``allow_hosts`` in their Host header (the page's own origin only: docs/live.md). Prints
+    the URL; ``open_browser`` opens it; ``ready`` is called with the server once it listens.
 
     Example:
         >>> import threading, urllib.request, tyre_ring as tr
@@ -222,10 +301,17 @@ def serve(
     if host not in ("127.0.0.1", "localhost"):
         print(
             f"tyre-ring live: warning: serving on {host}, not 127.0.0.1: anyone who can reach that "
-            "address can drive the simulation (there is no authentication)",
+            "address can load the page and drive the simulation (there is no authentication)",
             file=sys.stderr,
         )
-    server = LiveServer((host, port), tyre, integrator=integrator, dt=dt, allow_unstable=allow_unstable)
+    server = LiveServer(
+        (host, port),
+        tyre,
+        integrator=integrator,
+        dt=dt,
+        allow_unstable=allow_unstable,
+        allow_hosts=allow_hosts,
+    )
     try:
         # from here on Ctrl-C is a clean stop, even before the loop runs
         print(f"tyre-ring live: {server.url}  (Ctrl-C stops)", flush=True)

@@ -22,12 +22,12 @@
   const shown = [];
 
   // ---- talking to the server ----------------------------------------------------------------
+  // every POST carries the server's token (it wrote it into this page): a foreign page has neither
+  const TOKEN = document.querySelector('meta[name="tyre-ring-token"]').content;
+  const HEADERS = { "Content-Type": "application/json", "X-Tyre-Ring-Token": TOKEN };
+
   async function post(path, body) {
-    const r = await fetch(path, {
-      method: "POST",
-      headers: { "Content-Type": "application/json" },
-      body: JSON.stringify(body),
-    });
+    const r = await fetch(path, { method: "POST", headers: HEADERS, body: JSON.stringify(body) });
     const data = await r.json();
     if (!r.ok) {
       const e = new Error(data.error || r.statusText);
@@ -304,7 +304,8 @@
   }
   $("time-scale").addEventListener("input", (ev) => command({ action: "time_scale", scale: 10 ** Number(ev.target.value) }));
   window.addEventListener("pagehide", () => {
-    if (session) navigator.sendBeacon("/api/close", JSON.stringify({ session }));
+    // a keep-alive fetch outlives the page, as a beacon does, and can carry the token
+    if (session) fetch("/api/close", { method: "POST", headers: HEADERS, body: JSON.stringify({ session }), keepalive: true });
   });
 
   // ---- the test hook: drive the page without hunting pixels ---------------------------------
