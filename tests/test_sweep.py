@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -35,7 +36,7 @@ def write_toml(path: Path, config: dict) -> Path:
 def values(path: Path) -> dict[str, np.ndarray]:
     ds = sweep.open_results(path)
     assert ds.attrs["complete"]
-    return {name: ds[name].values for name in ds.data_vars if name != "chunk_done"}
+    return {name: ds[name].values for name in ds.data_vars if name not in ("chunk_done", sweep.CHECKSUM)}
 
 
 def test_a_hammer_sweep_equals_direct_runs(tmp_path: Path) -> None:
@@ -292,3 +293,131 @@ def test_bad_config_files_and_the_command(tmp_path: Path, capsys: pytest.Capture
     not_a_sweep.mkdir()
     assert main(["sweep", "--config", str(config), "--out", str(not_a_sweep), "--quiet"]) == 1
     assert os.listdir(not_a_sweep) == []
+
+
+# ---- stores that check themselves ----------------------------------------------------------------
+#: three chunks (one pressure each) of every output type: bool, int, float
+SMALL_MAP = {
+    "sweep": {"analysis": "steady_wave", "chunk_size": 5},
+    "grid": {"pressure_mpa": [0.15, 0.2, 0.25], "speed_kmh": {"start": 100, "stop": 300, "step": 50}},
+}
+DAMAGED_CHUNK = 1
+
+
+@pytest.fixture(scope="module")
+def small_map(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, np.ndarray]]:
+    out = tmp_path_factory.mktemp("reference") / "map.zarr"
+    sweep.run_sweep(sweep.parse_config(SMALL_MAP), out, progress=False)
+    return out, values(out)
+
+
+def _chunk_file(out: Path, name: str, chunk: int) -> Path:
+    """The file of one chunk of a variable (Zarr format 2: "1.0" for chunk 1 of a 2-d array)."""
+    (path,) = [p for p in (out / name).iterdir() if p.name.split(".")[0] == str(chunk)]
+    return path
+
+
+def _damage(path: Path, how: str) -> None:
+    data = path.read_bytes()
+    if how == "flip":  # a disk error: bytes in the middle and at the end turned over
+        damaged = bytearray(data)
+        for i in (len(data) // 2, len(data) - 1):
+            damaged[i] ^= 0xFF
+        path.write_bytes(bytes(damaged))
+    elif how == "truncate":  # a copy cut short
+        path.write_bytes(data[: len(data) // 2])
+    else:
+        path.unlink()
+
+
+OUTPUTS = list(sweep.ANALYSES["steady_wave"]["outputs"])
+
+
+@pytest.mark.parametrize("how", ["flip", "truncate", "delete"])
+@pytest.mark.parametrize("name", [*OUTPUTS, sweep.CHECKSUM])
+def test_a_damaged_chunk_is_found_and_recomputed_to_the_bit(
+    tmp_path: Path, small_map: tuple[Path, dict[str, np.ndarray]], name: str, how: str
+) -> None:
+    reference, expected = small_map
+    out = tmp_path / "map.zarr"
+    shutil.copytree(reference, out)
+    _damage(_chunk_file(out, name, DAMAGED_CHUNK), how)
+    check = sweep.verify_results(out)
+    assert not check.ok and set(check.damaged) == {DAMAGED_CHUNK} and check.intact == (0, 2)
+    assert name in check.damaged[DAMAGED_CHUNK] or name == sweep.CHECKSUM
+    assert f"chunk {DAMAGED_CHUNK}: " in check.summary() and "again to recompute" in check.summary()
+    report = sweep.run_sweep(sweep.parse_config(SMALL_MAP), out, progress=False)
+    assert (report.computed, report.skipped, report.healed) == (1, 2, (DAMAGED_CHUNK,))
+    for var, ref in expected.items():
+        np.testing.assert_array_equal(values(out)[var], ref)
+    assert sweep.verify_results(out).complete
+
+
+@pytest.mark.parametrize("how", ["flip", "truncate", "delete"])
+def test_a_damaged_done_flag_makes_its_chunk_computed_again(
+    tmp_path: Path, small_map: tuple[Path, dict[str, np.ndarray]], how: str
+) -> None:
+    reference, expected = small_map
+    out = tmp_path / "map.zarr"
+    shutil.copytree(reference, out)
+    _damage(_chunk_file(out, "chunk_done", DAMAGED_CHUNK), how)
+    check = sweep.verify_results(out)
+    assert check.intact == (0, 2) and not check.complete
+    report = sweep.run_sweep(sweep.parse_config(SMALL_MAP), out, progress=False)
+    assert (report.computed, report.skipped) == (1, 2)
+    for var, ref in expected.items():
+        np.testing.assert_array_equal(values(out)[var], ref)
+
+
+def test_a_chunk_whose_inputs_changed_is_refused_naming_it(
+    tmp_path: Path, small_map: tuple[Path, dict[str, np.ndarray]]
+) -> None:
+    import zarr
+
+    out = tmp_path / "map.zarr"
+    shutil.copytree(small_map[0], out)
+    zarr.open_array(str(out / "pressure_mpa"), mode="r+")[DAMAGED_CHUNK] = 0.3
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    with pytest.raises(tr.InvalidParameterError) as info:
+        sweep.run_sweep(sweep.parse_config(SMALL_MAP), out, progress=False)
+    message = str(info.value)
+    assert f"chunk {DAMAGED_CHUNK}: pressure_mpa holds [0.3], not [0.2]" in message
+    assert "cannot be recomputed in place" in message and "chunk 0" not in message
+    assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before  # nothing touched
+    assert set(sweep.verify_results(out).changed) == {DAMAGED_CHUNK}
+
+
+def test_a_store_without_checksums_is_recomputed_whole(
+    tmp_path: Path, small_map: tuple[Path, dict[str, np.ndarray]]
+) -> None:
+    out = tmp_path / "map.zarr"
+    shutil.copytree(small_map[0], out)
+    shutil.rmtree(out / sweep.CHECKSUM)  # as written before stores had checksums
+    with pytest.raises(tr.InvalidParameterError, match="cannot be verified"):
+        sweep.verify_results(out)
+    report = sweep.run_sweep(sweep.parse_config(SMALL_MAP), out, progress=False)
+    assert report.computed == 3 and report.healed == (0, 1, 2)
+    assert sweep.verify_results(out).complete
+    for var, ref in small_map[1].items():
+        np.testing.assert_array_equal(values(out)[var], ref)
+
+
+def test_the_command_verifies_and_heals(
+    tmp_path: Path, small_map: tuple[Path, dict[str, np.ndarray]], capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tyre_ring.cli import main
+
+    out = tmp_path / "map.zarr"
+    shutil.copytree(small_map[0], out)
+    config = write_toml(tmp_path / "map.toml", SMALL_MAP)
+    assert main(["sweep", "--verify", str(out)]) == 0
+    assert capsys.readouterr().out == f"sweep: {out}: 3 of 3 chunks verified (complete)\n"
+    _damage(_chunk_file(out, "amplitude_m", DAMAGED_CHUNK), "flip")
+    assert main(["sweep", "--verify", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err.count("\n") == 1
+    assert "1 of 3 chunks are damaged: chunk 1: amplitude_m" in captured.err
+    assert main(["sweep", "--config", str(config), "--out", str(out)]) == 0
+    assert "1 chunks computed (1 of them found damaged on disk), 2 already done" in capsys.readouterr().out
+    assert main(["sweep", "--verify", str(out), "--json"]) == 0
+    assert '"complete": true' in capsys.readouterr().out

@@ -548,6 +548,10 @@ def cmd_roll(args: argparse.Namespace) -> int:
     return 0
 
 
+def _healed(chunks: tuple[int, ...]) -> str:
+    return f" ({len(chunks)} of them found damaged on disk)" if chunks else ""
+
+
 def _config_sweep(args: argparse.Namespace) -> int:
     from .sweep import load_config, run_sweep
 
@@ -591,6 +595,7 @@ def _config_sweep(args: argparse.Namespace) -> int:
                 "n_chunks": report.n_chunks,
                 "computed": report.computed,
                 "skipped": report.skipped,
+                "healed": list(report.healed),
                 "seconds": report.seconds,
                 "complete": not report.interrupted,
             }
@@ -608,7 +613,8 @@ def _config_sweep(args: argparse.Namespace) -> int:
             ""
             if args.quiet
             else (
-                f"{report.computed} chunks computed, {report.skipped} already done, {report.seconds:.1f} s; "
+                f"{report.computed} chunks computed{_healed(report.healed)}, {report.skipped} already done, "
+                f"{report.seconds:.1f} s; "
             )
         )
         print(f"sweep: {counts}results in {args.out}")
@@ -627,6 +633,17 @@ def _fmt(value: float | None, spec: str) -> str:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    if args.verify is not None:
+        from .sweep import verify_results
+
+        check = verify_results(args.verify)
+        if not check.ok:
+            raise InvalidParameterError(check.summary())
+        if args.json:
+            _print_json(check.to_dict())
+        else:
+            print(f"sweep: {check.summary()}")
+        return EXIT_OK
     if args.config is not None:
         return _config_sweep(args)
     tyre = _tyre(args.tyre)
@@ -930,6 +947,7 @@ def parser() -> argparse.ArgumentParser:
         help="a large sweep from a TOML file (see examples/): chunked, resumable, written to --out",
     )
     p.add_argument("--out", type=Path, default=None, help="results folder (Zarr) of a --config sweep")
+    p.add_argument("--verify", type=Path, default=None, metavar="OUT", help="check every chunk of a store")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run chunks on a Dask scheduler")
     p.add_argument("--local-cluster", type=int, default=None, metavar="N", help="start N local Dask workers")
     p.add_argument("--threads", type=int, default=None, help="kernel threads per chunk (default: every core)")
