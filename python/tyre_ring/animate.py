@@ -33,32 +33,36 @@ from typing import Any, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
-from matplotlib import patches
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
-from PIL import Image
 
+from ._extras import needs
 from .errors import InvalidParameterError
 from .model import Tyre
-from .plot import (
-    COLORS,
-    EXCURSION,
-    FONT_SIZE,
-    RIM_FRACTION,
-    SMALL_FONT_SIZE,
-    auto_exaggeration,
-    circle_xy,
-    draw_contact,
-    draw_hammer,
-    draw_rotation,
-    draw_travel,
-    patch_width_deg,
-    ring_axes,
-    ring_xy,
-    road_distance,
-)
-from .plot.style import check_tyre, hit_element
 from .simulate import MovingLoad, Run
+
+with needs("plot", "tyre_ring.animate (animations, --animate)"):
+    from matplotlib import patches
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from PIL import Image
+
+    from .plot import (
+        COLORS,
+        EXCURSION,
+        FONT_SIZE,
+        RIM_FRACTION,
+        SMALL_FONT_SIZE,
+        auto_exaggeration,
+        circle_xy,
+        draw_contact,
+        draw_hammer,
+        draw_rotation,
+        draw_travel,
+        patch_width_deg,
+        ring_axes,
+        ring_xy,
+        road_distance,
+    )
+    from .plot.style import check_tyre, hit_element
 
 __all__ = ["FORMATS", "AnimationFile", "frame_plan", "ring"]
 

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from . import __version__
+from ._extras import require
 from .errors import InvalidParameterError, TyreRingError, UnstableStepError
 from .identify import identify
 from .io import read_records
@@ -557,6 +558,9 @@ def _config_sweep(args: argparse.Namespace) -> int:
 
     if args.out is None:
         raise UsageError("--config needs --out RESULTS.zarr")
+    require("sweep", "tyre-ring sweep --config")
+    if args.scheduler or args.local_cluster:
+        require("dask", "tyre-ring sweep --scheduler or --local-cluster")
     spec = load_config(args.config)
     client = None
     cluster = None

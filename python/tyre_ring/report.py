@@ -27,10 +27,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from matplotlib.figure import Figure
 
-from . import animate, paper, plot
+from . import paper
 from ._core import __version__
+from ._extras import needs
 from .errors import InvalidParameterError
 from .frf_fit import identify_records
 from .identify import Identification, identify
@@ -40,6 +40,11 @@ from .model import Tyre, presets
 from .pressure import pressure_table
 from .rolling import SteadyWave, speed_sweep, steady_wave
 from .simulate import Hammer, ModeShape, MovingLoad, Run, simulate
+
+with needs("plot", "tyre_ring.report (tyre-ring report, demo)"):
+    from matplotlib.figure import Figure
+
+    from . import animate, plot
 
 __all__ = ["DEFAULT_TYRE", "DemoReport", "build_report"]
 

@@ -27,6 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
+from ._extras import needs
 from .errors import InvalidParameterError
 from .model import Tyre
 from .simulate import Hammer, ModeShape, MovingLoad
@@ -700,7 +701,8 @@ def plot_rotating_comparison(
         >>> len(fig.axes)
         2
     """
-    from matplotlib.figure import Figure
+    with needs("plot", "plot_rotating_comparison"):
+        from matplotlib.figure import Figure
 
     tyre = Tyre.preset("pirelli-175-70-r13") if tyre is None else tyre
     fig = Figure(figsize=(11, 4.5)) if fig is None else fig

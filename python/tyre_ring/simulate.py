@@ -20,6 +20,7 @@ import numpy.typing as npt
 from . import _core
 from ._checks import real_number, whole_number
 from ._display import Cell, Field, byte_size, fields_html, fields_text, html_table, short_list, text_table
+from ._extras import needs
 from .dispersion import force_for_depth
 from .errors import InvalidParameterError
 from .model import PER_ELEMENT, Tyre
@@ -339,12 +340,8 @@ def _excitation_data(excitation: Excitation) -> dict[str, Any]:
 
 
 def _xarray() -> Any:
-    try:
+    with needs("sweep", "to_xarray"):
         import xarray as xr
-    except ImportError:
-        raise ModuleNotFoundError(
-            "to_xarray needs xarray: pip install xarray (or tyre-ring[sweep])"
-        ) from None
     return xr
 
 

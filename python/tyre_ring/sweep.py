@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ._extras import require
 from .dispersion import order_damping, order_stiffness, order_weights
 from .errors import InvalidParameterError
 from .model import Tyre
@@ -762,6 +763,9 @@ def run_sweep(
         >>> (first.computed, first.skipped), (again.computed, again.skipped)
         ((1, 0), (0, 1))
     """
+    require("sweep", "run_sweep (tyre-ring sweep --config)")
+    if client is not None:
+        require("dask", "a sweep on Dask workers (run_sweep(client=...), --scheduler, --local-cluster)")
     out = Path(out)
     done, damaged = _prepare_store(spec, out)
     todo = [c for c in range(spec.n_chunks) if not done[c]]
@@ -881,6 +885,7 @@ def open_results(path: str | Path) -> Any:
         >>> v.attrs["units"], ds.attrs["complete"]
         ('km/h', True)
     """
+    require("sweep", "open_results (reading a sweep store)")
     import xarray as xr
 
     path = Path(path)
@@ -1030,6 +1035,7 @@ def verify_results(path: str | Path) -> StoreCheck:
         >>> check.ok, check.complete, check.summary().endswith("1 of 1 chunks verified (complete)")
         (True, True, True)
     """
+    require("sweep", "verify_results (tyre-ring sweep --verify)")
     path = Path(path)
     ds = open_results(path)
     if CHECKSUM not in ds.data_vars:

@@ -14,6 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from tyre_ring._checks import positive
 from tyre_ring._display import Cell, Field, fields_html, fields_text, html_table, text_table
+from tyre_ring._extras import needs
 from tyre_ring.errors import InvalidParameterError
 from tyre_ring.units import UNITS
 
@@ -353,12 +354,8 @@ class Records(Sequence[Record]):
             >>> Records.from_xarray(da).names
             ('a', 'b')
         """
-        try:
+        with needs("sweep", "Records.to_xarray"):
             import xarray as xr
-        except ImportError:
-            raise ModuleNotFoundError(
-                "Records.to_xarray needs xarray: pip install xarray (or tyre-ring[sweep])"
-            ) from None
         self._check_stack()
         first = self._records[0]
         dim = _ABSCISSA_DIMS.get(first.abscissa_unit, "abscissa")

@@ -29,30 +29,33 @@ Example:
 
 from __future__ import annotations
 
+from .._extras import needs
 from ..paper import MEASURED_PEAKS_HZ as PAPER_PEAKS_HZ
 from ..paper import TABLE1 as PAPER_TABLE1
 from ..pressure import PressureRow, PressureTable, pressure_table
-from .modal import identification_fit, table1
-from .ring import (
-    Rotation,
-    circle_xy,
-    draw_contact,
-    draw_hammer,
-    draw_rotation,
-    draw_travel,
-    fig1_model,
-    mode_shapes,
-    page_angles,
-    patch_width_deg,
-    ring_axes,
-    ring_shape,
-    ring_xy,
-    road_distance,
-)
-from .rolling import critical_speed_vs_pressure, fig6_steady_wave, speed_response, steady_wave_profiles
-from .spectra import NODE_DROP_DB, fig3_spectra, fig4_cross_correlation, identified_frfs, measured_spectra
-from .style import COLORS, EXCURSION, FONT_SIZE, RIM_FRACTION, SMALL_FONT_SIZE, auto_exaggeration
-from .time_domain import fig2_wave_fronts, fig5_time_records, space_time
+
+with needs("plot", "tyre_ring.plot (figures, --plot)"):
+    from .modal import identification_fit, table1
+    from .ring import (
+        Rotation,
+        circle_xy,
+        draw_contact,
+        draw_hammer,
+        draw_rotation,
+        draw_travel,
+        fig1_model,
+        mode_shapes,
+        page_angles,
+        patch_width_deg,
+        ring_axes,
+        ring_shape,
+        ring_xy,
+        road_distance,
+    )
+    from .rolling import critical_speed_vs_pressure, fig6_steady_wave, speed_response, steady_wave_profiles
+    from .spectra import NODE_DROP_DB, fig3_spectra, fig4_cross_correlation, identified_frfs, measured_spectra
+    from .style import COLORS, EXCURSION, FONT_SIZE, RIM_FRACTION, SMALL_FONT_SIZE, auto_exaggeration
+    from .time_domain import fig2_wave_fronts, fig5_time_records, space_time
 
 __all__ = [
     "COLORS",
