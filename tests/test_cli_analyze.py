@@ -88,24 +88,20 @@ def test_steel_frame_record_needs_and_takes_the_sample_rate(capsys: pytest.Captu
     for f in STEEL_PUBLISHED_HZ[2:]:  # the vibrometer channels see the stronger ones
         for channel_peaks in data["peaks_hz"][:3]:
             assert min(abs(p - f) for p in channel_peaks) < cell / 2, (f, channel_peaks)
-    pooled = [f for f in STEEL_PUBLISHED_HZ if f != 1.436]  # see the xfail below
-    for f in pooled:
-        assert min(abs(p - f) for p in data["mode_peaks_hz"]) < cell / 2, f
     nodes = {(round(d["frequency_hz"], 1), d["channel"]) for d in data["near_nodes"]}
     assert (4.0, "channel 4") in nodes and (4.8, "channel 3") in nodes
     assert data["arrival_ms"] is None  # ambient, not a hammer record
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the pooled spectrum (max over median-normalised channels) drops the published 1.436 Hz mode "
-    "that channels 1, 4 and 5 show: 0.2 Hz from the stronger 1.229 Hz peak it lacks the prominence",
-)
 def test_the_pooled_mode_list_holds_every_published_mode(capsys: pytest.CaptureFixture[str]) -> None:
+    # the 1.436 Hz mode, 0.2 Hz above the stronger 1.229 Hz one, is a shoulder of the pooled spectrum
+    # but a peak of channels 1, 4 and 5 (near the 1.229 Hz mode's node): listed from them
     need("data")
     data = analyze_json(capsys, str(STEEL), "--fs-hz", "256")
     for f in STEEL_PUBLISHED_HZ:
         assert min(abs(p - f) for p in data["mode_peaks_hz"]) < data["resolution_hz"] / 2, f
+    found = data["mode_peaks_hz"]
+    assert found == sorted(found) and np.all(np.diff(found) > 1.5 * data["resolution_hz"])
 
 
 @pytest.mark.parametrize("point", [1, 2, 3])
@@ -160,9 +156,73 @@ def test_simulated_hammer_test_from_csv(capsys: pytest.CaptureFixture[str], hamm
     assert d18 == pytest.approx(d54, abs=0.25) and d36 > d18 > 0.0
     a = data["arrival_ms"]
     assert a[0] == 0.0 and a[1] == pytest.approx(a[3], abs=0.25) and a[2] > a[1]
+    # orders 0 and 1, 5 Hz apart (2.5 resolution cells of the 0.5 s record), are two modes: the quarter
+    # points, at order 1's nodes, see order 0 alone
+    modes = data["mode_peaks_hz"]
+    for order in range(0, 9):
+        f = m.damped_frequency_hz[m.index_of(order)]
+        assert min(abs(p - f) for p in modes) < 0.5 * data["resolution_hz"] + 0.5, (order, modes)
     code, out, _ = analyze(capsys, str(hammer_csv))  # the table
     assert code == 0 and "peaks Hz" in out and "cross-correlation delay" in out
     assert "force channel" in out and "first arrival" in out
+
+
+def test_a_failed_ring_fit_says_so_without_a_negative_share(
+    capsys: pytest.CaptureFixture[str], hammer_csv: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # a fit whose residual is 147.5 times the records' energy: its share explained is -146.5, which
+    # the note once printed as "explains only -14650 %"
+    import dataclasses
+
+    from tyre_ring import cli_analyze
+
+    real = cli_analyze.front_arrivals
+
+    def failed_fit(*args: Any, **kwargs: Any) -> Any:
+        fa = real(*args, **kwargs)
+        return dataclasses.replace(fa, model=dataclasses.replace(fa.model, explained=-146.5))
+
+    monkeypatch.setattr(cli_analyze, "front_arrivals", failed_fit)
+    data = analyze_json(capsys, str(hammer_csv))
+    assert data["arrival_method"] == "threshold"
+    (note,) = [n for n in data["notes"] if "ring fit" in n]
+    assert note.startswith(
+        "the ring fit explains none of the records (its residual is 148 times their energy)"
+    )
+    assert "-" not in note.split(":")[0] and "%" not in note
+
+
+@pytest.mark.parametrize("share", [0.62, 0.0])
+def test_a_poor_ring_fit_says_how_much_it_explains(share: float) -> None:
+    from tyre_ring.cli_analyze import ring_fit_shortfall
+
+    expected = {0.62: "explains only 62% of the records", 0.0: "explains none of the records"}[share]
+    assert ring_fit_shortfall(share) == f"the ring fit {expected}"
+
+
+def test_sensors_at_one_element_and_a_silent_first_channel_are_named(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    run = tr.simulate(
+        tr.Tyre.preset("pirelli-175-70-r13"), tr.Hammer(0, 1e-2), duration=0.2, sensors=[18, 18]
+    )
+    rec = virtual_measurement(run, 4096.0, noise=0.01, seed=7)
+    assert rec.names[:2] == ("element 18", "element 18")
+    from tyre_ring.cli_analyze import analyze_records
+    from tyre_ring.io import Records
+
+    out = analyze_records(rec)
+    assert any(
+        n.startswith("every sensor sits at element 18: the front needs sensors at two places")
+        for n in out["notes"]
+    )
+    assert not any("positions unknown" in n for n in out["notes"])
+    silent = rec.stack()
+    silent[:, 0] = 0.0
+    quiet = Records.from_array(silent, rec.fs_hz, names=list(rec.names), unit=list(rec.units))
+    notes = analyze_records(quiet)["notes"]
+    assert "the first response channel (element 18) is all zeros: no hit to time the arrivals from" in notes
+    assert not any("hammer (transient) records only" in n for n in notes)
 
 
 def test_fs_hz_overrides_the_file(capsys: pytest.CaptureFixture[str], hammer_csv: Path) -> None:

@@ -346,8 +346,14 @@ def test_cross_correlation_is_the_normalised_definition(n: int, seed: int) -> No
     window = np.abs(lag_s) <= (n // 2) / fs
     extreme = lag_s[window][np.argmax(np.abs(c[window]))]
     assert abs(cross_correlation_delay(a, b, fs).delay_s - extreme) <= 1 / fs + 1e-12
-    with pytest.raises(InvalidParameterError, match="constant"):
+    with pytest.raises(InvalidParameterError, match=r"^a is constant: "):
         cross_correlation(np.ones(n), b, fs)
+    # the record that is, and what it is (without demeaning a constant record is fine, zeros are not)
+    with pytest.raises(InvalidParameterError, match=r"^b is constant: "):
+        cross_correlation(a, np.full(n, 3.0), fs)
+    with pytest.raises(InvalidParameterError, match=r"^b is all zeros: "):
+        cross_correlation(a, np.zeros(n), fs, demean=False)
+    assert cross_correlation(a, np.full(n, 3.0), fs, demean=False).coefficient.size == 2 * n - 1
     with pytest.raises(InvalidParameterError, match="equal length"):
         cross_correlation(a, b[:-1], fs)
 

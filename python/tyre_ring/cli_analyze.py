@@ -54,6 +54,24 @@ def _peaks_json(p: Peaks) -> dict[str, list[float | None]]:
 RING_FIT_EXPLAINED = 0.8
 
 
+def ring_fit_shortfall(explained: float) -> str:
+    """Why a ring fit is not trusted, from its share of the records explained (1 − Σ residual² /
+    Σ record²: negative where the residual is larger than the records, a fit that failed).
+
+    Example:
+        >>> ring_fit_shortfall(0.62)
+        'the ring fit explains only 62% of the records'
+        >>> ring_fit_shortfall(-146.5)
+        'the ring fit explains none of the records (its residual is 148 times their energy)'
+    """
+    if explained >= 0.005:
+        return f"the ring fit explains only {explained:.0%} of the records"
+    if explained > -0.005:
+        return "the ring fit explains none of the records"
+    ratio = 1.0 - explained
+    return f"the ring fit explains none of the records (its residual is {ratio:.3g} times their energy)"
+
+
 def _elements(records: Records, indices: list[int]) -> list[int] | None:
     """The ring element of each channel: the record's node, else an ``element <i>`` name; None when
     any is unknown."""
@@ -171,9 +189,14 @@ def _hammer_analysis(
                 )
             else:
                 notes.append(
-                    f"the ring fit explains only {fa.model.explained:.0%} of the records: arrivals by "
-                    "the threshold on the records instead (late under noise)"
+                    f"{ring_fit_shortfall(fa.model.explained)}: arrivals by the threshold on the records "
+                    "instead (late under noise)"
                 )
+    elif elements is not None:
+        notes.append(
+            f"every sensor sits at element {elements[0]}: the front needs sensors at two places or more; "
+            "arrivals by the threshold on the records (late under noise)"
+        )
     else:
         notes.append(
             "sensor positions unknown (no UFF nodes or 'element <i>' names): arrivals by the threshold "
@@ -338,6 +361,11 @@ def analyze_records(records: Any, fs_hz: float | None = None) -> dict[str, Any]:
         if spec.method == "transient" and np.any(resp[:, 0] != 0.0):
             force = data[:, force_idx[0]] if len(force_idx) == 1 else None
             _hammer_analysis(records, resp, force, resp_idx, force_idx, fs, out, notes)
+        elif spec.method == "transient":
+            notes.append(
+                f"the first response channel ({out['channels'][0]}) is all zeros: no hit to time the "
+                "arrivals from"
+            )
         else:
             notes.append("arrival times are defined for hammer (transient) records only")
         if len(force_idx) == 1:

@@ -651,10 +651,23 @@ def _prepare_store(spec: SweepSpec, out: Path) -> tuple[np.ndarray, tuple[int, .
         try:
             existing = xr.open_zarr(out, consolidated=False)
         except Exception as exc:
-            raise InvalidParameterError(f"{out}: exists but is not a tyre-ring sweep ({exc})") from exc
-        missing = {"chunk_done", *ANALYSES[spec.analysis]["outputs"]} - set(existing.data_vars)
-        if existing.attrs.get("created_by") != "tyre-ring sweep" or missing:
+            raise InvalidParameterError(
+                f"{out}: exists but does not open as a Zarr store, so it is not a tyre-ring sweep store "
+                f"(or its metadata is damaged): {exc}"
+            ) from exc
+        if existing.attrs.get("created_by") != "tyre-ring sweep":
             raise InvalidParameterError(f"{out}: exists but is not a tyre-ring sweep store")
+        if existing.attrs.get("analysis") != spec.analysis:
+            raise InvalidParameterError(
+                f"{out} holds a different sweep (analysis {existing.attrs.get('analysis')!r}, not "
+                f"{spec.analysis!r}): choose another output or delete it; results are not mixed"
+            )
+        missing = {"chunk_done", *ANALYSES[spec.analysis]["outputs"]} - set(existing.data_vars)
+        if missing:
+            raise InvalidParameterError(
+                f"{out}: a tyre-ring sweep store without its variable(s) {', '.join(sorted(missing))} "
+                "(deleted?): choose another output or delete it"
+            )
         if existing.attrs.get("fingerprint") != spec.fingerprint():
             raise InvalidParameterError(
                 f"{out} holds a different sweep (its configuration differs): choose another output or "

@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from tyre_ring.errors import InvalidParameterError
 
-from ._peaks import peaks
+from ._peaks import peaks, seen_in_channels
 from ._validate import FloatArray, _as_1d
 
 
@@ -56,6 +56,7 @@ def near_nodes(
     mode_frequencies_hz: Sequence[float] | ArrayLike | None = None,
     drop_db: float = 15.0,
     prominence_db: float = 10.0,
+    min_channels: int = 2,
 ) -> NodeMap:
     """Find the sensors that sit near a node of a mode: the peak that "almost disappears" in one
     channel's spectrum relative to the others (the paper, §5, Fig. 3).
@@ -65,7 +66,11 @@ def near_nodes(
     hit); a channel is near a node of a mode when that level lies ``drop_db`` or more below the
     median of the other channels at the same mode. The mode frequencies default to the peaks of the
     pooled spectrum (each channel normalised by its median, then the maximum over channels), so a
-    mode that vanishes in one channel is still found in the others.
+    mode that vanishes in one channel is still found in the others, and the peaks that at least
+    ``min_channels`` channels show where the pooled spectrum has none within 1.5 bins
+    (:func:`seen_in_channels`): a weak mode beside a strong one is a shoulder of the pooled curve
+    but a peak of the channels near the strong one's node (the steel frame's 1.436 Hz mode, 0.2 Hz
+    above its 1.229 Hz one).
 
     Args:
         frequency_hz: (n_freq,) [Hz].
@@ -73,7 +78,8 @@ def near_nodes(
             :attr:`Spectrum.amplitude`.
         mode_frequencies_hz: the mode frequencies to test [Hz] (default: found).
         drop_db: threshold [dB] (15 dB: below ~18 % of the others' amplitude).
-        prominence_db: peak prominence for finding the modes [dB].
+        prominence_db: peak prominence for finding the modes [dB], pooled and per channel.
+        min_channels: how many channels' peaks make a mode that the pooled spectrum misses.
 
     Returns:
         :class:`NodeMap`.
@@ -101,6 +107,10 @@ def near_nodes(
     if mode_frequencies_hz is None:
         pooled = np.max(a / np.median(a, axis=0), axis=1)
         modes = peaks(f, pooled, prominence_db=prominence_db).frequency_hz
+        found = [peaks(f, a[:, c], prominence_db=prominence_db) for c in range(a.shape[1])]
+        bin_hz = float(np.mean(np.diff(f)))
+        missed = seen_in_channels(found, modes, 1.5 * bin_hz, max(int(min_channels), 1))
+        modes = np.sort(np.concatenate([modes, [found[c].frequency_hz[i] for c, i in missed]]))
     else:
         modes = np.atleast_1d(np.asarray(mode_frequencies_hz, dtype=np.float64))
     n_ch = a.shape[1]

@@ -73,7 +73,8 @@ class FrontModel:
             records down to the noise).
         explained: share of the fitted records' variance (over the noise RMS) that the model explains,
             1 − Σ residual² / Σ record²: near 1 for a ring, low where the records are not one (then
-            do not trust the arrivals).
+            do not trust the arrivals), negative where the residual is larger than the records (a
+            fit that failed).
 
     Example:
         >>> import tyre_ring as tr

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -206,6 +207,57 @@ def peaks(
     )
 
 
+def seen_in_channels(
+    found: Sequence[Peaks],
+    listed_hz: ArrayLike,
+    same_hz: float,
+    min_channels: int,
+    usable: Sequence[NDArray[np.bool_]] | None = None,
+) -> list[tuple[int, int]]:
+    """Modes that the channels' own peaks show and a pooled indicator missed: two modes closer than
+    the pooled curve's peaks resolve (the weaker one's peak is a shoulder of the stronger one's), of
+    which the weaker dominates the channels near a node of the stronger.
+
+    The peaks of every channel (``found``) farther than ``same_hz`` from each ``listed_hz`` are
+    grouped, by frequency, into runs no wider than ``same_hz``; a run holding peaks of at least
+    ``min_channels`` channels is a mode (one channel's peak alone may be its noise). Each comes as
+    ``(channel, peak index)`` of the run's most prominent peak, by frequency. ``usable`` (one mask
+    per channel) leaves out the peaks where it is false (those too close to a channel's noise).
+
+    Example:
+        >>> f = np.linspace(0.0, 150.0, 1501)
+        >>> r = lambda f0: 1 / (f0**2 - f**2 + 2j * 0.02 * f0 * f)
+        >>> # order 0 and order 1, 5 Hz apart; the order 1 has a node at the middle two sensors
+        >>> h = [np.abs(r(76.8) + w * r(81.9)) for w in (3.0, 0.0, 0.0, -3.0)]
+        >>> found = [peaks(f, c, prominence_db=3.0) for c in h]
+        >>> [p.frequency_hz.round(1).tolist() for p in found]
+        [[82.0], [76.8], [76.8], [81.7]]
+        >>> missed = seen_in_channels(found, [81.9], 3.0, 2)   # the pooled curve lists 81.9 Hz only
+        >>> [(c, round(float(found[c].frequency_hz[i]), 1)) for c, i in missed]
+        [(1, 76.8)]
+    """
+    listed = np.atleast_1d(np.asarray(listed_hz, dtype=np.float64))
+    entries = sorted(
+        (float(p.frequency_hz[i]), c, i)
+        for c, p in enumerate(found)
+        for i in range(len(p))
+        if (usable is None or usable[c][i])
+        and (listed.size == 0 or float(np.min(np.abs(listed - p.frequency_hz[i]))) > same_hz)
+    )
+    out: list[tuple[int, int]] = []
+    start = 0
+    while start < len(entries):
+        end = start
+        while end + 1 < len(entries) and entries[end + 1][0] - entries[start][0] <= same_hz:
+            end += 1
+        run = entries[start : end + 1]
+        if len({c for _, c, _ in run}) >= min_channels:
+            _, c, i = max(run, key=lambda e: float(found[e[1]].prominence_db[e[2]]))
+            out.append((c, i))
+        start = end + 1
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class ModePeaks:
     """Peaks of a mode indicator that stand clear of the noise (see :func:`mode_peaks`).
@@ -300,7 +352,12 @@ def mode_peaks(
     reaches 6 dB over its RMS at about one bin in 10⁴) and its prominence exceeds both
     ``min_prominence_db`` and, where the ground g it stands on lies well above the floor n (g ≥ 2n),
     twice the ripple noise makes on it (2 · 8.7 · n/g dB): the ripple of noise on the driving point's
-    mass line above the modes is not a mode.
+    mass line above the modes is not a mode. With several channels, a mode closer to a stronger one
+    than the indicator's peaks resolve (a shoulder of it) is listed from the channels' own peaks
+    (:func:`seen_in_channels`): peaks of ``min_channels`` channels, each passing those tests on its
+    channel's floor (``channel_margin_db``), farther than 1.5 resolution cells from every listed
+    mode (orders 0 and 1 of a tyre hit at element 0, 5 Hz apart: the sensors at order 1's nodes see
+    order 0 alone); its confidence, damping and prominence are its most prominent channel peak's.
 
     Args:
         frequency_hz: (n,) uniformly spaced frequencies [Hz].
@@ -390,16 +447,13 @@ def mode_peaks(
         resolution_hz=resolution_hz,
     )
     tiny = np.finfo(np.float64).tiny
-    level_floor = floor[found.index]
-    snr_db = 20.0 * np.log10(np.maximum(found.amplitude, tiny) / np.maximum(level_floor, tiny))
     # the ground a peak stands on (its amplitude less its prominence): where that is a real line well
     # above the noise (the driving point's mass line above the modes), noise of RMS n ripples it by
     # about ±8.7·n/g dB, and a peak must stand twice that above it
-    ground = found.amplitude * 10.0 ** (-found.prominence_db / 20.0)
-    ratio = level_floor / np.maximum(ground, tiny)
-    ripple_db = np.where(ratio <= 0.5, 2.0 * 20.0 / math.log(10.0) * ratio, 0.0)
+    snr_db, ripple_db = _over_floor(found.amplitude, found.prominence_db, floor[found.index])
     keep = (snr_db >= margin_db) & (found.prominence_db >= np.maximum(min_prominence_db, ripple_db))
-    if values.ndim == 2 and values.shape[1] >= 2 and min_channels > 1:
+    several = values.ndim == 2 and values.shape[1] >= 2 and min_channels > 1
+    if several:
         # a mode shows in several channels; one channel's line (the driving point's mass line) with
         # its noise ripple does not
         per = channel_floor if channel_floor is not None else np.outer(floor, np.ones(values.shape[1]))
@@ -410,18 +464,82 @@ def mode_peaks(
             channel_snr = 20.0 * np.log10(np.maximum(mag, tiny) / np.maximum(per[found.index], tiny))
         clear = np.sum(channel_snr >= channel_margin_db, axis=1)
         keep &= clear >= min(int(min_channels), values.shape[1])
-    confidence = np.minimum(1.0 - 10.0 ** (-snr_db / 20.0), 1.0 - 10.0 ** (-found.prominence_db / 20.0))
-    if gamma is not None:
-        g = gamma.reshape(f.size, -1).mean(axis=1)
-        confidence = confidence * g[found.index]
+    confidence = _confidence(snr_db, found.prominence_db)
+    mean_coherence = None if gamma is None else gamma.reshape(f.size, -1).mean(axis=1)
+    if mean_coherence is not None:
+        confidence = confidence * mean_coherence[found.index]
+    columns = [
+        found.frequency_hz[keep],
+        confidence[keep],
+        found.damping_ratio[keep],
+        found.amplitude[keep],
+        found.prominence_db[keep],
+        snr_db[keep],
+    ]
+    if several:
+        # two modes closer than the indicator's peaks resolve: the weaker one shows as a peak of the
+        # channels near a node of the stronger one (orders 0 and 1 of a ring hit at element 0 are
+        # 5 Hz apart; the quarter points see order 0 alone)
+        clear, usable = [], []
+        for c in range(values.shape[1]):
+            p = peaks(
+                f,
+                np.abs(values[:, c]),
+                prominence_db=min_prominence_db,
+                min_height_db=-300.0,
+                fmin_hz=fmin_hz,
+                fmax_hz=fmax_hz,
+                resolution_hz=resolution_hz,
+            )
+            c_snr, c_ripple = _over_floor(p.amplitude, p.prominence_db, per[p.index, c])
+            clear.append(p)
+            usable.append(
+                (c_snr >= channel_margin_db) & (p.prominence_db >= np.maximum(min_prominence_db, c_ripple))
+            )
+        width = 1.5 * (float(np.mean(np.diff(f))) if resolution_hz is None else float(resolution_hz))
+        least = min(int(min_channels), values.shape[1])
+        for c, i in seen_in_channels(clear, columns[0], width, least, usable):
+            p = clear[c]
+            k = int(p.index[i])
+            level = 20.0 * math.log10(max(float(indicator[k]), tiny) / max(float(floor[k]), tiny))
+            if level < margin_db:
+                continue
+            c_snr, _ = _over_floor(p.amplitude[i : i + 1], p.prominence_db[i : i + 1], per[k : k + 1, c])
+            conf = float(_confidence(c_snr, p.prominence_db[i : i + 1])[0])
+            if mean_coherence is not None:
+                conf *= float(mean_coherence[k])
+            row = (p.frequency_hz[i], conf, p.damping_ratio[i], indicator[k], p.prominence_db[i], level)
+            columns = [np.append(col, value) for col, value in zip(columns, row, strict=True)]
+        order = np.argsort(columns[0], kind="stable")
+        columns = [np.asarray(col, dtype=np.float64)[order] for col in columns]
+    frequency, confidence, damping, amplitude, prominence, snr = columns
     return ModePeaks(
-        frequency_hz=found.frequency_hz[keep],
-        confidence=confidence[keep],
-        damping_ratio=found.damping_ratio[keep],
-        amplitude=found.amplitude[keep],
-        prominence_db=found.prominence_db[keep],
-        snr_db=snr_db[keep],
+        frequency_hz=frequency,
+        confidence=confidence,
+        damping_ratio=damping,
+        amplitude=amplitude,
+        prominence_db=prominence,
+        snr_db=snr,
         frequency_axis_hz=f,
         indicator=indicator,
         floor=floor,
     )
+
+
+def _confidence(snr_db: FloatArray, prominence_db: FloatArray) -> FloatArray:
+    """min(1 − floor/peak, 1 − valley/peak), from the dB over each."""
+    return np.asarray(
+        np.minimum(1.0 - 10.0 ** (-snr_db / 20.0), 1.0 - 10.0 ** (-prominence_db / 20.0)), dtype=np.float64
+    )
+
+
+def _over_floor(
+    amplitude: FloatArray, prominence_db: FloatArray, floor: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Peaks' height over the noise floor [dB], and the prominence that noise's ripple on the ground
+    they stand on reaches [dB] (2 · 8.7 · n/g where the ground g lies well above the floor n, g ≥ 2n)."""
+    tiny = np.finfo(np.float64).tiny
+    snr = 20.0 * np.log10(np.maximum(amplitude, tiny) / np.maximum(floor, tiny))
+    ground = amplitude * 10.0 ** (-prominence_db / 20.0)
+    ratio = floor / np.maximum(ground, tiny)
+    return snr, np.where(ratio <= 0.5, 2.0 * 20.0 / math.log(10.0) * ratio, 0.0)

@@ -65,8 +65,6 @@ class CrossCorrelation(NamedTuple):
 def _correlate(x: FloatArray, y: FloatArray) -> tuple[FloatArray, npt.NDArray[np.int64], float]:
     """(normalised cross-correlation of y after x, integer lags, the norm); x and y of equal length."""
     norm = math.sqrt(float(np.dot(x, x)) * float(np.dot(y, y)))
-    if norm == 0.0:
-        raise InvalidParameterError("a or b is constant: the cross-correlation is undefined")
     c = np.asarray(scipy.signal.correlate(y, x, mode="full") / norm, dtype=np.float64)
     lags = np.asarray(scipy.signal.correlation_lags(y.size, x.size, mode="full"), dtype=np.int64)
     return c, lags, norm
@@ -81,6 +79,10 @@ def _pair(a: ArrayLike, b: ArrayLike, fs: float, demean: bool) -> tuple[FloatArr
     if demean:
         x = x - x.mean()
         y = y - y.mean()
+    for name, v in (("a", x), ("b", y)):
+        if not np.any(v):
+            state = "constant" if demean else "all zeros"
+            raise InvalidParameterError(f"{name} is {state}: the cross-correlation is undefined")
     return x, y, fs
 
 
