@@ -421,3 +421,17 @@ def test_the_command_verifies_and_heals(
     assert "1 chunks computed (1 of them found damaged on disk), 2 already done" in capsys.readouterr().out
     assert main(["sweep", "--verify", str(out), "--json"]) == 0
     assert '"complete": true' in capsys.readouterr().out
+
+
+def test_a_store_of_another_analysis_or_missing_a_variable_says_so(
+    tmp_path: Path, small_map: tuple[Path, dict[str, np.ndarray]]
+) -> None:
+    out = tmp_path / "map.zarr"
+    shutil.copytree(small_map[0], out)
+    other = sweep.parse_config({"sweep": {"analysis": "critical_speed"}, "grid": {"pressure_mpa": [0.2]}})
+    with pytest.raises(tr.InvalidParameterError) as info:
+        sweep.run_sweep(other, out, progress=False)
+    assert "holds a different sweep (analysis 'steady_wave', not 'critical_speed')" in str(info.value)
+    shutil.rmtree(out / "amplitude_m")
+    with pytest.raises(tr.InvalidParameterError, match=r"variable\(s\) amplitude_m \(deleted\?\)"):
+        sweep.run_sweep(sweep.parse_config(SMALL_MAP), out, progress=False)
