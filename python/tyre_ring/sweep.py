@@ -915,7 +915,15 @@ def open_results(path: str | Path) -> Any:
 
 @dataclass(frozen=True)
 class StoreCheck:
-    """What reading back every chunk of a sweep store found (:func:`verify_results`)."""
+    """What reading back every chunk of a sweep store found (:func:`verify_results`).
+
+    Example:
+        >>> check = StoreCheck(Path("map.zarr"), 3, intact=(0, 2), damaged={1: "amplitude_m ..."}, changed={})
+        >>> check.ok, check.complete
+        (False, False)
+        >>> check.summary().startswith("map.zarr: 1 of 3 chunks are damaged: chunk 1: amplitude_m")
+        True
+    """
 
     out: Path
     n_chunks: int
