@@ -24,6 +24,8 @@ from ._cli_base import (
     print_table,
     subcommand,
 )
+from ._extras import require
+from .errors import InvalidParameterError
 from .rolling import speed_sweep
 from .simulate import Hammer, simulate
 
@@ -44,7 +46,14 @@ def _speeds_kmh(text: str) -> list[float]:
         ) from None
 
 
+def _healed(chunks: tuple[int, ...]) -> str:
+    return f" ({len(chunks)} of them found damaged on disk)" if chunks else ""
+
+
 def _config_sweep(args: argparse.Namespace) -> int:
+    require("sweep", "tyre-ring sweep --config")
+    if args.scheduler or args.local_cluster:
+        require("dask", "tyre-ring sweep --scheduler or --local-cluster")
     from .sweep import load_config, run_sweep
 
     if args.out is None:
@@ -86,6 +95,7 @@ def _config_sweep(args: argparse.Namespace) -> int:
                 "n_runs": spec.n_runs,
                 "n_chunks": report.n_chunks,
                 "computed": report.computed,
+                "healed": list(report.healed),
                 "skipped": report.skipped,
                 "seconds": report.seconds,
                 "complete": not report.interrupted,
@@ -104,7 +114,8 @@ def _config_sweep(args: argparse.Namespace) -> int:
             ""
             if args.quiet
             else (
-                f"{report.computed} chunks computed, {report.skipped} already done, {report.seconds:.1f} s; "
+                f"{report.computed} chunks computed{_healed(report.healed)}, {report.skipped} already done, "
+                f"{report.seconds:.1f} s; "
             )
         )
         print(f"sweep: {counts}results in {args.out}")
@@ -123,6 +134,17 @@ def _fmt(value: float | None, spec: str) -> str:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    if args.verify is not None:
+        from .sweep import verify_results
+
+        check = verify_results(args.verify)
+        if not check.ok:
+            raise InvalidParameterError(check.summary())
+        if args.json:
+            print_json(check.to_dict())
+        else:
+            print(f"sweep: {check.summary()}")
+        return EXIT_OK
     if args.config is not None:
         return _config_sweep(args)
     tyre = load_tyre(args.tyre)
@@ -187,6 +209,7 @@ def add_parser(sub: Subparsers) -> None:
         help="a large sweep from a TOML file (see examples/): chunked, resumable, written to --out",
     )
     p.add_argument("--out", type=Path, default=None, help="results folder (Zarr) of a --config sweep")
+    p.add_argument("--verify", type=Path, default=None, metavar="OUT", help="check every chunk of a store")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run chunks on a Dask scheduler")
     p.add_argument("--local-cluster", type=int, default=None, metavar="N", help="start N local Dask workers")
     p.add_argument("--threads", type=int, default=None, help="kernel threads per chunk (default: every core)")
