@@ -370,7 +370,9 @@ def test_a_record_without_force_is_refused(short_hit: Records) -> None:
 def test_a_record_too_short_for_the_lowest_mode_is_refused(short_hit: Records) -> None:
     n = int(0.06 * short_hit.fs_hz)
     cut = Records([Record(r.name, r.abscissa[:n], r.values[:n], unit=r.unit, node=r.node) for r in short_hit])
-    with pytest.raises(tr.InvalidParameterError, match=r"too short|fewer than two modes"):
+    with pytest.raises(
+        (tr.InvalidParameterError, tr.IdentificationError), match=r"too short|fewer than two modes"
+    ):
         tr.identify_records(cut, diameter=0.6)
 
 

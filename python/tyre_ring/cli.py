@@ -50,7 +50,7 @@ from ._cli_base import (
     visual_modules,
     wrote,
 )
-from .errors import InvalidParameterError, TyreRingError, UnstableStepError
+from .errors import IdentificationError, InvalidParameterError, TyreRingError, UnstableStepError
 from .identify import identify
 from .io import read_records
 from .modal import critical_speed, modes, wave_speed_table
@@ -246,7 +246,7 @@ def cmd_identify(args: argparse.Namespace) -> int:
     if args.save:
         fit.tyre.replace(name="identified").save(args.save)
     if args.json:
-        print_json(fit.to_json())
+        print_json({"ok": True, **fit.to_json()})
         if args.save:
             wrote(args.save, "the tyre", to_stderr=True)
         return 0
@@ -287,15 +287,28 @@ def _identify_records(args: argparse.Namespace) -> int:
 
     plot_path = output_file(args.plot, PLOT_SUFFIXES, "--plot")
     recs = [read_records(path) for path in args.records]
-    fit = identify_records(
-        recs,
-        diameter=args.diameter_m,
-        n_elements=args.n_elements,
-        hit_element=args.hit_element,
-        sensor_elements=int_list(args.sensor_elements, "--sensor-elements") if args.sensor_elements else None,
-        bending={"auto": None, "yes": True, "no": False}[args.bending],
-        fmax_hz=args.fmax_hz,
-    )
+    try:
+        fit = identify_records(
+            recs,
+            diameter=args.diameter_m,
+            n_elements=args.n_elements,
+            hit_element=args.hit_element,
+            sensor_elements=int_list(args.sensor_elements, "--sensor-elements")
+            if args.sensor_elements
+            else None,
+            hit_angle_deg=args.hit_angle_deg,
+            sensor_angles_deg=float_list(args.sensor_angles_deg, "--sensor-angles-deg")
+            if args.sensor_angles_deg
+            else None,
+            bending={"auto": None, "yes": True, "no": False}[args.bending],
+            fmax_hz=args.fmax_hz,
+        )
+    except IdentificationError as exc:
+        if not args.json:
+            raise
+        # a failure is an answer too: the same facts as JSON on stdout, exit 1
+        print_json({"ok": False, "message": str(exc), "reason": exc.reason, "evidence": exc.evidence})
+        return EXIT_FAILED
     if args.save:
         fit.tyre.save(args.save)
     if plot_path is not None:
@@ -303,7 +316,7 @@ def _identify_records(args: argparse.Namespace) -> int:
 
         identified_frfs(fit).savefig(plot_path, dpi=120)
     if args.json:
-        print_json(fit.to_json())
+        print_json({"ok": True, **fit.to_json()})
         for path, what in ((args.save, "the tyre"), (plot_path, "the plot")):
             if path is not None:
                 wrote(path, what, to_stderr=True)
@@ -525,8 +538,9 @@ def _add_identify(sub: Subparsers) -> None:
     p.add_argument("--freqs-hz", default=None, help="measured eigenfrequencies, e.g. 82,114,136,160")
     p.add_argument(
         "--records", nargs="+", type=Path, default=None, metavar="FILE",
-        help="hammer-test files (UFF 58/58b, CSV, NPZ: force and accelerometers) of one tyre: fit the "
-        "ring's FRF to them (several files, e.g. with the sensors moved, enter one fit)",
+        help="hammer-test files of one tyre: time records (UFF 58/58b, CSV, NPZ: force and "
+        "accelerometers) or an analyser's FRF export (UFF 58 function type 4, with coherence where "
+        "present); fit the ring's FRF to them (several files, e.g. with the sensors moved, enter one fit)",
     )  # fmt: skip
     p.add_argument(
         "--hit-element", type=int, default=None,
@@ -541,7 +555,21 @@ def _add_identify(sub: Subparsers) -> None:
         "--bending", choices=("auto", "yes", "no"), default="auto",
         help="with --records: fit S_b (yes), not (no), or when the data support it (auto, an F-test)",
     )  # fmt: skip
-    p.add_argument("--fmax-hz", type=float, default=None, help="with --records: top of the fitted band, Hz")
+    p.add_argument(
+        "--hit-angle-deg", type=float, default=None,
+        help="with --records: the hit's angle round the ring, degrees, instead of --hit-element",
+    )  # fmt: skip
+    p.add_argument(
+        "--sensor-angles-deg", default=None,
+        help="with --records: each response channel's angle round the ring in file order, degrees "
+        "(e.g. 0,37.5,101,180: anywhere, not rounded to elements), instead of --sensor-elements; "
+        "without either, a UFF file's node geometry (dataset 15/2411) gives them",
+    )  # fmt: skip
+    p.add_argument(
+        "--fmax-hz", type=float, default=None,
+        help="with --records: the highest the fitted band may reach, Hz (the band itself is where the "
+        "ring explains the data)",
+    )  # fmt: skip
     add_output(
         p,
         "--plot",

@@ -357,9 +357,12 @@ def identify_records(
     band_top = min(_usable_top(h) for h in hits)
     peak_hz, peak_zeta = _peaks_hz(hits, band_top)
     if peak_hz.size < 2:
-        raise InvalidParameterError(
+        raise IdentificationError(
             f"{hits[0].source}: fewer than two modes stand out of the FRFs ({peak_hz.size} found): "
-            "no identification (is the hammer force recorded, the record long enough?)"
+            "no identification (is the hammer force recorded, the record long enough, the coherence "
+            "good?)",
+            reason="no modes above the noise",
+            evidence={"peaks_hz": [float(f) for f in peak_hz]},
         )
     _check_length(hits, float(peak_hz[0]))
 
