@@ -71,6 +71,12 @@ def test_an_analysers_frf_export_gives_the_tyre(
     assert out["s_n_per_mass"] == pytest.approx(s_n, rel=0.02)
     assert out["critical_speed_kmh"] == pytest.approx(3.6 * tr.critical_speed(PRESET), rel=0.02)
     assert set(out["orders"]) >= {2, 3, 4, 5, 6}  # type: ignore[arg-type]
+    # the noise's interval and, apart, the spread over the bands the ring explained
+    interval = out["critical_speed_interval_kmh"]
+    low, high = interval["model_form"]  # type: ignore[index]
+    assert low <= out["critical_speed_kmh"] <= high  # type: ignore[operator]
+    assert interval["noise"][0] < out["critical_speed_kmh"] < interval["noise"][1]  # type: ignore[index]
+    assert "half delay" in out["message"] and "band-limited impulse response" in out["message"]  # type: ignore[operator]
 
 
 def test_a_finer_ring_with_sensors_off_the_grid(

@@ -107,6 +107,8 @@ class BandChoice:
             square over the noise variance.
         left_out_hz: the measured peaks outside the band (not explained, or below it).
         log: one line per band tried, for the message.
+        admissible: (bottom_hz, top_hz, critical speed m/s) of every band the ring explained on the way,
+            the chosen one last: the spread of their speeds is the answer's model-form uncertainty.
     """
 
     first: int
@@ -118,6 +120,7 @@ class BandChoice:
     residuals: tuple[FloatArray, FloatArray]
     left_out_hz: tuple[float, ...]
     log: tuple[str, ...]
+    admissible: tuple[tuple[float, float, float], ...] = ()
 
 
 def explained(residuals: tuple[FloatArray, FloatArray], first: int, last: int) -> bool:
@@ -133,12 +136,13 @@ def grow_band(
     below: float,
     fit_from_scratch: Callable[[float, float, int], tuple[_Problem, _Fit]],
     fit_from: Callable[[float, float, _Fit], tuple[_Problem, _Fit]],
+    speed_of: Callable[[_Fit], float],
 ) -> tuple[BandChoice | None, tuple[str, ...]]:
     """The widest band the ring explains (module docstring), None when no starting band is explained,
     and one line per band tried.
 
     ``fit_from_scratch(bottom, top, first)`` fits a band from the starts of the peaks from ``first``;
-    ``fit_from(bottom, top, fit)`` refits a band from a fit.
+    ``fit_from(bottom, top, fit)`` refits a band from a fit; ``speed_of(fit)`` is its critical speed.
     """
     log: list[str] = []
     n = peak_hz.size
@@ -153,6 +157,7 @@ def grow_band(
             break
     else:
         return None, tuple(log)
+    admissible = [(bottom, top, speed_of(fit))]
     while last + 1 < n and peak_hz[last + 1] <= limit_hz:
         top_next = band_top(peak_hz, last + 1, limit_hz)
         problem_next, fit_next = fit_from(bottom, top_next, fit)
@@ -161,8 +166,10 @@ def grow_band(
         if not explained(res_next, first, last + 1):
             break
         last, top, problem, fit, res = last + 1, top_next, problem_next, fit_next, res_next
+        admissible.append((bottom, top, speed_of(fit)))
     left = tuple(float(f) for k, f in enumerate(peak_hz) if k < first or k > last)
-    return BandChoice(first, last, bottom, top, problem, fit, res, left, tuple(log)), tuple(log)
+    choice = BandChoice(first, last, bottom, top, problem, fit, res, left, tuple(log), tuple(admissible))
+    return choice, tuple(log)
 
 
 def _line(peak_hz: FloatArray, first: int, last: int, residuals: tuple[FloatArray, FloatArray]) -> str:

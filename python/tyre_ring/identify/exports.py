@@ -33,6 +33,7 @@ from ..dispersion import FrfQuantity
 from ..errors import InvalidParameterError
 from ..io import Geometry, Record, Records
 from ..signal import HitQuality
+from .model import FitParams, _model
 from .positions import Positions
 from .prepare import _UNIT_QUANTITY, PositionArguments, _Hit, _measured_half_delay
 
@@ -239,3 +240,14 @@ def _band_limited_delay(
             "measured",
         )
     return t, sigma, ""
+
+
+def model_band_limited_delay(p: FitParams, hit: _Hit, n_elements: int) -> float:
+    """The fitted model's half delay timed as the export's was: its FRFs over the export's band, the
+    band-limited impulse response, the same front picker, s (NaN where the picker finds none)."""
+    every = np.ones(hit.frequency_hz.size, dtype=bool)
+    model = _model(p, hit, every, n_elements)
+    n_fft = hit.force.size
+    ir = band_limited_impulse_response(model, hit.frequency_hz, hit.quantity, hit.fs, n_fft)
+    t, _, _ = _measured_half_delay(ir, None, hit.positions, hit.names, n_elements, hit.fs, 0.0, 0.0)
+    return t

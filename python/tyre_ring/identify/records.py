@@ -55,7 +55,7 @@ from ..io import Records
 from ..modal import critical_speed
 from ..signal import HitQuality
 from .band import BandChoice, grow_band
-from .exports import _prepare_frf
+from .exports import _prepare_frf, model_band_limited_delay
 from .model import FitParams, _model, _order_frequencies_hz, _tyre_of
 from .orders import ALIAS_MAC, _alias_groups, _classes, _lsfd_shapes, _mac, _match_orders, _suggest
 from .peaks import Candidate, Identification, identify
@@ -227,6 +227,11 @@ class RecordsIdentification(Identification):
         hits: the measured and fitted FRFs of each hit.
         modes: the modes the records show, with their shapes and pattern orders.
         bending_p_value: the F-test p-value of adding S_b (NaN if bending was not tried).
+        band_hz: the fitted band (bottom, top), Hz: where the ring explains the data.
+        left_out_hz: the measured peaks outside it.
+        critical_speed_model_form: (lowest, highest) critical speed, m/s, over the bands the ring
+            explained as the band grew (:mod:`tyre_ring.identify.band`): the answer's spread from the
+            model's form, apart from its noise (``standard_errors["critical_speed_kmh"]``).
         suggested_elements: sensor elements (from the hit) that would tell the aliased orders apart.
 
     Example (a small ring, a noiseless virtual hit):
@@ -245,6 +250,9 @@ class RecordsIdentification(Identification):
     modes: tuple[ModeEvidence, ...] = ()
     bending_p_value: float = math.nan
     suggested_elements: tuple[int, ...] = ()
+    band_hz: tuple[float, float] = (math.nan, math.nan)
+    left_out_hz: tuple[float, ...] = ()
+    critical_speed_model_form: tuple[float, float] = (math.nan, math.nan)
 
     def to_json(self) -> dict[str, object]:
         """JSON-ready keys of ``tyre-ring identify --records FILE --json``."""
@@ -254,6 +262,13 @@ class RecordsIdentification(Identification):
             return None if not math.isfinite(x) else float(x)
 
         out["bending_p_value"] = num(self.bending_p_value)
+        out["band_hz"] = [num(f) for f in self.band_hz]
+        out["left_out_hz"] = [num(f) for f in self.left_out_hz]
+        noise = self.standard_errors.get("critical_speed_kmh", math.nan)
+        out["critical_speed_interval_kmh"] = {
+            "noise": [num(self.critical_speed_kmh - noise), num(self.critical_speed_kmh + noise)],
+            "model_form": [num(3.6 * v) for v in self.critical_speed_model_form],
+        }
         out["suggested_elements"] = list(self.suggested_elements)
         out["modes"] = [
             {
@@ -411,7 +426,11 @@ def identify_records(
         return problem, _solve(problem, fit.params, bending=False)
 
     limit = band_top if fmax_hz is None else min(band_top, float(fmax_hz))
-    choice, tried = grow_band(peak_hz, limit, BAND_BELOW, scratch_best, warm)
+
+    def speed_of(fit: _Fit) -> float:
+        return critical_speed(_tyre_of(fit.params, n_elements, float(diameter)))
+
+    choice, tried = grow_band(peak_hz, limit, BAND_BELOW, scratch_best, warm, speed_of)
     if choice is None:
         raise IdentificationError(
             f"{hits[0].source}: the ring does not explain the lowest measured modes (bands tried: "
@@ -493,6 +512,12 @@ def _bending_start(p: FitParams, peak_hz: FloatArray, n_elements: int, resolutio
     if not (s_f > 0 and s_n > 0 and s_b > 0):
         return replace(p, s_b=BENDING_START * p.s_n)
     return replace(p, s_f=float(s_f), s_n=float(s_n), s_b=float(s_b))
+
+
+def _spread(final: float, speeds: list[float]) -> tuple[float, float]:
+    """(lowest, highest) of the final answer and the admissible bands' speeds, m/s."""
+    finite = [v for v in [final, *speeds] if math.isfinite(v)]
+    return (min(finite), max(finite)) if finite else (math.nan, math.nan)
 
 
 def _refuse_if_unsupported(
@@ -683,8 +708,15 @@ def _assemble(
             )
         )
     else:
+        timed = [h for h in problem.hits if h.kind == "frf" and math.isfinite(h.band_limited_delay)]
+        for h in timed:
+            parts.append(
+                f"half delay {1e3 * h.band_limited_delay:.2f} ms from the FRFs' band-limited impulse "
+                f"response against {1e3 * model_band_limited_delay(p, h, n_el):.2f} ms from the model's "
+                "(timed alike; a check, not fitted)"
+            )
         notes = dict.fromkeys(h.delay_note for h in problem.hits if h.delay_note)
-        parts += [note for note in notes] or ["the half delay was not measured"]
+        parts += [note for note in notes] or ([] if timed else ["the half delay was not measured"])
     if math.isfinite(p_value):
         parts.append(
             f"bending S_b/m = {p.s_b:.4g} 1/s² (significant, p = {p_value:.2g})"
@@ -751,4 +783,7 @@ def _assemble(
         modes=tuple(evidence),
         bending_p_value=p_value,
         suggested_elements=tuple(int(e) for e in suggested),
+        band_hz=(choice.bottom_hz, choice.top_hz),
+        left_out_hz=choice.left_out_hz,
+        critical_speed_model_form=_spread(v_cr, [speed for _, _, speed in choice.admissible]),
     )
