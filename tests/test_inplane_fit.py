@@ -1,0 +1,104 @@
+"""The in-plane ring fitted to analyser FRF exports of in-plane rings it did not generate (issue 22's
+ranges, virtual hammer tests of tests/inplane_cases.py: 5 averaged H1 hits, 0.3 % noise, 0.5 s records)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from inplane_cases import draw_ring, frf_export, issue_ring, radial_branch_critical_speed
+
+import tyre_ring as tr
+from tyre_ring import inplane
+from tyre_ring.errors import InvalidParameterError
+from tyre_ring.inplane_fit import PARAMETER_NAMES, fit_inplane
+
+ORDERS = range(1, 10)
+
+
+def _export(ring: tr.RotatingTyre, angles_deg: list[float]) -> tuple[np.ndarray, np.ndarray]:
+    export = frf_export(ring, angles_deg, n_hits=5)
+    frfs = [r for r in export if r.kind == "frf"]
+    assert len(frfs) == len(angles_deg) and frfs[0].unit == "(m/s^2)/N"
+    return np.asarray(frfs[0].abscissa), np.stack([np.asarray(r.values) for r in frfs], axis=1)
+
+
+def _check(ring: tr.RotatingTyre, angles_deg: list[float]) -> None:
+    f, h = _export(ring, angles_deg)
+    fit = fit_inplane(f, h, np.radians(angles_deg), ring.diameter)
+    truth = inplane.radial_branch_hz(ring, ORDERS)
+    np.testing.assert_allclose(fit.radial_branch_hz[1:], truth, rtol=0.02)
+    speed = radial_branch_critical_speed(fit.ring)
+    assert speed == pytest.approx(radial_branch_critical_speed(ring), rel=0.03)
+    # the band: from below order 1 past order 12
+    assert fit.band_hz[0] < truth[0] and fit.band_hz[1] > inplane.radial_branch_hz(ring, [12])[0]
+    assert fit.on_bound == () and fit.success
+    # EA held at its start where the band does not determine it, else (the breathing mode in the band) fitted
+    if fit.fixed == ():
+        assert fit.ring.membrane_stiffness == pytest.approx(ring.membrane_stiffness, rel=0.05)
+    else:
+        assert fit.fixed == ("membrane_stiffness/mu",)
+    # H1 of a 0.5 s record of a ring still ringing: ~10 % of the FRF is the cut record's leakage
+    assert fit.rms_relative_residual < 0.2
+    assert fit.n_data == 2 * h.shape[1] * int(np.count_nonzero((f >= fit.band_hz[0]) & (f <= fit.band_hz[1])))
+    se = dict(zip(fit.names, fit.standard_errors, strict=True))
+    p = dict(zip(fit.names, fit.parameters, strict=True))
+    for name in ("radial_stiffness/mu", "tangential_stiffness/mu", "pretension/mu", "1/mu"):
+        assert 0 < se[name] < 0.05 * p[name]
+    assert fit.ring.centrifugal_tension_share == 0.0 and fit.ring.max_order == 70
+
+
+def test_the_issues_ring() -> None:
+    _check(issue_ring(), [0.0, 45.0, 90.0, 180.0])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_rings_of_the_issues_ranges(seed: int) -> None:
+    _check(draw_ring(np.random.default_rng(seed)), [0.0, 45.0, 90.0, 180.0])
+
+
+def test_sensors_off_any_grid() -> None:
+    _check(draw_ring(np.random.default_rng(4)), [0.0, 37.5, 101.0, 180.0])
+
+
+def test_a_noiseless_frf_gives_the_ring_back() -> None:
+    truth = issue_ring(max_order=40)
+    f = np.arange(30.0, 600.0, 0.5)
+    angles = np.radians([0.0, 60.0, 150.0])
+    h = inplane.point_frf(truth, f, angles, "mobility")
+    fit = fit_inplane(f, h, angles, truth.diameter, quantity="mobility", max_order=40)
+    for name in ("radial_stiffness", "tangential_stiffness", "pretension", "bending_stiffness"):
+        assert getattr(fit.ring, name) == pytest.approx(getattr(truth, name), rel=2e-3)
+    assert fit.ring.mass_per_length == pytest.approx(truth.mass_per_length, rel=1e-3)
+    # from the truth itself as the start (per mass, 1/μ last): the same optimum
+    start = [getattr(truth, n.split("/")[0]) / truth.mass_per_length for n in PARAMETER_NAMES[:-1]]
+    again = fit_inplane(
+        f, h, angles, truth.diameter, "mobility", start=[*start, 1 / truth.mass_per_length], max_order=40
+    )
+    np.testing.assert_allclose(again.radial_branch_hz, fit.radial_branch_hz, rtol=1e-4)
+
+
+def test_bad_input() -> None:
+    f = np.arange(10.0, 500.0, 1.0)
+    angles = np.radians([0.0, 90.0])
+    h = inplane.point_frf(issue_ring(max_order=30), f, angles)
+    with pytest.raises(InvalidParameterError, match="angles"):
+        fit_inplane(f, h, angles[:1], 0.632)
+    with pytest.raises(InvalidParameterError, match="frf must be"):
+        fit_inplane(f[:-1], h, angles, 0.632)
+    with pytest.raises(InvalidParameterError, match="finite"):
+        fit_inplane(f, np.where(f[:, None] > 100, np.nan, h), angles, 0.632)
+    with pytest.raises(InvalidParameterError, match="diameter"):
+        fit_inplane(f, h, angles, -1.0)
+    with pytest.raises(InvalidParameterError, match="quantity"):
+        fit_inplane(f, h, angles, 0.632, quantity="compliance")  # type: ignore[arg-type]
+    with pytest.raises(InvalidParameterError, match="weights"):
+        fit_inplane(f, h, angles, 0.632, weights=np.ones(3))
+    with pytest.raises(InvalidParameterError, match="start"):
+        fit_inplane(f, h, angles, 0.632, start=[1.0, 2.0])
+    with pytest.raises(InvalidParameterError, match="increasing"):
+        fit_inplane(f[::-1], h, angles, 0.632)
+    # no modes: pure noise has no peaks to start from, and says so
+    rng = np.random.default_rng(0)
+    noise = rng.normal(size=h.shape) + 1j * rng.normal(size=h.shape)
+    with pytest.raises(InvalidParameterError, match="peak"):
+        fit_inplane(f, noise, angles, 0.632)
