@@ -77,6 +77,23 @@ def test_a_noiseless_frf_gives_the_ring_back() -> None:
     np.testing.assert_allclose(again.radial_branch_hz, fit.radial_branch_hz, rtol=1e-4)
 
 
+def test_weights_quantity_and_share() -> None:
+    truth = issue_ring(max_order=40)
+    f = np.arange(30.0, 600.0, 1.0)
+    angles = np.radians([0.0, 45.0, 90.0, 180.0])
+    h = inplane.point_frf(truth, f, angles, "receptance")
+    # per-channel weights (n_ch,) as given, no reweighting; the share as asked, not fitted
+    fit = fit_inplane(
+        f, h, angles, truth.diameter, "receptance", weights=[1.0, 2.0, 2.0, 1.0], max_order=40,
+        centrifugal_tension_share=None,
+    )  # fmt: skip
+    np.testing.assert_allclose(fit.radial_branch_hz[1:], inplane.radial_branch_hz(truth, ORDERS), rtol=1e-3)
+    assert fit.ring.centrifugal_tension_share is None and fit.ring.centrifugal_share > 0.9
+    assert fit.rms_relative_residual < 1e-3 and not fit.at_bound
+    with pytest.raises(InvalidParameterError, match="centrifugal_tension_share"):
+        fit_inplane(f, h, angles, truth.diameter, "receptance", centrifugal_tension_share=2.0)
+
+
 def test_bad_input() -> None:
     f = np.arange(10.0, 500.0, 1.0)
     angles = np.radians([0.0, 90.0])

@@ -76,9 +76,10 @@ class InPlaneFit:
     """The in-plane ring fitted to radial FRFs.
 
     Attributes:
-        ring: the fitted :class:`~tyre_ring.RotatingTyre` (at rest; ``centrifugal_tension_share`` 0:
-            the foundation carries the centrifugal load, the picture whose critical speed is the
-            radial branch's stationary one).
+        ring: the fitted :class:`~tyre_ring.RotatingTyre`, with the ``centrifugal_tension_share``
+            asked for (default 0: the foundation carries the centrifugal load, the picture whose
+            critical speed is the radial branch's stationary one; at rest the share does not enter the
+            FRF, so the data cannot tell it).
         parameters: (9,) the fitted vector, in the order of ``names``.
         names: :data:`PARAMETER_NAMES`.
         standard_errors: (9,) their standard errors, from the Jacobian at the optimum scaled by the
@@ -437,6 +438,7 @@ def fit_inplane(
     first_orders: Sequence[int] = (1, 2, 3, 4),
     reweight: bool = True,
     max_nfev: int = 60,
+    centrifugal_tension_share: float | None = 0.0,
 ) -> InPlaneFit:
     """Fit the in-plane flexible ring at rest to radial FRFs of one hit point.
 
@@ -485,6 +487,8 @@ def fit_inplane(
           the assignment search above.
         - ``reweight``: as above (only without ``weights``).
         - ``max_nfev``: the optimiser's evaluation budget per fit (60).
+        - ``centrifugal_tension_share``: the fitted ring's share α (not fitted: see ``ring``); None is
+          :class:`~tyre_ring.RotatingTyre`'s default (α from EA and k_r, the belt carrying most of it).
 
     Example:
         >>> import numpy as np
@@ -510,6 +514,11 @@ def fit_inplane(
     ):
         raise InvalidParameterError(f"max_order = {max_order!r} must be an integer in 2..4096")
     max_order = int(max_order)
+    share = centrifugal_tension_share
+    if share is not None and (
+        isinstance(share, bool) or not isinstance(share, int | float) or not 0 <= share <= 1
+    ):
+        raise InvalidParameterError(f"centrifugal_tension_share = {share!r} must be None or in [0, 1]")
     radius = 0.5 * d
     power = _POWER[quantity]
 
@@ -566,7 +575,7 @@ def fit_inplane(
         result = fixed_fit
     else:
         ok = ok_ea
-    ring = _ring_of(result.p, d, max_order)
+    ring = _ring_of(result.p, d, max_order).replace(centrifugal_tension_share=centrifugal_tension_share)
     fb = f[sel]
     return InPlaneFit(
         ring=ring,
