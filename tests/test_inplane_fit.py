@@ -37,7 +37,7 @@ def _check(ring: tr.RotatingTyre, angles_deg: list[float]) -> None:
         assert fit.ring.membrane_stiffness == pytest.approx(ring.membrane_stiffness, rel=0.05)
     else:
         assert fit.fixed == ("membrane_stiffness/mu",)
-    # H1 of a 0.5 s record of a ring still ringing: ~10 % of the FRF is the cut record's leakage
+    # the truth itself leaves 0.06-0.12 here: the 0.3 % sensor noise, and ~4 % of the export's own processing
     assert fit.rms_relative_residual < 0.2
     assert fit.n_data == 2 * h.shape[1] * int(np.count_nonzero((f >= fit.band_hz[0]) & (f <= fit.band_hz[1])))
     se = dict(zip(fit.names, fit.standard_errors, strict=True))
