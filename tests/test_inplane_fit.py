@@ -60,6 +60,16 @@ def test_sensors_off_any_grid() -> None:
     _check(draw_ring(np.random.default_rng(4)), [0.0, 37.5, 101.0, 180.0])
 
 
+def test_a_wide_band_fits_the_membrane_stiffness() -> None:
+    # the breathing mode (order 0, 1.39 kHz here) in the band: EA is determined; the radial band first
+    ring = draw_ring(np.random.default_rng(0))
+    f, h = _export(ring, [0.0, 45.0, 90.0, 180.0])
+    fit = fit_inplane(f, h, np.radians([0.0, 45.0, 90.0, 180.0]), ring.diameter, fmax_hz=1500.0)
+    assert fit.fixed == () and fit.band_hz[1] > inplane.radial_branch_hz(ring, [0])[0]
+    assert fit.ring.membrane_stiffness == pytest.approx(ring.membrane_stiffness, rel=0.05)
+    np.testing.assert_allclose(fit.radial_branch_hz[1:], inplane.radial_branch_hz(ring, ORDERS), rtol=0.02)
+
+
 def test_a_noiseless_frf_gives_the_ring_back() -> None:
     truth = issue_ring(max_order=40)
     f = np.arange(30.0, 600.0, 0.5)

@@ -65,8 +65,13 @@ _POWER: dict[str, int] = {"receptance": 0, "mobility": 1, "accelerance": 2}
 EA_START_PER_MASS = 5e6 / 1.91
 #: Log-space parameters are bounded within this factor of their start.
 BOUND_FACTOR = 1e4
-#: EA is kept free when the standard error of its log is below this (else held at its start).
-EA_DETERMINED = 0.3
+#: EA is kept free when the standard error of its log is below this (else held at its start): at
+#: 0.2 it was kept 55-60 % off on rings whose band it barely touches.
+EA_DETERMINED = 0.1
+#: EA values tried before EA is freed, N (issue 22's range and beyond, log-spaced).
+EA_GRID = np.geomspace(5e5, 5e7, 21)
+#: A band reaching past this times the radial band's top is fitted in two steps (radial band first).
+GROW = 1.5
 #: Orders of the radial branch reported.
 REPORTED_ORDERS = tuple(range(10))
 
@@ -470,18 +475,21 @@ def fit_inplane(
         by linear least squares; (3) the ``n_starts`` assignments whose FRFs' log magnitude per
         channel (the sensor pattern) fits best are fitted with EA held, the lowest χ² kept, and
         (``reweight``) refitted with each channel weighted by 1/(its rms residual) (each sensor's
-        noise scales with its own signal); (4) EA is freed, started from the value that puts the
-        breathing mode on one of the band's peaks, and kept free when that lowers χ², does not reach
-        a bound and determines EA (σ(log EA) < :data:`EA_DETERMINED`); else EA stays in ``fixed``.
+        noise scales with its own signal); (4) EA is freed, started from the best of its start, the
+        values that put the breathing mode on one of the band's peaks and :data:`EA_GRID`, and kept
+        free when that lowers χ², does not reach a bound and determines EA (σ(log EA) <
+        :data:`EA_DETERMINED`); else EA stays in ``fixed``.
 
         The knobs:
 
         - ``fmin_hz``, ``fmax_hz``: the fitted band. None: from ``fmin_ratio`` (0.6) × the lower of
           the lowest peak and the starts' order 1 (not under half the lowest peak) to ``fmax_margin``
           (1.1) × the ``top_order``-th (12th) peak: past orders 1..9, and orders 10..12 hold the
-          bending; with ``start``, from its order 1 and order ``top_order``. The whole band of an
-          export (to the membrane branch at 1-3 kHz) is not the default: from the radial-band fit the
-          membrane modes' orders are not known, and a whole-band fit lands in local minima of EA.
+          bending; with ``start``, from its order 1 and order ``top_order``. A ``fmax_hz`` past
+          :data:`GROW` × that top is fitted in two steps: the radial band from the starts, then the
+          whole band from its optimum (the wide band's many peaks would trap the starts). A band
+          holding the breathing mode (order 0) determines EA; the whole band of an export (the
+          membrane branch to 3 kHz) is a fit of 4-15 s rather than ~1 s, so it is not the default.
         - ``n_start_peaks`` (12), ``first_orders`` (1..4: the in-plane ring's lowest radial peak is
           order 1, the rim translation; a sensor pattern may hide the lowest ones), ``n_starts`` (5):
           the assignment search above.
@@ -558,15 +566,37 @@ def fit_inplane(
         lowest = min(float(_start_ring(p0, d, max_order, [1])[0]) for p0, _ in starts)
         f1, f_top = max(0.5 * lowest_peak, min(lowest_peak, lowest)), top_peak
     low = float(fmin_hz) if fmin_hz is not None else fmin_ratio * float(f1)
-    high = float(fmax_hz) if fmax_hz is not None else fmax_margin * float(f_top)
+    radial_top = fmax_margin * float(f_top)
+    high = float(fmax_hz) if fmax_hz is not None else radial_top
     # EA first held at its start (the radial branch hardly depends on it), then freed where the band
     # holds what determines it (the breathing mode)
     free = np.ones(9, dtype=bool)
     free[3] = False
-    p, wfit, p0, first, sel, ok, model = _stage(
-        f, data, w_user, (low, high), theta, d, max_order, power, starts, free, max_nfev,
-        reweight and weights is None, n_starts,
-    )  # fmt: skip
+    rw = reweight and weights is None
+    if high > GROW * radial_top:
+        # a wide band: the orders from the radial band's fit first, then the whole band from it (the
+        # wide band's many peaks would trap the starts)
+        p, _, p0, first, _, _, _ = _stage(
+            f,
+            data,
+            w_user,
+            (low, radial_top),
+            theta,
+            d,
+            max_order,
+            power,
+            starts,
+            free,
+            max_nfev,
+            rw,
+            n_starts,
+        )
+        starts = [(p, first)]
+    p, wfit, p_start, first, sel, ok, model = _stage(
+        f, data, w_user, (low, high), theta, d, max_order, power, starts, free, max_nfev, rw, n_starts
+    )
+    if high <= GROW * radial_top:
+        p0 = p_start
     db = data[sel]
     fixed_fit = _Result.of(model, p, db, wfit, free)
     all_peaks = _peaks(f, data, w_user, None) if start is not None else peaks
@@ -650,11 +680,13 @@ def _free_membrane(
 ) -> tuple[_Result | None, bool]:
     """The fit with EA free, when it lowers χ² with EA off its bounds and determined (standard error
     of log EA below :data:`EA_DETERMINED`); else None. EA starts from the best (χ², the rest held, 1/μ
-    by linear least squares) of its start and of the values that put the breathing mode (order 0:
+    by linear least squares) of its start, of the values that put the breathing mode (order 0:
     ω² = k_r/μ + (EA − T₀)/(μR²)) on each peak in the band (one of them may be the breathing mode,
-    close to a radial-branch peak or hiding one)."""
+    close to a radial-branch peak or hiding one) and of :data:`EA_GRID` (a wide band's
+    higher orders have local minima in EA)."""
     in_band = peaks_hz[(peaks_hz >= model.f[0]) & (peaks_hz <= model.f[-1])]
-    candidates = [p[3]] + [radius**2 * ((2 * np.pi * f0) ** 2 - p[0]) + p[2] for f0 in in_band]
+    breathing = [radius**2 * ((2 * np.pi * f0) ** 2 - p[0]) + p[2] for f0 in in_band]
+    candidates = [p[3], *breathing, *(EA_GRID * p[8])]  # EA/μ = EA · (1/μ)
     grid = []
     for ea in candidates:
         if ea <= 0:
