@@ -10,7 +10,7 @@ from inplane_cases import draw_ring, frf_export, issue_ring, radial_branch_criti
 import tyre_ring as tr
 from tyre_ring import inplane
 from tyre_ring.errors import InvalidParameterError
-from tyre_ring.inplane_fit import PARAMETER_NAMES, fit_inplane
+from tyre_ring.identify.inplane_fit import PARAMETER_NAMES, fit_inplane
 
 ORDERS = range(1, 10)
 

@@ -32,7 +32,7 @@ from .errors import InvalidParameterError
 if TYPE_CHECKING:
     from .rotating import RotatingTyre
 
-__all__ = ["order_matrices", "point_frf", "radial_branch_hz"]
+__all__ = ["order_matrices", "point_frf", "point_weights", "radial_branch_hz"]
 
 _POWER: dict[str, int] = {"receptance": 0, "mobility": 1, "accelerance": 2}
 
@@ -80,6 +80,20 @@ def radial_branch_hz(ring: RotatingTyre, orders: Sequence[int]) -> FloatArray:
     return np.asarray(np.sqrt(np.maximum(lam, 0.0)) / (2.0 * np.pi), dtype=np.float64)
 
 
+def point_weights(orders: npt.ArrayLike, angles_rad: npt.ArrayLike, radius: float) -> FloatArray:
+    """ε_n cos(nθ)/(2πR) of each order and angle (n_orders, n_angles): how a radial point force's
+    per-order response adds up at the angle θ from it (ε_0 = 1, ε_n = 2).
+
+    Example:
+        >>> point_weights([0, 1], [0.0], 0.5).round(4).tolist()
+        [[0.3183], [0.6366]]
+    """
+    n = np.asarray(orders, dtype=np.float64).ravel()
+    theta = np.asarray(angles_rad, dtype=np.float64).ravel()
+    weight = np.where(n == 0, 1.0, 2.0) / (2.0 * np.pi * radius)
+    return np.asarray(np.cos(np.outer(n, theta)) * weight[:, None], dtype=np.float64)
+
+
 def point_frf(
     ring: RotatingTyre,
     frequency_hz: npt.ArrayLike,
@@ -116,7 +130,5 @@ def point_frf(
     kwv = k[None, :, 0, 1]
     det = kww * kvv - kwv * np.conj(kwv)
     ww = kvv / det  # (n_freq, n_orders)
-    weight = np.where(orders == 0, 1.0, 2.0) / (2.0 * np.pi * ring.radius)
-    shape = np.cos(np.outer(orders, theta)) * weight[:, None]  # (n_orders, n_angles)
-    h = ww @ shape
+    h = ww @ point_weights(orders, theta, ring.radius)
     return np.asarray(h * (1j * w[:, None]) ** _POWER[quantity], dtype=np.complex128)

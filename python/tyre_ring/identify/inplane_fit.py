@@ -25,11 +25,12 @@ import numpy as np
 import numpy.typing as npt
 from scipy.optimize import least_squares, nnls
 
-from .dispersion import ComplexArray, FloatArray, FrfQuantity
-from .errors import InvalidParameterError
-from .inplane import order_matrices, radial_branch_hz
-from .rotating import RotatingTyre
-from .signal import mode_peaks
+from .._typing import ComplexArray, FloatArray
+from ..dispersion import FrfQuantity
+from ..errors import InvalidParameterError
+from ..inplane import order_matrices, point_weights, radial_branch_hz
+from ..rotating import RotatingTyre
+from ..signal import mode_peaks
 
 __all__ = ["PARAMETER_NAMES", "InPlaneFit", "fit_inplane"]
 
@@ -170,8 +171,7 @@ class _Model:
         self.f = f_hz
         self.w = 2.0 * np.pi * f_hz
         radius = 0.5 * diameter
-        weight = np.where(self.orders == 0, 1.0, 2.0) / (2.0 * np.pi * radius)
-        self.shape = np.cos(np.outer(self.orders, angles)) * weight[:, None]  # (n_orders, n_ch)
+        self.shape = point_weights(self.orders, angles, radius)  # (n_orders, n_ch)
         self.gain = (1j * self.w) ** power  # (n_f,)
 
     def evaluate(self, p: FloatArray, jacobian: bool) -> tuple[ComplexArray, ComplexArray | None]:
