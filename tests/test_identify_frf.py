@@ -167,11 +167,66 @@ def test_a_tyre_the_radial_ring_cannot_explain_is_refused(
     write_records(path, inplane_cases.frf_export(ring, [0, 45, 90, 180], n_hits=3))
     code, out = identify_cli(
         capsys, "--records", str(path), "--diameter-m", "0.632", "--sensor-angles-deg", "0,45,90,180",
-        "--hit-angle-deg", "0",
+        "--hit-angle-deg", "0", "--model", "radial",
     )  # fmt: skip
     assert code == 1 and out["ok"] is False
     assert "critical_speed_kmh" not in out
     assert "bands_tried" in out["evidence"]  # type: ignore[operator]
+
+
+@pytest.fixture(scope="module")
+def inplane_export(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("frf") / "in-plane.uff"
+    write_records(path, inplane_cases.frf_export(inplane_cases.issue_ring(), [0, 45, 90, 180], n_hits=5))
+    return path
+
+
+def _radial_branch_errors(out: dict[str, object], orders: range) -> np.ndarray:
+    truth = tr.inplane.radial_branch_hz(inplane_cases.issue_ring(), list(orders))
+    got = np.asarray(out["radial_branch_hz"], dtype=float)[list(orders)]
+    return np.abs(got / truth - 1.0)
+
+
+def test_the_in_plane_ring_by_default_and_on_demand(
+    capsys: pytest.CaptureFixture[str], inplane_export: Path, tmp_path: Path
+) -> None:
+    ring = inplane_cases.issue_ring()
+    angles = ("--sensor-angles-deg", "0,45,90,180", "--hit-angle-deg", "0")
+    code, auto = identify_cli(capsys, "--records", str(inplane_export), "--diameter-m", "0.632", *angles)
+    assert code == 0 and auto["ok"] is True and auto["model"] == "in-plane"
+    assert auto["model_comparison"]["chosen"] == "in-plane"  # type: ignore[index]
+    assert np.all(_radial_branch_errors(auto, range(2, 10)) < 0.02)
+    v_truth = 3.6 * inplane_cases.radial_branch_critical_speed(ring)
+    assert auto["critical_speed_kmh"] == pytest.approx(v_truth, rel=0.03)
+    save = tmp_path / "ring.toml"
+    code, forced = identify_cli(
+        capsys, "--records", str(inplane_export), "--diameter-m", "0.632", *angles, "--model", "in-plane",
+        "--save", str(save),
+    )  # fmt: skip
+    assert code == 0 and forced["model"] == "in-plane"
+    assert np.all(_radial_branch_errors(forced, range(1, 10)) < 0.02)
+    import tomllib
+
+    back = tr.RotatingTyre(**tomllib.loads(save.read_text())["rotating_tyre"])
+    assert tr.inplane.radial_branch_hz(back, [4])[0] == pytest.approx(forced["radial_branch_hz"][4], rel=1e-9)  # type: ignore[index]
+
+
+def test_auto_keeps_the_radial_ring_for_a_radial_tyre(
+    capsys: pytest.CaptureFixture[str], preset_export: Path
+) -> None:
+    code, out = identify_cli(capsys, "--records", str(preset_export), "--diameter-m", "0.6")
+    assert code == 0 and out["model"] == "radial"
+    assert out["model_comparison"]["chosen"] == "radial"  # type: ignore[index]
+
+
+def test_time_records_of_the_in_plane_ring() -> None:
+    recs = inplane_cases.records(inplane_cases.issue_ring(), [0, 45, 90, 180], noise=0.003, seed=4)
+    fit = tr.identify_records(
+        recs, diameter=0.632, sensor_angles_deg=[0, 45, 90, 180], hit_angle_deg=0, model="auto"
+    )
+    assert fit.model == "in-plane"
+    v_truth = inplane_cases.radial_branch_critical_speed(inplane_cases.issue_ring())
+    assert fit.critical_speed == pytest.approx(v_truth, rel=0.03)
 
 
 def test_the_answer_does_not_hang_on_fmax(preset_export: Path) -> None:

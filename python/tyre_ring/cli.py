@@ -21,7 +21,7 @@ import sys
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from . import __version__, cli_sweep
 from ._cli_base import (
@@ -58,6 +58,9 @@ from .model import Tyre, presets
 from .paper import DEFAULT_PRESET
 from .rolling import SteadyWave, steady_wave
 from .simulate import Hammer, MovingLoad, Run, simulate
+
+if TYPE_CHECKING:
+    from .identify.inplane_records import InPlaneIdentification
 
 EPILOG = """\
 output:
@@ -283,7 +286,9 @@ def _identify_records(args: argparse.Namespace) -> int:
             raise UsageError(
                 f"{name} applies to --freqs-hz: with --records the delay, orders and mass come from the files"
             )
-    from .identify.records import identify_records  # here: the other commands start without scipy
+    # here: the other commands start without scipy
+    from .identify.inplane_records import InPlaneIdentification
+    from .identify.records import identify_records
 
     plot_path = output_file(args.plot, PLOT_SUFFIXES, "--plot")
     recs = [read_records(path) for path in args.records]
@@ -302,6 +307,7 @@ def _identify_records(args: argparse.Namespace) -> int:
             else None,
             bending={"auto": None, "yes": True, "no": False}[args.bending],
             fmax_hz=args.fmax_hz,
+            model=args.model,
         )
     except IdentificationError as exc:
         if not args.json:
@@ -309,6 +315,8 @@ def _identify_records(args: argparse.Namespace) -> int:
         # a failure is an answer too: the same facts as JSON on stdout, exit 1
         print_json({"ok": False, "message": str(exc), "reason": exc.reason, "evidence": exc.evidence})
         return EXIT_FAILED
+    if isinstance(fit, InPlaneIdentification):
+        return _print_inplane(fit, args, plot_path)
     if args.save:
         fit.tyre.save(args.save)
     if plot_path is not None:
@@ -342,6 +350,36 @@ def _identify_records(args: argparse.Namespace) -> int:
     for path, what in ((args.save, "the tyre"), (plot_path, "the plot")):
         if path is not None:
             wrote(path, what, to_stderr=False)
+    return 0
+
+
+def _print_inplane(fit: InPlaneIdentification, args: argparse.Namespace, plot_path: Path | None) -> int:
+    """The in-plane ring's answer: its radial branch, the critical speed, the ring's parameters."""
+    if args.save:
+        fit.save(args.save)
+    if plot_path is not None:
+        note(
+            "tyre-ring identify: no --plot for the in-plane model (the figure draws the radial ring's "
+            f"fit): {plot_path} not written"
+        )
+    if args.json:
+        print_json({"ok": True, **fit.to_json()})
+        if args.save:
+            wrote(args.save, "the in-plane ring ([rotating_tyre] of RotatingTyre)", to_stderr=True)
+        return 0
+    print_table(
+        ["order", "radial branch Hz", "wave speed km/h"],
+        [
+            [n, f, 3.6 * 2 * math.pi * f * fit.ring.radius / n if n else math.nan]
+            for n, f in zip(fit.orders, fit.radial_branch_hz, strict=True)
+        ],
+        ["d", ".2f", ".1f"],
+        widths=[5, 16, 15],
+    )
+    print(repr(fit))
+    print(fit.message)
+    if args.save:
+        wrote(args.save, "the in-plane ring ([rotating_tyre] of RotatingTyre)", to_stderr=False)
     return 0
 
 
@@ -554,6 +592,11 @@ def _add_identify(sub: Subparsers) -> None:
     p.add_argument(
         "--bending", choices=("auto", "yes", "no"), default="auto",
         help="with --records: fit S_b (yes), not (no), or when the data support it (auto, an F-test)",
+    )  # fmt: skip
+    p.add_argument(
+        "--model", choices=("radial", "in-plane", "auto"), default="auto",
+        help="with --records: the paper's radial ring, the in-plane flexible ring (tangential motion, "
+        "membrane, bending), or auto: both, the one the evidence (BIC) favours (default: %(default)s)",
     )  # fmt: skip
     p.add_argument(
         "--hit-angle-deg", type=float, default=None,

@@ -41,24 +41,31 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
-from typing import Any
+from dataclasses import replace
+from typing import Any, Literal, TypeAlias, overload
 
 import numpy as np
+import numpy.typing as npt
 from scipy import stats
 
 from .._checks import integer
-from .._typing import ComplexArray, FloatArray
-from ..dispersion import FrfQuantity, order_weights, sin2
+from .._typing import FloatArray
+from ..dispersion import order_weights, sin2
 from ..errors import IdentificationError, InvalidParameterError
 from ..io import Records
 from ..modal import critical_speed
-from ..signal import HitQuality
 from .band import BandChoice, grow_band
 from .exports import _prepare_frf, model_band_limited_delay
+from .inplane_records import (
+    InPlaneIdentification,
+    ModelComparison,
+    _bic,
+    _identify_inplane,
+    _inplane_residual,
+)
 from .model import FitParams, _model, _order_frequencies_hz, _tyre_of
 from .orders import ALIAS_MAC, _alias_groups, _classes, _lsfd_shapes, _mac, _match_orders, _suggest
-from .peaks import Candidate, Identification, identify
+from .peaks import Candidate, identify
 from .prepare import (
     PositionArguments,
     _as_records_list,
@@ -69,6 +76,7 @@ from .prepare import (
     _peaks_hz,
     _prepare,
 )
+from .results import HitFit, ModeEvidence, RecordsIdentification
 from .solve import (
     POSITIVE_FLOOR,
     _covariance,
@@ -81,6 +89,10 @@ from .solve import (
     _vp_gain,
     _weights_for,
 )
+
+#: The models identify_records fits: the paper's radial ring, the in-plane flexible ring, or the better.
+ModelName: TypeAlias = Literal["radial", "in-plane", "auto"]
+MODELS: tuple[ModelName, ...] = ("radial", "in-plane", "auto")
 
 __all__ = [
     "AMBIGUITY_CHI2",
@@ -132,172 +144,7 @@ MAX_PATTERN_DISAGREEMENT = 0.34
 MIN_EXPLAINED_MODES = 3
 
 
-# --------------------------------------------------------------------------------------------------
-# results
-# --------------------------------------------------------------------------------------------------
-@dataclass(frozen=True, eq=False)
-class HitFit:
-    """One hammer hit (one file): its measured FRFs and the fitted model's, in the fitted band.
-
-    Attributes:
-        source: the file (or "records").
-        hit_element: the element hit. sensor_elements: the element of each response channel.
-        names: the response channels' names. quantity: what the FRFs relate to the force.
-        frequency_hz: (n_freq,) the fitted band's bins, Hz.
-        measured: (n_freq, n_channels) H1 of the record, e.g. (m/s²)/N.
-        model: (n_freq, n_channels) the fitted model's H1 of the same truncated record.
-        noise: (n_channels,) the rms residual of each channel (its weight in the fit is 1/noise).
-        half_delay: measured arrival at the point opposite the hit, s (NaN without a sensor there).
-        half_delay_uncertainty: its standard uncertainty, s.
-        pulse_s: the hammer pulse duration estimated from the force record, s.
-        quality: the hit's check (:func:`tyre_ring.signal.hit_quality`: clipped, double hit).
-
-    Example (a small ring, a noiseless virtual hit):
-        >>> import tyre_ring as tr
-        >>> truth = tr.Tyre(n_elements=24, diameter=0.6, mass=0.15, s_f=0.15 * 2.5e5, s_n=0.15 * 5e5,
-        ...                 d_f=3.0, d_n=0.1)
-        >>> run = tr.simulate(truth, tr.Hammer(duration=3e-4), duration=0.25, integrator="exact",
-        ...                   sensors=[0, 3, 6, 12])
-        >>> fit = tr.identify_records(tr.measure.virtual_measurement(run, 4096.0, pretrigger_s=0.01),
-        ...                           diameter=0.6, n_elements=24)
-        >>> hit = fit.hits[0]
-        >>> hit.hit_element, hit.sensor_elements, hit.measured.shape == hit.model.shape
-        (0, (0, 3, 6, 12), True)
-    """
-
-    source: str
-    hit_element: int
-    sensor_elements: tuple[int, ...]
-    names: tuple[str, ...]
-    quantity: FrfQuantity
-    frequency_hz: FloatArray
-    measured: ComplexArray
-    model: ComplexArray
-    noise: FloatArray
-    half_delay: float
-    half_delay_uncertainty: float
-    pulse_s: float
-    quality: HitQuality
-
-
-@dataclass(frozen=True, eq=False)
-class ModeEvidence:
-    """What the records show of one mode of the identified tyre.
-
-    Attributes:
-        order: the order the fit gives the peak.
-        frequency_hz: the measured peak, Hz. model_frequency_hz: the model's undamped ω_n/2π, Hz.
-        damping_ratio: the model's ζ_n.
-        shape: (n_channels_total,) complex residue of the mode at every channel of every hit (LSFD),
-            scaled so that the model's is cos(n(θ − θ_hit)).
-        angles: (n_channels_total,) the channels' angles from their hit, rad.
-        mac: MAC of ``shape`` against the model's shape of ``order`` (NaN if the mode is not seen).
-        pattern_order: the order whose shape fits ``shape`` best (the lowest of its aliases).
-        aliases: other orders (0..N/2) whose shapes the arrangement cannot tell from ``order``'s.
-
-    Example (a small ring, a noiseless virtual hit: the clearest mode's measured shape is the model's):
-        >>> import tyre_ring as tr
-        >>> truth = tr.Tyre(n_elements=24, diameter=0.6, mass=0.15, s_f=0.15 * 2.5e5, s_n=0.15 * 5e5,
-        ...                 d_f=3.0, d_n=0.1)
-        >>> run = tr.simulate(truth, tr.Hammer(duration=3e-4), duration=0.25, integrator="exact",
-        ...                   sensors=[0, 3, 6, 12])
-        >>> fit = tr.identify_records(tr.measure.virtual_measurement(run, 4096.0, pretrigger_s=0.01),
-        ...                           diameter=0.6, n_elements=24)
-        >>> clearest = max(fit.modes, key=lambda m: m.mac)
-        >>> clearest.mac > 0.9, clearest.order in fit.orders
-        (True, True)
-    """
-
-    order: int
-    frequency_hz: float
-    model_frequency_hz: float
-    damping_ratio: float
-    shape: ComplexArray
-    angles: FloatArray
-    mac: float
-    pattern_order: int
-    aliases: tuple[int, ...]
-
-
-@dataclass(frozen=True, eq=False, repr=False)  # the summary of Identification
-class RecordsIdentification(Identification):
-    """:class:`~tyre_ring.identify.Identification` from hammer-test records, with the evidence.
-
-    Attributes (beyond the base class):
-        hits: the measured and fitted FRFs of each hit.
-        modes: the modes the records show, with their shapes and pattern orders.
-        bending_p_value: the F-test p-value of adding S_b (NaN if bending was not tried).
-        band_hz: the fitted band (bottom, top), Hz: where the ring explains the data.
-        left_out_hz: the measured peaks outside it.
-        critical_speed_model_form: (lowest, highest) critical speed, m/s, over the bands the ring
-            explained as the band grew (:mod:`tyre_ring.identify.band`): the answer's spread from the
-            model's form, apart from its noise (``standard_errors["critical_speed_kmh"]``).
-        suggested_elements: sensor elements (from the hit) that would tell the aliased orders apart.
-
-    Example (a small ring, a noiseless virtual hit):
-        >>> import tyre_ring as tr
-        >>> truth = tr.Tyre(n_elements=24, diameter=0.6, mass=0.15, s_f=0.15 * 2.5e5, s_n=0.15 * 5e5,
-        ...                 d_f=3.0, d_n=0.1)
-        >>> run = tr.simulate(truth, tr.Hammer(duration=3e-4), duration=0.25, integrator="exact",
-        ...                   sensors=[0, 3, 6, 12])
-        >>> fit = tr.identify_records(tr.measure.virtual_measurement(run, 4096.0, pretrigger_s=0.01),
-        ...                           diameter=0.6, n_elements=24)
-        >>> isinstance(fit, tr.Identification), abs(fit.s_n_per_mass / 5e5 - 1) < 0.01, len(fit.hits)
-        (True, True, 1)
-    """
-
-    hits: tuple[HitFit, ...] = ()
-    modes: tuple[ModeEvidence, ...] = ()
-    bending_p_value: float = math.nan
-    suggested_elements: tuple[int, ...] = ()
-    band_hz: tuple[float, float] = (math.nan, math.nan)
-    left_out_hz: tuple[float, ...] = ()
-    critical_speed_model_form: tuple[float, float] = (math.nan, math.nan)
-
-    def to_json(self) -> dict[str, object]:
-        """JSON-ready keys of ``tyre-ring identify --records FILE --json``."""
-        out = super().to_json()
-
-        def num(x: float) -> float | None:
-            return None if not math.isfinite(x) else float(x)
-
-        out["bending_p_value"] = num(self.bending_p_value)
-        out["band_hz"] = [num(f) for f in self.band_hz]
-        out["left_out_hz"] = [num(f) for f in self.left_out_hz]
-        noise = self.standard_errors.get("critical_speed_kmh", math.nan)
-        out["critical_speed_interval_kmh"] = {
-            "noise": [num(self.critical_speed_kmh - noise), num(self.critical_speed_kmh + noise)],
-            "model_form": [num(3.6 * v) for v in self.critical_speed_model_form],
-        }
-        out["suggested_elements"] = list(self.suggested_elements)
-        out["modes"] = [
-            {
-                "order": m.order,
-                "frequency_hz": num(m.frequency_hz),
-                "model_frequency_hz": num(m.model_frequency_hz),
-                "damping_ratio": num(m.damping_ratio),
-                "mac": num(m.mac),
-                "pattern_order": m.pattern_order,
-                "aliases": list(m.aliases),
-            }
-            for m in self.modes
-        ]
-        out["files"] = [
-            {
-                "source": h.source,
-                "hit_element": h.hit_element,
-                "sensor_elements": list(h.sensor_elements),
-                "measured_half_delay_ms": num(1e3 * h.half_delay),
-                "pulse_ms": num(1e3 * h.pulse_s),
-                "clipped": h.quality.clipped,
-                "double_hit": h.quality.double_hit,
-                "hit_quality": h.quality.message,
-            }
-            for h in self.hits
-        ]
-        return out
-
-
+@overload
 def identify_records(
     records: Any,
     diameter: float,
@@ -310,7 +157,52 @@ def identify_records(
     bending: bool | None = None,
     fmax_hz: float | None = None,
     threads: int | None = None,
-) -> RecordsIdentification:
+    model: Literal["radial"] = "radial",
+) -> RecordsIdentification: ...
+@overload
+def identify_records(
+    records: Any,
+    diameter: float,
+    n_elements: int = 72,
+    *,
+    hit_element: int | None = None,
+    sensor_elements: Sequence[int] | None = None,
+    hit_angle_deg: float | None = None,
+    sensor_angles_deg: Sequence[float] | None = None,
+    bending: bool | None = None,
+    fmax_hz: float | None = None,
+    threads: int | None = None,
+    model: Literal["in-plane"],
+) -> InPlaneIdentification: ...
+@overload
+def identify_records(
+    records: Any,
+    diameter: float,
+    n_elements: int = 72,
+    *,
+    hit_element: int | None = None,
+    sensor_elements: Sequence[int] | None = None,
+    hit_angle_deg: float | None = None,
+    sensor_angles_deg: Sequence[float] | None = None,
+    bending: bool | None = None,
+    fmax_hz: float | None = None,
+    threads: int | None = None,
+    model: Literal["auto"],
+) -> RecordsIdentification | InPlaneIdentification: ...
+def identify_records(
+    records: Any,
+    diameter: float,
+    n_elements: int = 72,
+    *,
+    hit_element: int | None = None,
+    sensor_elements: Sequence[int] | None = None,
+    hit_angle_deg: float | None = None,
+    sensor_angles_deg: Sequence[float] | None = None,
+    bending: bool | None = None,
+    fmax_hz: float | None = None,
+    threads: int | None = None,
+    model: ModelName = "radial",
+) -> RecordsIdentification | InPlaneIdentification:
     """Identify a uniform ring tyre from hammer-test records: its stiffnesses, damping, mass, the order
     of each measured mode and the critical speed (the module docstring gives the method).
 
@@ -332,9 +224,17 @@ def identify_records(
             itself is where the ring explains the data (:mod:`tyre_ring.identify.band`), so the answer
             does not depend on ``fmax_hz`` once it lies above that band.
         threads: kernel threads for the hammer runs of the half delay.
+        model: ``"radial"`` (the paper's ring; the default here, the command's is ``"auto"``),
+            ``"in-plane"`` (the flexible ring with tangential motion and a membrane,
+            :mod:`tyre_ring.identify.inplane_records`), or ``"auto"`` (both, the one the evidence
+            favours: the BIC on the bins both fitted; the other is reported in ``model_comparison``).
 
     Returns:
-        :class:`RecordsIdentification`.
+        :class:`RecordsIdentification` (radial) or
+        :class:`~tyre_ring.identify.inplane_records.InPlaneIdentification`.
+
+    Raises:
+        IdentificationError: no model's fit holds (the message says what did not fit and what to try).
 
     Notes:
         The band and the starts are heuristics, named constants of this module and of
@@ -367,9 +267,104 @@ def identify_records(
     if not (isinstance(diameter, int | float) and math.isfinite(diameter) and diameter > 0):
         raise InvalidParameterError(f"diameter = {diameter!r} m must be a positive number")
     n_elements = integer(n_elements, "n_elements", minimum=3)
+    if model not in MODELS:
+        raise InvalidParameterError(f"model must be one of {list(MODELS)}, got {model!r}")
     given = PositionArguments(hit_element, sensor_elements, hit_angle_deg, sensor_angles_deg)
     hits = [h for r in _as_records_list(records) for h in _hits_of(r, n_elements, given)]
     band_top = min(_usable_top(h) for h in hits)
+    if model == "in-plane":
+        return _identify_inplane(hits, float(diameter), fmax_hz, band_top)
+    if model == "auto":
+        return _auto(hits, n_elements, float(diameter), bending, fmax_hz, threads, band_top)
+    return _radial(hits, n_elements, float(diameter), bending, fmax_hz, threads, band_top)
+
+
+def _auto(
+    hits: list[_Hit],
+    n_elements: int,
+    diameter: float,
+    bending: bool | None,
+    fmax_hz: float | None,
+    threads: int | None,
+    band_top: float,
+) -> RecordsIdentification | InPlaneIdentification:
+    """Both models; the one with the lower BIC on the bins both fitted (module docstring of
+    :mod:`tyre_ring.identify.inplane_records`)."""
+    results: dict[str, RecordsIdentification | InPlaneIdentification] = {}
+    failures: dict[str, str] = {}
+    evidence: dict[str, object] = {}
+    for name in MODELS[:2]:
+        try:
+            if name == "radial":
+                results[name] = _radial(hits, n_elements, diameter, bending, fmax_hz, threads, band_top)
+            else:
+                results[name] = _identify_inplane(hits, diameter, fmax_hz, band_top)
+        except (IdentificationError, InvalidParameterError) as exc:
+            failures[name] = str(exc)
+            if isinstance(exc, IdentificationError):
+                evidence[name] = exc.evidence
+    if not results:
+        raise IdentificationError(
+            "neither model explains the records: " + " | ".join(f"{k}: {v}" for k, v in failures.items()),
+            reason="neither model explains the records",
+            evidence=evidence,
+        )
+    speeds = {k: r.critical_speed_kmh for k, r in results.items()}
+    bics: dict[str, float] = {}
+    n_bins = 0
+    radial = results.get("radial")
+    inplane = results.get("in-plane")
+    if isinstance(radial, RecordsIdentification) and isinstance(inplane, InPlaneIdentification):
+        lo = max(radial.band_hz[0], inplane.fit.band_hz[0])
+        hi = min(radial.band_hz[1], inplane.fit.band_hz[1])
+        bands = [(h.frequency_hz >= lo) & (h.frequency_hz <= hi) for h in hits]
+        rss_r, n_bins = _radial_residual(radial, hits, bands, n_elements)
+        rss_i, _ = _inplane_residual(inplane, hits, bands)
+        k_r = len(FitParams.fields(radial.s_b_per_mass > 0))
+        k_i = len(inplane.fit.names) - len(inplane.fit.fixed)
+        bics = {"radial": _bic(rss_r, n_bins, k_r), "in-plane": _bic(rss_i, n_bins, k_i)}
+        chosen = min(bics, key=lambda k: bics[k])
+    else:
+        chosen = next(iter(results))
+    comparison = ModelComparison(chosen, bics, speeds, failures, n_bins)
+    best = results[chosen]
+    other = [k for k in MODELS[:2] if k != chosen]
+    why = (
+        f"model: {chosen} (BIC {bics[chosen]:.1f} against {bics[other[0]]:.1f} for the {other[0]} ring "
+        f"over {n_bins} bins; its critical speed {speeds[other[0]]:.1f} km/h)"
+        if bics
+        else f"model: {chosen} (the {other[0]} ring does not fit)"
+    )
+    return replace(best, model_comparison=comparison, message=f"{why}; {best.message}")
+
+
+def _radial_residual(
+    result: RecordsIdentification, hits: list[_Hit], bands: list[npt.NDArray[np.bool_]], n_elements: int
+) -> tuple[float, int]:
+    """Σ|H − H_model|² of the radial fit over ``bands``, each channel scaled by its largest FRF."""
+    p = result.fit_params
+    assert p is not None  # every radial result of _radial carries it
+    rss, n = 0.0, 0
+    for hit, band in zip(hits, bands, strict=True):
+        if not np.any(band):
+            continue
+        m = _model(p, hit, band, n_elements)
+        scale = 1.0 / np.maximum(np.abs(hit.h1[band]).max(axis=0), 1e-300)
+        rss += float(np.sum(np.abs((hit.h1[band] - m) * scale) ** 2))
+        n += int(m.size)
+    return rss, n
+
+
+def _radial(
+    hits: list[_Hit],
+    n_elements: int,
+    diameter: float,
+    bending: bool | None,
+    fmax_hz: float | None,
+    threads: int | None,
+    band_top: float,
+) -> RecordsIdentification:
+    """The radial ring's identification (the module docstring's steps)."""
     peak_hz, peak_zeta = _peaks_hz(hits, band_top)
     if peak_hz.size < 2:
         raise IdentificationError(
@@ -784,6 +779,7 @@ def _assemble(
         bending_p_value=p_value,
         suggested_elements=tuple(int(e) for e in suggested),
         band_hz=(choice.bottom_hz, choice.top_hz),
+        fit_params=p,
         left_out_hz=choice.left_out_hz,
         critical_speed_model_form=_spread(v_cr, [speed for _, _, speed in choice.admissible]),
     )
