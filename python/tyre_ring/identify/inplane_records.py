@@ -104,6 +104,8 @@ class InPlaneIdentification:
         sources: the files (or "records") of the hits fitted.
         message: a sentence for a person.
         model_comparison: with ``model="auto"``, both models' evidence.
+        critical_speed_model_form: (lowest, highest) critical speed over the models that fit, m/s
+            (with ``model="auto"``; else this answer's own).
 
     Example (an analyser's export of the in-plane ring itself, from its closed form):
         >>> import numpy as np, tyre_ring as tr
@@ -129,6 +131,7 @@ class InPlaneIdentification:
     sources: tuple[str, ...]
     message: str
     model_comparison: ModelComparison | None = None
+    critical_speed_model_form: tuple[float, float] = (math.nan, math.nan)
 
     model = "in-plane"
 
@@ -173,6 +176,7 @@ class InPlaneIdentification:
                     num(3.6 * (self.critical_speed - self.critical_speed_error)),
                     num(3.6 * (self.critical_speed + self.critical_speed_error)),
                 ],
+                "model_form": [num(3.6 * v) for v in self.critical_speed_model_form],
             },
             "parameters": {name: num(v) for name, v in zip(fit.names, fit.parameters, strict=True)},
             "standard_errors": {name: num(v) for name, v in zip(fit.names, fit.standard_errors, strict=True)},
@@ -227,6 +231,51 @@ def _channels(hits: list[_Hit]) -> tuple[FloatArray, np.ndarray, FloatArray, lis
     return first.frequency_hz[keep], h1[keep], angles, notes
 
 
+def _judge(
+    fit: InPlaneFit, hits: list[_Hit], diameter: float
+) -> tuple[list[str], float, float, dict[str, object]]:
+    """What keeps a fit from holding (empty: it holds), its critical speed and error, m/s, the evidence."""
+    v_cr = stationary_critical_speed(fit.ring)
+    v_err = _speed_error(fit, diameter)
+    evidence: dict[str, object] = {
+        "model": "in-plane",
+        "fit_rms": fit.rms_relative_residual,
+        "on_bound": list(fit.on_bound),
+        "band_hz": list(fit.band_hz),
+        "critical_speed_kmh": 3.6 * v_cr,
+    }
+    bounded = [name for name in fit.on_bound if name not in MAY_SIT_ON_ZERO]
+    problems = []
+    if not fit.success:
+        problems.append("the fit did not converge")
+    noise = _noise_share(hits, fit.band_hz)
+    limit = max(MAX_INPLANE_RESIDUAL, NOISE_RESIDUAL_FACTOR * noise)
+    evidence["noise_share"] = noise
+    if fit.rms_relative_residual > limit:
+        problems.append(
+            f"its residual is {100 * fit.rms_relative_residual:.0f} % of the FRFs (at most "
+            f"{100 * limit:.0f} % for a fit that holds; the noise alone leaves {100 * noise:.0f} %)"
+        )
+    if bounded:
+        problems.append(f"{', '.join(bounded)} sit on a bound")
+    if not (math.isfinite(v_cr) and math.isfinite(v_err)) or v_err >= v_cr:
+        problems.append(f"the critical speed {3.6 * v_cr:.4g} ± {3.6 * v_err:.2g} km/h is not determined")
+    return problems, v_cr, v_err, evidence
+
+
+def _channel_sigma(hits: list[_Hit], usable: np.ndarray) -> np.ndarray | None:
+    """(n_usable, n_channels) standard error of every channel's bins on the first hit's axis, or None."""
+    first = hits[0]
+    same = [h for h in hits if h.frequency_hz.size == first.frequency_hz.size and h.quantity == first.quantity
+            and np.allclose(h.frequency_hz, first.frequency_hz)]  # fmt: skip
+    sigmas = [bin_sigma(h) for h in same]
+    if any(s is None for s in sigmas):
+        return None
+    keep = first.frequency_hz > 0
+    full = np.concatenate([s for s in sigmas if s is not None], axis=1)[keep]
+    return np.asarray(full[usable], dtype=np.float64)
+
+
 def _noise_share(hits: list[_Hit], band_hz: tuple[float, float]) -> float:
     """√(Σσ²/Σ|H|²) over the band: the relative residual the records' noise alone leaves (0 unknown)."""
     num = den = 0.0
@@ -265,42 +314,30 @@ def _identify_inplane(
     physical zero, no convergence, the critical speed undetermined)."""
     f, h1, angles, notes = _channels(hits)
     usable = f <= top_hz  # the fit's own band stops at the order-12 peak unless fmax_hz asks for more
-    # its own weights (reweighted by the residual): the coherence's starve its start of the peaks
-    fit = fit_inplane(
-        f[usable],
-        h1[usable],
-        angles,
-        diameter,
-        hits[0].quantity,
-        fmax_hz=None if fmax_hz is None else min(top_hz, fmax_hz),
+    where = hits[0].source
+    # its own weights first (reweighted by the residual: the coherence's can starve its start of the
+    # peaks), then the records' noise where that is known, when the first does not hold
+    sigma = _channel_sigma(hits, usable)
+    tried: list[tuple[InPlaneFit, list[str], float, float, dict[str, object]]] = []
+    for weights in (None, None if sigma is None else 1.0 / sigma):
+        if tried and weights is None:
+            break
+        fit = fit_inplane(
+            f[usable],
+            h1[usable],
+            angles,
+            diameter,
+            hits[0].quantity,
+            weights=weights,
+            fmax_hz=None if fmax_hz is None else min(top_hz, fmax_hz),
+        )
+        tried.append((fit, *_judge(fit, hits, diameter)))
+        if not tried[-1][1]:
+            break
+    fit, problems, v_cr, v_err, evidence = min(
+        tried, key=lambda t: (len(t[1]) > 0, t[0].rms_relative_residual)
     )
     ring = fit.ring
-    v_cr = stationary_critical_speed(ring)
-    v_err = _speed_error(fit, diameter)
-    where = hits[0].source
-    evidence: dict[str, object] = {
-        "model": "in-plane",
-        "fit_rms": fit.rms_relative_residual,
-        "on_bound": list(fit.on_bound),
-        "band_hz": list(fit.band_hz),
-        "critical_speed_kmh": 3.6 * v_cr,
-    }
-    bounded = [name for name in fit.on_bound if name not in MAY_SIT_ON_ZERO]
-    problems = []
-    if not fit.success:
-        problems.append("the fit did not converge")
-    noise = _noise_share(hits, fit.band_hz)
-    limit = max(MAX_INPLANE_RESIDUAL, NOISE_RESIDUAL_FACTOR * noise)
-    evidence["noise_share"] = noise
-    if fit.rms_relative_residual > limit:
-        problems.append(
-            f"its residual is {100 * fit.rms_relative_residual:.0f} % of the FRFs (at most "
-            f"{100 * limit:.0f} % for a fit that holds; the noise alone leaves {100 * noise:.0f} %)"
-        )
-    if bounded:
-        problems.append(f"{', '.join(bounded)} sit on a bound")
-    if not (math.isfinite(v_cr) and math.isfinite(v_err)) or v_err >= v_cr:
-        problems.append(f"the critical speed {3.6 * v_cr:.4g} ± {3.6 * v_err:.2g} km/h is not determined")
     if problems:
         raise IdentificationError(
             f"{where}: the in-plane ring does not fit: " + "; ".join(problems) + " (band "
@@ -331,6 +368,7 @@ def _identify_inplane(
         critical_speed_error=v_err,
         sources=tuple(dict.fromkeys(h.source for h in hits)),
         message="; ".join(parts),
+        critical_speed_model_form=(v_cr, v_cr),
     )
 
 

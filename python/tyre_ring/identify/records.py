@@ -335,7 +335,14 @@ def _auto(
         if bics
         else f"model: {chosen} (the {other[0]} ring does not fit)"
     )
-    return replace(best, model_comparison=comparison, message=f"{why}; {best.message}")
+    # the spread over the models that fit joins the spread over the bands
+    low, high = best.critical_speed_model_form
+    every = [low, high, *(r.critical_speed for r in results.values())]
+    finite = [v for v in every if math.isfinite(v)]
+    spread = (min(finite), max(finite)) if finite else (math.nan, math.nan)
+    return replace(
+        best, model_comparison=comparison, message=f"{why}; {best.message}", critical_speed_model_form=spread
+    )
 
 
 def _radial_residual(
