@@ -746,7 +746,9 @@ def _assemble(
             parts.append(f"{hit.source}: {hit.quality.message}")
     if unexplained:
         parts.append(
-            "peaks the model does not explain: " + ", ".join(f"{f:.1f}" for f in unexplained) + " Hz"
+            "peaks in the band matched to no single order (close orders, or a mode the pattern leaves open): "
+            + ", ".join(f"{f:.1f}" for f in unexplained)
+            + " Hz"
         )
     if choice.left_out_hz:
         parts.append(
