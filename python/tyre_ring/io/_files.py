@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 from tyre_ring.errors import InvalidParameterError
 
@@ -41,6 +42,18 @@ def _check_memory(path: Path, n_bytes: int, factor: float) -> None:
 
 def _fail(path: Path, problem: str) -> InvalidParameterError:
     return InvalidParameterError(f"{path}: {problem}")
+
+
+def _open_uff(p: Path) -> tuple[Any, list[int]]:
+    """pyuff's reader of a UFF file and the type of each of its datasets, or an error naming the file."""
+    import numpy as np
+    import pyuff
+
+    try:
+        uff = pyuff.UFF(str(p))
+        return uff, [int(t) for t in np.atleast_1d(uff.get_set_types())]
+    except Exception as exc:
+        raise _fail(p, f"not a readable UFF file: {type(exc).__name__}: {exc}") from exc
 
 
 def _sniff(head: bytes) -> str:

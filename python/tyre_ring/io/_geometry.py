@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 from tyre_ring._typing import FloatArray
 from tyre_ring.errors import InvalidParameterError
 
-from ._files import _fail
+from ._files import _fail, _open_uff
 from ._records import PathLike
 
 _GEOMETRY_SETS = (15, 2411)
@@ -112,16 +112,10 @@ def read_geometry(path: PathLike) -> Geometry:
         >>> read_geometry(p).nodes.tolist()
         [1, 2]
     """
-    import pyuff
-
     p = Path(path)
     if not p.is_file():
         raise InvalidParameterError(f"{p}: no such file")
-    try:
-        uff = pyuff.UFF(str(p))
-        types = [int(t) for t in np.atleast_1d(uff.get_set_types())]
-    except Exception as exc:
-        raise _fail(p, f"not a readable UFF file: {type(exc).__name__}: {exc}") from exc
+    uff, types = _open_uff(p)
     idx = [i for i, t in enumerate(types) if t in _GEOMETRY_SETS]
     if not idx:
         found = ", ".join(str(t) for t in dict.fromkeys(types)) or "none"

@@ -9,7 +9,7 @@ import numpy as np
 
 from tyre_ring.errors import InvalidParameterError
 
-from ._files import _fail
+from ._files import _fail, _open_uff
 from ._records import _TIME_UNITS, QUANTITY_UNITS, UFF_FUNCTION_KINDS, Record, Records
 
 _KIND_TO_UFF = {v: k for k, v in UFF_FUNCTION_KINDS.items()}
@@ -38,13 +38,7 @@ def _clean_label(s: Any) -> str:
 
 
 def _read_uff(p: Path) -> Records:
-    import pyuff
-
-    try:
-        uff = pyuff.UFF(str(p))
-        types = [int(t) for t in np.atleast_1d(uff.get_set_types())]
-    except Exception as exc:
-        raise _fail(p, f"not a readable UFF file: {type(exc).__name__}: {exc}") from exc
+    uff, types = _open_uff(p)
     idx = [i for i, t in enumerate(types) if t == 58]
     if not idx:
         if types:
