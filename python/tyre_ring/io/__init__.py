@@ -33,6 +33,10 @@ Formats (:func:`read_records` chooses by the file's content, not only its name):
   syntax ``(a+bj)``: one FRF record at ``f0_hz + k * df_hz`` (default 0, 1, 2, ... Hz), see
   :func:`read_frf_text`. :func:`read_records` recognises it by content.
 
+Modes (:class:`Mode`: frequency, damping ratio, the complex shape at the measurement nodes) go to
+and come from **UFF dataset 55** (ASCII, one dataset per mode) with :func:`write_modes` and
+:func:`read_modes`, as modal-analysis programs exchange them.
+
 Every failure to read raises :class:`~tyre_ring.errors.InvalidParameterError` naming the file and
 the problem (empty, ragged, non-numeric, no function records, not a known format, too big for the
 available memory: the size is checked before reading).
@@ -44,6 +48,7 @@ from .._typing import FloatArray as FloatArray
 from ._formats import read_records, write_records
 from ._frf_text import read_frf_text
 from ._geometry import Geometry, read_geometry
+from ._modes import Mode, read_modes, write_modes
 from ._records import KINDS, Record, Records, records_from_run
 from ._records import QUANTITY_UNITS as QUANTITY_UNITS
 from ._records import UFF_FUNCTION_KINDS as UFF_FUNCTION_KINDS
@@ -52,11 +57,14 @@ from ._records import PathLike as PathLike
 __all__ = [
     "KINDS",
     "Geometry",
+    "Mode",
     "Record",
     "Records",
     "read_frf_text",
     "read_geometry",
+    "read_modes",
     "read_records",
     "records_from_run",
+    "write_modes",
     "write_records",
 ]
