@@ -199,6 +199,7 @@ def _hit_of(
         coherence=coherence,
         band_limited_delay=half,
         band_limited_delay_sigma=half_sigma,
+        sensor_nodes=tuple(r.node for r in frfs),
     )
 
 

@@ -85,6 +85,7 @@ class _Hit:
     noise_rms: FloatArray | None = None  # (n_ch,) each time record's noise, in its unit
     band_limited_delay: float = math.nan  # an export's half delay from its impulse response, s
     band_limited_delay_sigma: float = math.nan
+    sensor_nodes: tuple[int | None, ...] = ()  # each response channel's UFF node (None: none)
 
     @property
     def duration(self) -> float:
@@ -268,6 +269,7 @@ def _prepare(
         positions=pos,
         delay_note=note,
         noise_rms=record_noise_rms(x, fs, pretrigger_s=pretrigger if pretrigger * fs >= 32 else None),
+        sensor_nodes=tuple(r.node for r in responses),
     )
     return hit_rec
 

@@ -51,7 +51,7 @@ from .._checks import integer
 from .._typing import ComplexArray, FloatArray
 from ..dispersion import FrfQuantity, order_weights, sin2
 from ..errors import IdentificationError, InvalidParameterError
-from ..io import Records
+from ..io import Mode, Records
 from ..modal import critical_speed
 from ..signal import HitQuality
 from .band import BandChoice, grow_band
@@ -151,6 +151,7 @@ class HitFit:
         half_delay_uncertainty: its standard uncertainty, s.
         pulse_s: the hammer pulse duration estimated from the force record, s.
         quality: the hit's check (:func:`tyre_ring.signal.hit_quality`: clipped, double hit).
+        sensor_nodes: the UFF node of each response channel (None where the file names none).
 
     Example (a small ring, a noiseless virtual hit):
         >>> import tyre_ring as tr
@@ -161,8 +162,8 @@ class HitFit:
         >>> fit = tr.identify_records(tr.measure.virtual_measurement(run, 4096.0, pretrigger_s=0.01),
         ...                           diameter=0.6, n_elements=24)
         >>> hit = fit.hits[0]
-        >>> hit.hit_element, hit.sensor_elements, hit.measured.shape == hit.model.shape
-        (0, (0, 3, 6, 12), True)
+        >>> hit.hit_element, hit.sensor_elements, hit.sensor_nodes, hit.measured.shape == hit.model.shape
+        (0, (0, 3, 6, 12), (0, 3, 6, 12), True)
     """
 
     source: str
@@ -178,6 +179,7 @@ class HitFit:
     half_delay_uncertainty: float
     pulse_s: float
     quality: HitQuality
+    sensor_nodes: tuple[int | None, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -245,6 +247,47 @@ class RecordsIdentification(Identification):
     modes: tuple[ModeEvidence, ...] = ()
     bending_p_value: float = math.nan
     suggested_elements: tuple[int, ...] = ()
+
+    def identified_modes(self) -> list[Mode]:
+        """The identified modes at the measurement points, for :func:`tyre_ring.io.write_modes` (UFF 55).
+
+        One :class:`~tyre_ring.io.Mode` per mode and hit (a hit's shape is referred to its hit point):
+        the fitted pole's undamped frequency (``model_frequency_hz``) and damping ratio, the LSFD shape
+        at the hit's sensors, whose nodes are the records' UFF nodes where every channel has a distinct
+        one, else the ring elements. With several hits the name says which hit.
+
+        Example (a small ring, a noiseless virtual hit: the nodes are the sensors'):
+            >>> import tyre_ring as tr
+            >>> truth = tr.Tyre(n_elements=24, diameter=0.6, mass=0.15, s_f=0.15 * 2.5e5,
+            ...                 s_n=0.15 * 5e5, d_f=3.0, d_n=0.1)
+            >>> run = tr.simulate(truth, tr.Hammer(duration=3e-4), duration=0.25, integrator="exact",
+            ...                   sensors=[0, 3, 6, 12])
+            >>> fit = tr.identify_records(tr.measure.virtual_measurement(run, 4096.0, pretrigger_s=0.01),
+            ...                           diameter=0.6, n_elements=24)
+            >>> modes = fit.identified_modes()
+            >>> len(modes) == len(fit.modes), modes[0].nodes, modes[0].name == f"order {modes[0].order}"
+            (True, (0, 3, 6, 12), True)
+        """
+        out: list[Mode] = []
+        start = 0
+        for k, hit in enumerate(self.hits):
+            n_ch = len(hit.sensor_elements)
+            known = [n for n in hit.sensor_nodes if n is not None]
+            nodes = tuple(known) if len(known) == n_ch and len(set(known)) == n_ch else hit.sensor_elements
+            where = f", hit {k + 1} (element {hit.hit_element})" if len(self.hits) > 1 else ""
+            out += [
+                Mode(
+                    frequency_hz=m.model_frequency_hz,
+                    damping_ratio=m.damping_ratio,
+                    nodes=nodes,
+                    shape=m.shape[start : start + n_ch],
+                    order=m.order,
+                    name=f"order {m.order}{where}",
+                )
+                for m in self.modes
+            ]
+            start += n_ch
+        return out
 
     def to_json(self) -> dict[str, object]:
         """JSON-ready keys of ``tyre-ring identify --records FILE --json``."""
@@ -657,6 +700,7 @@ def _assemble(
                 half_delay_uncertainty=hit.half_delay_sigma,
                 pulse_s=hit.pulse_s,
                 quality=hit.quality,
+                sensor_nodes=hit.sensor_nodes,
             )
         )
     fit_rms = math.sqrt(rss / ref) if ref > 0 else math.nan
