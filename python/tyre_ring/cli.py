@@ -284,8 +284,10 @@ def _identify_records(args: argparse.Namespace) -> int:
                 f"{name} applies to --freqs-hz: with --records the delay, orders and mass come from the files"
             )
     from .identify.records import identify_records  # here: the other commands start without scipy
+    from .io import write_modes
 
     plot_path = output_file(args.plot, PLOT_SUFFIXES, "--plot")
+    modes_path = output_file(args.modes_out, (".uff", ".unv"), "--modes-out")
     recs = [read_records(path) for path in args.records]
     try:
         fit = identify_records(
@@ -311,13 +313,15 @@ def _identify_records(args: argparse.Namespace) -> int:
         return EXIT_FAILED
     if args.save:
         fit.tyre.save(args.save)
+    if modes_path is not None:
+        write_modes(modes_path, fit.identified_modes())
     if plot_path is not None:
         from .plot import identified_frfs
 
         identified_frfs(fit).savefig(plot_path, dpi=120)
     if args.json:
         print_json({"ok": True, **fit.to_json()})
-        for path, what in ((args.save, "the tyre"), (plot_path, "the plot")):
+        for path, what in ((args.save, "the tyre"), (modes_path, "the modes"), (plot_path, "the plot")):
             if path is not None:
                 wrote(path, what, to_stderr=True)
         return 0
@@ -339,7 +343,7 @@ def _identify_records(args: argparse.Namespace) -> int:
     for c in fit.alternatives:
         print(f"  alternative orders {list(c.orders)}: critical speed {c.critical_speed_kmh:.0f} km/h")
     print(fit.message)
-    for path, what in ((args.save, "the tyre"), (plot_path, "the plot")):
+    for path, what in ((args.save, "the tyre"), (modes_path, "the modes"), (plot_path, "the plot")):
         if path is not None:
             wrote(path, what, to_stderr=False)
     return 0
@@ -575,6 +579,12 @@ def _add_identify(sub: Subparsers) -> None:
         "--plot",
         "with --records: draw the measured FRFs against the fitted model's and the measured mode "
         "shapes to PATH (.png, .pdf, .svg)",
+    )
+    add_output(
+        p,
+        "--modes-out",
+        "with --records: write the identified modes (frequency, damping ratio, complex shape at the "
+        "sensors' UFF nodes, else their elements) to PATH as UFF dataset 55 (.uff or .unv)",
     )
     p.add_argument("--delay-ms", type=float, default=None, help="measured hit-to-opposite delay, ms")
     p.add_argument("--orders", default=None, help="the order of each frequency, if known (e.g. 1,3,4,5)")
