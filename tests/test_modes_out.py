@@ -15,7 +15,7 @@ from tyre_ring.cli import main
 from tyre_ring.dispersion import order_frequency_hz
 from tyre_ring.errors import InvalidParameterError
 from tyre_ring.identify import RecordsIdentification
-from tyre_ring.io import Mode, read_modes, write_modes, write_records
+from tyre_ring.io import Mode, Records, read_modes, write_modes, write_records
 
 SENSORS = [0, 9, 18, 36]
 #: UFF 55 keeps six significant digits (E13.5)
@@ -155,6 +155,22 @@ def test_the_nodes_are_the_elements_where_the_records_have_none(fit: RecordsIden
     assert replace(fit, hits=(hit,)).identified_modes()[0].nodes == hit.sensor_elements
     hit = replace(fit.hits[0], sensor_nodes=(101, 102, 103, 104))
     assert replace(fit, hits=(hit,)).identified_modes()[0].nodes == (101, 102, 103, 104)
+
+
+def test_an_frf_export_s_own_node_numbers_are_the_modes_nodes() -> None:
+    """An analyser numbers its nodes its own way (here 100 + the element): the modes keep its numbers."""
+    tyre = tr.Tyre.preset("pirelli-175-70-r13")
+    run = tr.simulate(tyre, tr.Hammer(duration=3e-4), duration=0.4, integrator="exact", sensors=SENSORS)
+    noise = 0.003 * float(np.abs(run.acceleration).max())
+    hits = [
+        tr.measure.virtual_measurement(run, 8192.0, noise=noise, seed=k, pretrigger_s=0.01) for k in range(3)
+    ]
+    export = tr.measure.frf_export(hits)
+    renumbered = Records(
+        [replace(r, node=None if r.node is None else 100 + r.node) for r in export], "export"
+    )
+    modes = tr.identify_records(renumbered, diameter=tyre.diameter).identified_modes()
+    assert modes and all(m.nodes == tuple(100 + e for e in SENSORS) for m in modes)
 
 
 def test_the_command_writes_modes_another_program_reads(
