@@ -238,6 +238,8 @@ def cmd_identify(args: argparse.Namespace) -> int:
         )
     if args.plot is not None:
         raise UsageError("--plot draws the FRF fit of --records; it has nothing to draw for --freqs-hz")
+    if args.modes_out is not None:
+        raise UsageError("--modes-out writes the modes of --records; --freqs-hz gives frequencies only")
     fit = identify(
         float_list(args.freqs_hz, "--freqs-hz"),
         diameter=args.diameter_m,
@@ -289,8 +291,10 @@ def _identify_records(args: argparse.Namespace) -> int:
     # here: the other commands start without scipy
     from .identify.inplane_records import InPlaneIdentification
     from .identify.records import identify_records
+    from .io import write_modes
 
     plot_path = output_file(args.plot, PLOT_SUFFIXES, "--plot")
+    modes_path = output_file(args.modes_out, (".uff", ".unv"), "--modes-out")
     recs = [read_records(path) for path in args.records]
     try:
         fit = identify_records(
@@ -316,16 +320,23 @@ def _identify_records(args: argparse.Namespace) -> int:
         print_json({"ok": False, "message": str(exc), "reason": exc.reason, "evidence": exc.evidence})
         return EXIT_FAILED
     if isinstance(fit, InPlaneIdentification):
+        if modes_path is not None:
+            note(
+                "tyre-ring identify: --modes-out writes the radial ring's LSFD modes; the in-plane model "
+                f"has none of its own yet: {modes_path} not written"
+            )
         return _print_inplane(fit, args, plot_path)
     if args.save:
         fit.tyre.save(args.save)
+    if modes_path is not None:
+        write_modes(modes_path, fit.identified_modes())
     if plot_path is not None:
         from .plot import identified_frfs
 
         identified_frfs(fit).savefig(plot_path, dpi=120)
     if args.json:
         print_json({"ok": True, **fit.to_json()})
-        for path, what in ((args.save, "the tyre"), (plot_path, "the plot")):
+        for path, what in ((args.save, "the tyre"), (modes_path, "the modes"), (plot_path, "the plot")):
             if path is not None:
                 wrote(path, what, to_stderr=True)
         return 0
@@ -347,7 +358,7 @@ def _identify_records(args: argparse.Namespace) -> int:
     for c in fit.alternatives:
         print(f"  alternative orders {list(c.orders)}: critical speed {c.critical_speed_kmh:.0f} km/h")
     print(fit.message)
-    for path, what in ((args.save, "the tyre"), (plot_path, "the plot")):
+    for path, what in ((args.save, "the tyre"), (modes_path, "the modes"), (plot_path, "the plot")):
         if path is not None:
             wrote(path, what, to_stderr=False)
     return 0
@@ -618,6 +629,12 @@ def _add_identify(sub: Subparsers) -> None:
         "--plot",
         "with --records: draw the measured FRFs against the fitted model's and the measured mode "
         "shapes to PATH (.png, .pdf, .svg)",
+    )
+    add_output(
+        p,
+        "--modes-out",
+        "with --records: write the identified modes (frequency, damping ratio, complex shape at the "
+        "sensors' UFF nodes, else their elements) to PATH as UFF dataset 55 (.uff or .unv)",
     )
     p.add_argument("--delay-ms", type=float, default=None, help="measured hit-to-opposite delay, ms")
     p.add_argument("--orders", default=None, help="the order of each frequency, if known (e.g. 1,3,4,5)")

@@ -684,6 +684,7 @@ def _assemble(
                 half_delay_uncertainty=hit.half_delay_sigma,
                 pulse_s=hit.pulse_s,
                 quality=hit.quality,
+                sensor_nodes=hit.sensor_nodes,
             )
         )
     fit_rms = math.sqrt(rss / ref) if ref > 0 else math.nan
