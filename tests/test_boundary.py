@@ -14,7 +14,7 @@ import pytest
 
 import tyre_ring as tr
 from tyre_ring import _core
-from tyre_ring.simulate import _names
+from tyre_ring.simulate.excitations import _names
 
 PRESET = tr.Tyre.preset("pirelli-175-70-r13")
 STUB = Path(tr.__file__).with_name("_core.pyi")
