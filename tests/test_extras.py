@@ -50,7 +50,7 @@ def records_to_xarray():
     return Records.from_array(np.zeros((8, 2)), 100.0).to_xarray()
 
 def plot_rotating_comparison():
-    from tyre_ring.rotating import plot_rotating_comparison
+    from tyre_ring.plot import plot_rotating_comparison
     return plot_rotating_comparison()
 
 def import_animate():
