@@ -26,7 +26,7 @@ CONTINUUM: dict[str, Any] = {
 
 # Modules that still write a bool guard by hand; each leaves this list when it moves to _checks.
 # _display.py formats a bool as yes/no, which is not a refusal.
-NOT_YET = {"_display.py", "rotating.py", "live/session.py"}
+NOT_YET = {"_display.py"}
 
 
 def test_every_check_takes_the_value_then_its_name() -> None:

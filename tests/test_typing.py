@@ -16,10 +16,6 @@ from tyre_ring.rotating import RotatingTyre
 PACKAGE = Path(tr.__file__).parent
 ALIASES = {"FloatArray", "ComplexArray"}
 
-# Modules that still define an alias of their own; each leaves this list when it imports from _typing.
-NOT_YET = {"bench.py", "rotating.py", "live/session.py"}
-
-
 def _assigned(tree: ast.Module) -> set[str]:
     names = set()
     for node in tree.body:
@@ -34,8 +30,6 @@ def test_the_array_aliases_are_defined_once() -> None:
     found = []
     for path in sorted(PACKAGE.rglob("*.py")):
         rel = path.relative_to(PACKAGE).as_posix()
-        if rel in NOT_YET:
-            continue
         for name in _assigned(ast.parse(path.read_text(encoding="utf-8"))) & ALIASES:
             found.append(f"{rel}: {name}")
     assert sorted(found) == ["_typing.py: ComplexArray", "_typing.py: FloatArray"]

@@ -27,6 +27,8 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
+from ._checks import flag, integer, real_number
+from ._typing import ComplexArray, FloatArray
 from .errors import InvalidParameterError
 from .model import Tyre
 from .simulate import Hammer, ModeShape, MovingLoad
@@ -38,8 +40,6 @@ __all__ = [
     "RotatingTyre",
 ]
 
-FloatArray = npt.NDArray[np.float64]
-
 #: A supercritical order counts as a standing wave from this fraction of the road's depth (as rolling.py).
 MIN_RELATIVE_AMPLITUDE = 0.02
 #: Orders used for critical speeds by default: those the paper's 72-element lattice resolves (1..9).
@@ -47,9 +47,7 @@ DEFAULT_CRITICAL_ORDERS = range(1, 10)
 
 
 def _number(name: str, value: object, *, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise InvalidParameterError(f"{name} must be a number, got {value!r}")
-    v = float(value)
+    v = real_number(value, name)
     if not math.isfinite(v) or (v <= 0 if positive else v < 0):
         raise InvalidParameterError(
             f"{name} = {v!r} must be {'positive' if positive else 'non-negative'} and finite"
@@ -58,9 +56,7 @@ def _number(name: str, value: object, *, positive: bool = False) -> float:
 
 
 def _speed(speed: object) -> float:
-    if isinstance(speed, bool) or not isinstance(speed, int | float | np.integer | np.floating):
-        raise InvalidParameterError(f"speed must be a number in m/s, got {speed!r}")
-    v = float(speed)
+    v = real_number(speed, "speed in m/s")
     if not (math.isfinite(v) and v >= 0):
         raise InvalidParameterError(f"speed = {v!r} m/s must be finite and not negative")
     return v
@@ -69,9 +65,12 @@ def _speed(speed: object) -> float:
 def _orders(orders: Iterable[int], top: int) -> list[int]:
     out = []
     for n in orders:
-        if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 0 <= n <= top:
-            raise InvalidParameterError(f"orders must be integers in 0..{top} (max_order), got {n!r}")
-        out.append(int(n))
+        try:
+            out.append(integer(n, "orders", minimum=0, maximum=top))
+        except InvalidParameterError:
+            raise InvalidParameterError(
+                f"orders must be integers in 0..{top} (max_order), got {n!r}"
+            ) from None
     if not out:
         raise InvalidParameterError("orders is empty")
     return out
@@ -153,12 +152,8 @@ class RotatingTyre:
             if share > 1:
                 raise InvalidParameterError(f"centrifugal_tension_share = {share} must lie in [0, 1]")
             object.__setattr__(self, "centrifugal_tension_share", share)
-        n = self.max_order
-        if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 1 <= n <= 4096:
-            raise InvalidParameterError(f"max_order = {n!r} must be an integer in 1..4096")
-        object.__setattr__(self, "max_order", int(n))
-        if not isinstance(self.radial_only, bool):
-            raise InvalidParameterError(f"radial_only must be True or False, got {self.radial_only!r}")
+        object.__setattr__(self, "max_order", integer(self.max_order, "max_order", minimum=1, maximum=4096))
+        flag(self.radial_only, "radial_only")
         ring = _core.RotatingRing(
             self.radius,
             self.mass_per_length,
@@ -335,7 +330,7 @@ class RotatingTyre:
         return min(self.standing_speed(n) for n in _orders(orders, self.max_order))
 
     # ---- rolling: steady waves ------------------------------------------------------------------
-    def _footprint(self, half_angle: float) -> npt.NDArray[np.complex128]:
+    def _footprint(self, half_angle: float) -> ComplexArray:
         """Q_n per unit force of a raised-cosine footprint centred at φ = 0, pushing inward, N/m/N, as
         coefficients of the real sum q = Re Σ_{n≥0} Q_n e^{inφ}."""
         k = np.arange(self.max_order + 1)
@@ -346,7 +341,7 @@ class RotatingTyre:
         weight = np.where(k == 0, 1.0, 2.0)
         return np.asarray(-weight * value / (2 * math.pi * self.radius), dtype=np.complex128)
 
-    def _steady(self, spin: float, q: npt.NDArray[np.complex128]) -> tuple[Any, Any]:
+    def _steady(self, spin: float, q: ComplexArray) -> tuple[Any, Any]:
         raw = self.ring.steady_response(spin, np.ascontiguousarray(q.real), np.ascontiguousarray(q.imag))
         return raw["w_re"] + 1j * raw["w_im"], raw["v_re"] + 1j * raw["v_im"]
 
@@ -461,11 +456,8 @@ class RotatingTyre:
         spin = v / self.radius
         duration = _number("duration", duration)
         dt = self.default_dt(v) if dt is None else _number("dt", dt, positive=True)
-        if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
-            raise InvalidParameterError(f"record_every = {record_every!r} must be an integer >= 1")
-        npts = 2 * (self.max_order + 1) if n_points is None else n_points
-        if isinstance(npts, bool) or not isinstance(npts, int) or npts < 1:
-            raise InvalidParameterError(f"n_points = {npts!r} must be an integer >= 1")
+        record_every = integer(record_every, "record_every", minimum=1)
+        npts = 2 * (self.max_order + 1) if n_points is None else integer(n_points, "n_points", minimum=1)
         k = np.arange(self.max_order + 1)
         init = np.zeros((k.size, 4), dtype=np.complex128)
         load = np.zeros(0, dtype=np.complex128)
@@ -630,7 +622,7 @@ class RotatingRun:
     radial: FloatArray
     tangential: FloatArray
     hamiltonian: FloatArray
-    final_state: npt.NDArray[np.complex128]
+    final_state: ComplexArray
 
     def radial_at_ground(self, phi: float) -> FloatArray:
         """w seen at the ground-fixed angle φ (rad) over time: the band-limited interpolation of each

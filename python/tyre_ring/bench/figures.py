@@ -14,9 +14,9 @@ from types import ModuleType
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
 from .. import _core
+from .._typing import FloatArray
 from ..model import Tyre
 from ..simulate import Hammer, MovingLoad, TyreBatch, simulate
 from .references import References
@@ -33,8 +33,6 @@ __all__ = [
     "figure_ring",
     "figure_sweep",
 ]
-
-FloatArray = npt.NDArray[np.float64]
 
 
 #: Time step of every figure, s: 20 µs, the preset's default step (well inside its stability limit).

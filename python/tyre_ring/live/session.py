@@ -17,8 +17,9 @@ from dataclasses import dataclass, replace
 from typing import Any, ClassVar, Literal, TypeAlias
 
 import numpy as np
-import numpy.typing as npt
 
+from .._checks import integer, real_number
+from .._typing import FloatArray
 from ..errors import DivergenceError, InvalidParameterError, TyreRingError, UnstableStepError
 from ..modal import critical_speed, modes, resolved_orders, wave_speed_table
 from ..model import Tyre
@@ -28,7 +29,6 @@ from ..stepper import Stepper
 
 __all__ = ["Controls", "LiveSession", "order_amplitudes", "resolved_wave_speeds", "standing_wave"]
 
-FloatArray: TypeAlias = npt.NDArray[np.float64]
 View: TypeAlias = Literal["load", "tyre"]
 LoadMode: TypeAlias = Literal["force", "prescribed"]
 
@@ -78,12 +78,13 @@ class Controls:
         """These controls with ``name`` set to ``value``, checked."""
         if name not in self.LIMITS:
             raise InvalidParameterError(f"unknown parameter {name!r}: choose among {', '.join(self.LIMITS)}")
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        v = real_number(value, name)
+        if not math.isfinite(v):
             raise InvalidParameterError(f"{name} = {value!r} must be a finite number")
         lo, hi = self.LIMITS[name]
-        if not lo <= value <= hi:
+        if not lo <= v <= hi:
             raise InvalidParameterError(f"{name} = {value} is outside [{lo}, {hi}]")
-        return replace(self, **{name: float(value)})
+        return replace(self, **{name: v})
 
     def tyre(self, base: Tyre) -> Tyre:
         """The base tyre with these controls applied."""
@@ -244,17 +245,13 @@ class LiveSession:
             raise InvalidParameterError(f"a command must be an object, got {command!r}")
         action = command.get("action")
         if action == "hit":
-            element = command.get("element")
-            if isinstance(element, bool) or not isinstance(element, int):
-                raise InvalidParameterError(f"hit element must be an integer, got {element!r}")
+            element = integer(command.get("element"), "hit element")
             x, v = self.stepper.state()
             self.stepper.hit(element, CLICK_IMPULSE)
             # the detector times the first rise at the opposite point: only a ring at rest has one
             self.hit_at_rest = not (np.any(x) or np.any(v))
         elif action == "mode":
-            order = command.get("order")
-            if isinstance(order, bool) or not isinstance(order, int):
-                raise InvalidParameterError(f"mode order must be an integer, got {order!r}")
+            order = integer(command.get("order"), "mode order")
             self.stepper.start_mode(order, MODE_AMPLITUDE)
         elif action == "speed":
             self._set_speed(command.get("kmh"))
@@ -271,10 +268,10 @@ class LiveSession:
                 raise InvalidParameterError(f"view must be 'load' or 'tyre', got {view!r}")
             self.view = view
         elif action == "time_scale":
-            scale = command.get("scale")
-            if isinstance(scale, bool) or not isinstance(scale, int | float) or not 1e-4 <= scale <= 1.0:
+            scale = real_number(command.get("scale"), "time scale")
+            if not 1e-4 <= scale <= 1.0:
                 raise InvalidParameterError(f"time scale = {scale!r} must lie in [0.0001, 1]")
-            self.time_scale = float(scale)
+            self.time_scale = scale
         elif action == "param":
             self._set_controls(self.controls.changed(str(command.get("name")), command.get("value")))
         elif action == "reset":
@@ -287,13 +284,14 @@ class LiveSession:
             raise InvalidParameterError(f"unknown action {action!r}")
 
     def _set_speed(self, kmh: object) -> None:
-        if isinstance(kmh, bool) or not isinstance(kmh, int | float) or not 0.0 <= kmh <= 400.0:
+        v = real_number(kmh, "rolling speed in km/h")
+        if not 0.0 <= v <= 400.0:
             raise InvalidParameterError(f"rolling speed = {kmh!r} km/h must lie in [0, 400]")
-        if kmh == 0:
+        if v == 0:
             self.stepper.clear_load()
         else:
-            self._put_load(float(kmh), fresh=self.speed_kmh == 0)
-        self.speed_kmh = float(kmh)
+            self._put_load(v, fresh=self.speed_kmh == 0)
+        self.speed_kmh = v
 
     def _put_load(self, kmh: float, *, fresh: bool) -> None:
         # a new road ramps on; a speed change keeps the road where it is, at full depth
@@ -326,11 +324,12 @@ class LiveSession:
     # ---- the clock and the frame --------------------------------------------------------------
     def advance(self, wall_s: object) -> None:
         """Advance by ``wall_s`` seconds of the page's clock times the time scale."""
-        if isinstance(wall_s, bool) or not isinstance(wall_s, int | float) or not math.isfinite(wall_s):
+        wall = real_number(wall_s, "wall time in s")
+        if not math.isfinite(wall):
             raise InvalidParameterError(f"wall time = {wall_s!r} s must be a finite number")
         with self.lock:
             self.last_seen = time.monotonic()
-            simulated = min(max(float(wall_s), 0.0), MAX_FRAME_WALL_S) * self.time_scale
+            simulated = min(max(wall, 0.0), MAX_FRAME_WALL_S) * self.time_scale
             steps = round(simulated / self.stepper.dt)
             try:
                 self.stepper.step(steps)
