@@ -6,8 +6,8 @@ A sweep is described by a plain mapping (usually a TOML file, see ``examples/pre
     [sweep]
     analysis = "steady_wave"    # "modes", "critical_speed", "hammer" or "steady_wave"
     chunk_size = 2000           # runs per chunk (rounded to whole rows of the first variable)
-    [tyre]
-    preset = "pirelli-175-70-r13"   # or: file = "my-tyre.toml"
+    [tyre]                      # without it: the paper's tyre, tyre_ring.paper.DEFAULT_PRESET
+    preset = "<a name from tr.presets()>"   # or: file = "my-tyre.toml"
     [grid]                      # one dimension per variable, in this order
     pressure_mpa = [0.15, 0.2, 0.25]
     speed_kmh = { start = 100, stop = 300, step = 10 }
