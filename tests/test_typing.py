@@ -16,6 +16,7 @@ from tyre_ring.rotating import RotatingTyre
 PACKAGE = Path(tr.__file__).parent
 ALIASES = {"FloatArray", "ComplexArray"}
 
+
 def _assigned(tree: ast.Module) -> set[str]:
     names = set()
     for node in tree.body:
