@@ -64,6 +64,7 @@ def run_sweep(
         >>> import tempfile
         >>> from pathlib import Path
         >>> grid = {"pressure_mpa": [0.15, 0.25]}
+        >>> from tyre_ring.sweep import parse_config
         >>> spec = parse_config({"sweep": {"analysis": "critical_speed"}, "grid": grid})
         >>> with tempfile.TemporaryDirectory() as folder:
         ...     first = run_sweep(spec, Path(folder) / "map.zarr", progress=False)

@@ -181,6 +181,7 @@ def open_results(path: str | Path) -> Any:
         >>> import tempfile
         >>> from pathlib import Path
         >>> import tyre_ring as tr
+        >>> from tyre_ring.sweep import parse_config, run_sweep
         >>> spec = parse_config({"sweep": {"analysis": "critical_speed"}, "grid": {"pressure_mpa": [0.2]}})
         >>> with tempfile.TemporaryDirectory() as folder:
         ...     _ = run_sweep(spec, Path(folder) / "map.zarr", progress=False)
@@ -342,6 +343,7 @@ def verify_results(path: str | Path) -> StoreCheck:
     Example:
         >>> import tempfile
         >>> from pathlib import Path
+        >>> from tyre_ring.sweep import parse_config, run_sweep
         >>> spec = parse_config({"sweep": {"analysis": "critical_speed"}, "grid": {"pressure_mpa": [0.2]}})
         >>> with tempfile.TemporaryDirectory() as folder:
         ...     _ = run_sweep(spec, Path(folder) / "map.zarr", progress=False)
