@@ -25,9 +25,8 @@ CONTINUUM: dict[str, Any] = {
 }
 
 # Modules that still write a bool guard by hand; each leaves this list when it moves to _checks.
-# _display.py formats a bool as yes/no, which is not a refusal. identify/inplane_fit.py came with its
-# own guards of max_order and centrifugal_tension_share (_checks.integer and real_number would do).
-NOT_YET = {"_display.py", "identify/inplane_fit.py"}
+# _display.py formats a bool as yes/no, which is not a refusal.
+NOT_YET = {"_display.py"}
 
 
 def test_every_check_takes_the_value_then_its_name() -> None:

@@ -8,7 +8,8 @@ own code), 130 on Ctrl-C; a closed pipe (``tyre-ring modes | head -1``) ends qui
 
 Each command is a ``cmd_*`` function (its docstring is the description of its ``--help``) and a small
 ``_add_*`` function that adds its sub-parser; what the commands share (exit statuses, flags, output
-files, printing) is in :mod:`tyre_ring._cli_base`, the sweep command in :mod:`tyre_ring.cli_sweep`,
+files, printing) is in :mod:`tyre_ring._cli_base`, the sweep command in :mod:`tyre_ring.cli_sweep`, the
+identify command in :mod:`tyre_ring.cli_identify`,
 the analysis of ``analyze`` and its text in :mod:`tyre_ring.cli_analyze`.
 """
 
@@ -21,9 +22,9 @@ import sys
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-from . import __version__, cli_sweep
+from . import __version__, cli_identify, cli_sweep
 from ._cli_base import (
     ANIMATION_SUFFIXES,
     EXIT_FAILED,
@@ -39,7 +40,6 @@ from ._cli_base import (
     add_json,
     add_output,
     add_tyre,
-    float_list,
     int_list,
     load_tyre,
     note,
@@ -50,17 +50,13 @@ from ._cli_base import (
     visual_modules,
     wrote,
 )
-from .errors import IdentificationError, InvalidParameterError, TyreRingError, UnstableStepError
-from .identify import identify
+from .errors import InvalidParameterError, TyreRingError, UnstableStepError
 from .io import read_records
 from .modal import critical_speed, modes, wave_speed_table
 from .model import Tyre, presets
 from .paper import DEFAULT_PRESET
 from .rolling import SteadyWave, steady_wave
 from .simulate import Hammer, MovingLoad, Run, simulate
-
-if TYPE_CHECKING:
-    from .identify.inplane_records import InPlaneIdentification
 
 EPILOG = """\
 output:
@@ -224,173 +220,6 @@ def cmd_demo(args: argparse.Namespace) -> int:
     )
     note(f"wrote {len(report.files)} files in {report.seconds:.1f} s")
     print(f"report: {report.html.resolve()}")
-    return 0
-
-
-def cmd_identify(args: argparse.Namespace) -> int:
-    if args.records and args.freqs_hz:
-        raise UsageError("give either --records FILE ... or --freqs-hz ..., not both")
-    if args.records:
-        return _identify_records(args)
-    if not args.freqs_hz:
-        raise UsageError(
-            "identify needs --records FILE [FILE ...] (hammer-test files) or --freqs-hz F1,F2,... (peaks)"
-        )
-    if args.plot is not None:
-        raise UsageError("--plot draws the FRF fit of --records; it has nothing to draw for --freqs-hz")
-    if args.modes_out is not None:
-        raise UsageError("--modes-out writes the modes of --records; --freqs-hz gives frequencies only")
-    fit = identify(
-        float_list(args.freqs_hz, "--freqs-hz"),
-        diameter=args.diameter_m,
-        n_elements=args.n_elements,
-        delay=None if args.delay_ms is None else 1e-3 * args.delay_ms,
-        orders=int_list(args.orders, "--orders") if args.orders else None,
-        mass=args.mass_kg,
-    )
-    if args.save:
-        fit.tyre.replace(name="identified").save(args.save)
-    if args.json:
-        print_json({"ok": True, **fit.to_json()})
-        if args.save:
-            wrote(args.save, "the tyre", to_stderr=True)
-        return 0
-    measured = (
-        sorted(float_list(args.freqs_hz, "--freqs-hz"))
-        if not args.orders
-        else float_list(args.freqs_hz, "--freqs-hz")
-    )
-    print_table(
-        ["order", "measured Hz", "model Hz", "residual Hz"],
-        [[n, f, f + r, r] for n, f, r in zip(fit.orders, measured, fit.residual_hz, strict=True)],
-        ["d", ".1f", ".1f", ".2f"],
-        widths=[5, 11, 9, 11],
-    )
-    print(f"S_f/m = {fit.s_f_per_mass:.6g} 1/s², S_n/m = {fit.s_n_per_mass:.6g} 1/s²")
-    print(f"critical speed: {fit.critical_speed_kmh:.1f} km/h")
-    if not math.isnan(fit.half_delay):
-        print(f"simulated half delay: {1e3 * fit.half_delay:.2f} ms")
-    for c in fit.alternatives:
-        print(
-            f"  alternative orders {list(c.orders)}: rms {c.rms_residual_hz:.2f} Hz, "
-            f"critical speed {c.critical_speed_kmh:.0f} km/h"
-        )
-    print(fit.message)
-    if args.save:
-        wrote(args.save, "the tyre", to_stderr=False)
-    return 0
-
-
-def _identify_records(args: argparse.Namespace) -> int:
-    for flag in ("delay_ms", "orders", "mass_kg"):
-        if getattr(args, flag) is not None:
-            name = "--" + flag.replace("_", "-")
-            raise UsageError(
-                f"{name} applies to --freqs-hz: with --records the delay, orders and mass come from the files"
-            )
-    # here: the other commands start without scipy
-    from .identify.inplane_records import InPlaneIdentification
-    from .identify.records import identify_records
-    from .io import write_modes
-
-    plot_path = output_file(args.plot, PLOT_SUFFIXES, "--plot")
-    modes_path = output_file(args.modes_out, (".uff", ".unv"), "--modes-out")
-    recs = [read_records(path) for path in args.records]
-    try:
-        fit = identify_records(
-            recs,
-            diameter=args.diameter_m,
-            n_elements=args.n_elements,
-            hit_element=args.hit_element,
-            sensor_elements=int_list(args.sensor_elements, "--sensor-elements")
-            if args.sensor_elements
-            else None,
-            hit_angle_deg=args.hit_angle_deg,
-            sensor_angles_deg=float_list(args.sensor_angles_deg, "--sensor-angles-deg")
-            if args.sensor_angles_deg
-            else None,
-            bending={"auto": None, "yes": True, "no": False}[args.bending],
-            fmax_hz=args.fmax_hz,
-            model=args.model,
-        )
-    except IdentificationError as exc:
-        if not args.json:
-            raise
-        # a failure is an answer too: the same facts as JSON on stdout, exit 1
-        print_json({"ok": False, "message": str(exc), "reason": exc.reason, "evidence": exc.evidence})
-        return EXIT_FAILED
-    if isinstance(fit, InPlaneIdentification):
-        if modes_path is not None:
-            note(
-                "tyre-ring identify: --modes-out writes the radial ring's LSFD modes; the in-plane model "
-                f"has none of its own yet: {modes_path} not written"
-            )
-        return _print_inplane(fit, args, plot_path)
-    if args.save:
-        fit.tyre.save(args.save)
-    if modes_path is not None:
-        write_modes(modes_path, fit.identified_modes())
-    if plot_path is not None:
-        from .plot import identified_frfs
-
-        identified_frfs(fit).savefig(plot_path, dpi=120)
-    if args.json:
-        print_json({"ok": True, **fit.to_json()})
-        for path, what in ((args.save, "the tyre"), (modes_path, "the modes"), (plot_path, "the plot")):
-            if path is not None:
-                wrote(path, what, to_stderr=True)
-        return 0
-    print_table(
-        ["order", "measured Hz", "model Hz", "zeta %", "MAC"],
-        [[m.order, m.frequency_hz, m.model_frequency_hz, 100 * m.damping_ratio, m.mac] for m in fit.modes],
-        ["d", ".2f", ".2f", ".2f", ".2f"],
-        widths=[5, 11, 9, 6, 5],
-    )
-    err = fit.standard_errors
-    print(
-        f"S_f/m = {fit.s_f_per_mass:.6g} ± {err.get('s_f_per_mass', math.nan):.2g} 1/s², "
-        f"S_n/m = {fit.s_n_per_mass:.6g} ± {err.get('s_n_per_mass', math.nan):.2g} 1/s², "
-        f"S_b/m = {fit.s_b_per_mass:.4g} 1/s², m = {fit.tyre.uniform_value('mass'):.4g} kg"
-    )
-    print(
-        f"critical speed: {fit.critical_speed_kmh:.1f} ± {err.get('critical_speed_kmh', math.nan):.2g} km/h"
-    )
-    for c in fit.alternatives:
-        print(f"  alternative orders {list(c.orders)}: critical speed {c.critical_speed_kmh:.0f} km/h")
-    print(fit.message)
-    for path, what in ((args.save, "the tyre"), (modes_path, "the modes"), (plot_path, "the plot")):
-        if path is not None:
-            wrote(path, what, to_stderr=False)
-    return 0
-
-
-def _print_inplane(fit: InPlaneIdentification, args: argparse.Namespace, plot_path: Path | None) -> int:
-    """The in-plane ring's answer: its radial branch, the critical speed, the ring's parameters."""
-    if args.save:
-        fit.save(args.save)
-    if plot_path is not None:
-        note(
-            "tyre-ring identify: no --plot for the in-plane model (the figure draws the radial ring's "
-            f"fit): {plot_path} not written"
-        )
-    if args.json:
-        print_json({"ok": True, **fit.to_json()})
-        if args.save:
-            wrote(args.save, "the in-plane ring ([rotating_tyre] of RotatingTyre)", to_stderr=True)
-        return 0
-    print_table(
-        ["order", "radial branch Hz", "wave speed km/h"],
-        [
-            [n, f, 3.6 * 2 * math.pi * f * fit.ring.radius / n if n else math.nan]
-            for n, f in zip(fit.orders, fit.radial_branch_hz, strict=True)
-        ],
-        ["d", ".2f", ".1f"],
-        widths=[5, 16, 15],
-    )
-    print(repr(fit))
-    print(fit.message)
-    if args.save:
-        wrote(args.save, "the in-plane ring ([rotating_tyre] of RotatingTyre)", to_stderr=False)
     return 0
 
 
@@ -576,75 +405,6 @@ def _add_hammer(sub: Subparsers) -> None:
     add_output(p, "--animate", "also animate the hit to PATH (.gif, or .mp4 with ffmpeg): 4 s at 25 frames/s")
 
 
-def _add_identify(sub: Subparsers) -> None:
-    p = subcommand(
-        sub,
-        "identify",
-        cmd_identify,
-        help="identify the tyre: from hammer-test files (--records, the FRF fit) or from measured "
-        "eigenfrequencies (--freqs-hz, and the hammer delay); rank order assignments",
-    )
-    p.add_argument("--freqs-hz", default=None, help="measured eigenfrequencies, e.g. 82,114,136,160")
-    p.add_argument(
-        "--records", nargs="+", type=Path, default=None, metavar="FILE",
-        help="hammer-test files of one tyre: time records (UFF 58/58b, CSV, NPZ: force and "
-        "accelerometers) or an analyser's FRF export (UFF 58 function type 4, with coherence where "
-        "present); fit the ring's FRF to them (several files, e.g. with the sensors moved, enter one fit)",
-    )  # fmt: skip
-    p.add_argument(
-        "--hit-element", type=int, default=None,
-        help="with --records: the element hit, where the files do not say (force record's node or name)",
-    )  # fmt: skip
-    p.add_argument(
-        "--sensor-elements", default=None,
-        help="with --records: the element of each response channel in file order (e.g. 0,9,18,36), where "
-        "the files do not say ('element <i>' names or UFF response nodes)",
-    )  # fmt: skip
-    p.add_argument(
-        "--bending", choices=("auto", "yes", "no"), default="auto",
-        help="with --records: fit S_b (yes), not (no), or when the data support it (auto, an F-test)",
-    )  # fmt: skip
-    p.add_argument(
-        "--model", choices=("radial", "in-plane", "auto"), default="auto",
-        help="with --records: the paper's radial ring, the in-plane flexible ring (tangential motion, "
-        "membrane, bending), or auto: both, the one the evidence (BIC) favours (default: %(default)s)",
-    )  # fmt: skip
-    p.add_argument(
-        "--hit-angle-deg", type=float, default=None,
-        help="with --records: the hit's angle round the ring, degrees, instead of --hit-element",
-    )  # fmt: skip
-    p.add_argument(
-        "--sensor-angles-deg", default=None,
-        help="with --records: each response channel's angle round the ring in file order, degrees "
-        "(e.g. 0,37.5,101,180: anywhere, not rounded to elements), instead of --sensor-elements; "
-        "without either, a UFF file's node geometry (dataset 15/2411) gives them",
-    )  # fmt: skip
-    p.add_argument(
-        "--fmax-hz", type=float, default=None,
-        help="with --records: the highest the fitted band may reach, Hz (the band itself is where the "
-        "ring explains the data)",
-    )  # fmt: skip
-    add_output(
-        p,
-        "--plot",
-        "with --records: draw the measured FRFs against the fitted model's and the measured mode "
-        "shapes to PATH (.png, .pdf, .svg)",
-    )
-    add_output(
-        p,
-        "--modes-out",
-        "with --records: write the identified modes (frequency, damping ratio, complex shape at the "
-        "sensors' UFF nodes, else their elements) to PATH as UFF dataset 55 (.uff or .unv)",
-    )
-    p.add_argument("--delay-ms", type=float, default=None, help="measured hit-to-opposite delay, ms")
-    p.add_argument("--orders", default=None, help="the order of each frequency, if known (e.g. 1,3,4,5)")
-    p.add_argument("--diameter-m", type=float, default=0.6, help="tyre diameter, m (default: %(default)s)")
-    p.add_argument("--n-elements", type=int, default=72, help="elements of the model (default: %(default)s)")
-    p.add_argument("--mass-kg", type=float, default=None, help="element mass, kg (default: 3.6 kg / N)")
-    add_json(p)
-    p.add_argument("--save", type=Path, default=None, help="write the identified tyre to a .toml/.json file")
-
-
 def _add_analyze(sub: Subparsers) -> None:
     p = subcommand(
         sub,
@@ -763,7 +523,7 @@ def parser() -> argparse.ArgumentParser:
     _add_demo(sub)
     _add_modes(sub)
     _add_hammer(sub)
-    _add_identify(sub)
+    cli_identify.add_parser(sub)
     _add_analyze(sub)
     _add_roll(sub)
     cli_sweep.add_parser(sub)

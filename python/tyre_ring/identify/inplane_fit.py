@@ -25,6 +25,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.optimize import least_squares, nnls
 
+from .._checks import integer, real_number
 from .._typing import ComplexArray, FloatArray
 from ..dispersion import FrfQuantity
 from ..errors import InvalidParameterError
@@ -515,17 +516,9 @@ def fit_inplane(
     d = float(diameter)
     if not (math.isfinite(d) and d > 0):
         raise InvalidParameterError(f"diameter = {diameter!r} must be positive and finite")
-    if (
-        isinstance(max_order, bool)
-        or not isinstance(max_order, int | np.integer)
-        or not 2 <= max_order <= 4096
-    ):
-        raise InvalidParameterError(f"max_order = {max_order!r} must be an integer in 2..4096")
-    max_order = int(max_order)
+    max_order = integer(max_order, "max_order", minimum=2, maximum=4096)
     share = centrifugal_tension_share
-    if share is not None and (
-        isinstance(share, bool) or not isinstance(share, int | float) or not 0 <= share <= 1
-    ):
+    if share is not None and not 0 <= real_number(share, "centrifugal_tension_share") <= 1:
         raise InvalidParameterError(f"centrifugal_tension_share = {share!r} must be None or in [0, 1]")
     radius = 0.5 * d
     power = _POWER[quantity]
