@@ -110,3 +110,15 @@ def append_geometry(path: Path, nodes: Sequence[int], angles_deg: Sequence[float
     lines.append("    -1")
     with path.open("a", encoding="ascii") as fh:
         fh.write("\n".join(lines) + "\n")
+
+
+def noise_export(rng: np.random.Generator, n_bins: int = 801, df_hz: float = 2.0) -> tr.io.Records:
+    """An "FRF export" of pure complex Gaussian noise at sensors 0, 9, 18, 36 (hit at 0): no tyre in it."""
+    f = np.arange(n_bins) * df_hz
+    noise = rng.normal(size=(4, f.size)) + 1j * rng.normal(size=(4, f.size))
+    recs = [
+        tr.io.Record(f"acc {k}", f, noise[j], kind="frf", unit="(m/s^2)/N", abscissa_unit="Hz", node=k,
+                     reference="hammer", reference_node=0)
+        for j, k in enumerate((0, 9, 18, 36))
+    ]  # fmt: skip
+    return tr.io.Records(recs)

@@ -143,16 +143,8 @@ def test_a_mobility_export_in_g_units_reads_the_same(preset_export: Path) -> Non
 
 
 def test_pure_noise_is_no_tyre(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    rng = np.random.default_rng(3)
-    f = np.arange(801) * 2.0
-    noise = rng.normal(size=(4, f.size)) + 1j * rng.normal(size=(4, f.size))
-    recs = [
-        Record(f"acc {k}", f, noise[j], kind="frf", unit="(m/s^2)/N", abscissa_unit="Hz", node=k,
-               reference="hammer", reference_node=0)
-        for j, k in enumerate((0, 9, 18, 36))
-    ]  # fmt: skip
     path = tmp_path / "noise.uff"
-    write_records(path, Records(recs))
+    write_records(path, inplane_cases.noise_export(np.random.default_rng(3)))
     code, out = identify_cli(capsys, "--records", str(path), "--diameter-m", "0.6")
     assert code == 1
     assert out["ok"] is False and "critical_speed_kmh" not in out
