@@ -151,6 +151,23 @@ def test_pure_noise_is_no_tyre(capsys: pytest.CaptureFixture[str], tmp_path: Pat
     assert out["message"] and out["reason"]
 
 
+def test_pure_noise_time_records_with_a_real_hit_are_no_tyre() -> None:
+    rng = np.random.default_rng(7)
+    fs, n = 8192.0, 4096
+    t = (np.arange(n) - 82) / fs
+    force = tr.measure.hammer_force(np.maximum(t, 0.0), 1e-2, 3e-4) * (t >= 0)
+    recs = Records(
+        [
+            Record(f"acc {j}", t, rng.normal(size=n), unit="m/s^2", node=e)
+            for j, e in enumerate((0, 9, 18, 36))
+        ]
+        + [Record("hammer force", t, force, unit="N", node=0)]
+    )
+    for model in ("auto", "in-plane", "radial"):
+        with pytest.raises(tr.IdentificationError):
+            tr.identify_records(recs, diameter=0.6, model=model)  # type: ignore[call-overload]
+
+
 def test_a_tyre_the_radial_ring_cannot_explain_is_refused(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:

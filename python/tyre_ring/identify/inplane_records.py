@@ -27,7 +27,7 @@ import numpy as np
 
 from .._display import Field, fields_text
 from .._typing import FloatArray
-from ..errors import IdentificationError
+from ..errors import IdentificationError, InvalidParameterError
 from ..inplane import point_frf, radial_branch_hz
 from ..rotating import RotatingTyre
 from .inplane_fit import PARAMETER_NAMES, InPlaneFit, _ring_of, fit_inplane
@@ -36,8 +36,14 @@ from .prepare import _Hit, bin_sigma
 #: The in-plane fit holds when its relative residual is at most this (the true ring leaves 0.06-0.12 of
 #: an export with 0.3 % noise; wrong order assignments 0.27-0.9) ...
 MAX_INPLANE_RESIDUAL = 0.25
-#: ... or at most this many times what the records' noise alone leaves (a single noisy hit)
+#: ... or at most this many times what the records' noise alone leaves (a single noisy hit) ...
 NOISE_RESIDUAL_FACTOR = 1.5
+#: ... but never more than this
+MAX_NOISY_RESIDUAL = 0.45
+#: FRFs whose noise alone leaves this share of them in the band are mostly noise: no fit holds there
+MAX_NOISE_SHARE = 0.5
+#: The fit's band ends above the peak of this order; when no fit holds, the others are tried in turn.
+RETRY_TOP_ORDERS = (12, 8, 16)
 #: The orders whose wave speeds give the critical speed (the stationary picture's, as the paper's).
 CRITICAL_ORDERS = tuple(range(1, 10))
 #: The relative step of the finite differences that carry the standard errors to the critical speed.
@@ -249,9 +255,14 @@ def _judge(
     if not fit.success:
         problems.append("the fit did not converge")
     noise = _noise_share(hits, fit.band_hz)
-    limit = max(MAX_INPLANE_RESIDUAL, NOISE_RESIDUAL_FACTOR * noise)
+    limit = max(MAX_INPLANE_RESIDUAL, min(NOISE_RESIDUAL_FACTOR * noise, MAX_NOISY_RESIDUAL))
     evidence["noise_share"] = noise
-    if fit.rms_relative_residual > limit:
+    if noise > MAX_NOISE_SHARE:
+        problems.append(
+            f"the FRFs in its band are mostly noise (the records' noise alone leaves {100 * noise:.0f} % "
+            "of them)"
+        )
+    elif fit.rms_relative_residual > limit:
         problems.append(
             f"its residual is {100 * fit.rms_relative_residual:.0f} % of the FRFs (at most "
             f"{100 * limit:.0f} % for a fit that holds; the noise alone leaves {100 * noise:.0f} %)"
@@ -316,21 +327,32 @@ def _identify_inplane(
     usable = f <= top_hz  # the fit's own band stops at the order-12 peak unless fmax_hz asks for more
     where = hits[0].source
     # its own weights first (reweighted by the residual: the coherence's can starve its start of the
-    # peaks), then the records' noise where that is known, when the first does not hold
+    # peaks), then the records' noise where that is known, then other bands, until one holds
     sigma = _channel_sigma(hits, usable)
+    attempts: list[tuple[np.ndarray | None, int]] = [(None, top) for top in RETRY_TOP_ORDERS[:1]]
+    if sigma is not None:
+        attempts.append((1.0 / sigma, RETRY_TOP_ORDERS[0]))
+    attempts += [(None, top) for top in RETRY_TOP_ORDERS[1:]]
     tried: list[tuple[InPlaneFit, list[str], float, float, dict[str, object]]] = []
-    for weights in (None, None if sigma is None else 1.0 / sigma):
-        if tried and weights is None:
-            break
-        fit = fit_inplane(
-            f[usable],
-            h1[usable],
-            angles,
-            diameter,
-            hits[0].quantity,
-            weights=weights,
-            fmax_hz=None if fmax_hz is None else min(top_hz, fmax_hz),
-        )
+    for weights, top_order in attempts:
+        try:
+            fit = fit_inplane(
+                f[usable],
+                h1[usable],
+                angles,
+                diameter,
+                hits[0].quantity,
+                weights=weights,
+                fmax_hz=None if fmax_hz is None else min(top_hz, fmax_hz),
+                top_order=top_order,
+            )
+        except InvalidParameterError as exc:
+            # the arrays are checked already: what is left is the data's (no peaks to start from)
+            raise IdentificationError(
+                f"{where}: the in-plane ring cannot start: {exc}",
+                reason="no radial-branch peaks to start the in-plane fit",
+                evidence={"model": "in-plane"},
+            ) from exc
         tried.append((fit, *_judge(fit, hits, diameter)))
         if not tried[-1][1]:
             break
