@@ -16,8 +16,21 @@ from ..errors import InvalidParameterError
 __all__ = ["CHECKOUT_REFERENCES", "REFERENCES_HOW", "References", "find_references"]
 
 
-#: Where a source checkout keeps the references: ``benches/`` beside ``python/tyre_ring``.
-CHECKOUT_REFERENCES = Path(__file__).resolve().parents[3] / "benches"
+def _checkout_references(name: str) -> Path:
+    """The folder ``name`` of the source checkout the package runs from (beside ``python/tyre_ring``) or,
+    for a wheel installed into a checkout's venv (as the test suite runs), of the checkout in the current
+    directory; the first of them that holds the references."""
+    beside = Path(__file__).resolve().parents[3] / name
+    here = Path.cwd() / name
+    for folder in (beside, here):
+        if (folder / "references.py").is_file() and (folder.parent / "pyproject.toml").is_file():
+            return folder
+    return beside
+
+
+#: Where a source checkout keeps the references: ``benches/`` beside ``python/tyre_ring``, or in the
+#: checkout of the current directory when the package is an installed wheel.
+CHECKOUT_REFERENCES = _checkout_references("benches")
 
 
 #: How to get the references from an installed wheel (they ship in the sdist).
@@ -49,7 +62,7 @@ _LOADED: dict[Path, ModuleType] = {}
 
 def find_references(directory: Path | None = None) -> References:
     """The references in ``directory`` (a ``benches/`` folder) or, when None, in the source checkout
-    beside the package; none (with the reason and :data:`REFERENCES_HOW`) outside a checkout.
+    (:data:`CHECKOUT_REFERENCES`); none (with the reason and :data:`REFERENCES_HOW`) outside a checkout.
 
     A ``directory`` given without them is an error: the caller asked for them there.
 
