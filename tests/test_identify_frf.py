@@ -214,7 +214,10 @@ def test_the_in_plane_ring_by_default_and_on_demand(
     )  # fmt: skip
     assert code == 0 and forced["model"] == "in-plane"
     assert np.all(_radial_branch_errors(forced, range(1, 10)) < 0.02)
-    import tomllib
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # CPython 3.10
+        import tomli as tomllib  # type: ignore[no-redef]
 
     back = tr.RotatingTyre(**tomllib.loads(save.read_text())["rotating_tyre"])
     assert tr.inplane.radial_branch_hz(back, [4])[0] == pytest.approx(forced["radial_branch_hz"][4], rel=1e-9)  # type: ignore[index]
