@@ -113,9 +113,7 @@ class RecordsIdentification(Identification):
         bending_p_value: the F-test p-value of adding S_b (NaN if bending was not tried).
         band_hz: the fitted band (bottom, top), Hz: where the ring explains the data.
         left_out_hz: the measured peaks outside it.
-        critical_speed_model_form: (lowest, highest) critical speed, m/s, over the bands the ring
-            explained as the band grew (:mod:`tyre_ring.identify.band`): the answer's spread from the
-            model's form, apart from its noise (``standard_errors["critical_speed_kmh"]``).
+        critical_speed_model_form: (lowest, highest) critical speed over the admissible bands and models, m/s.
         suggested_elements: sensor elements (from the hit) that would tell the aliased orders apart.
 
     Example (a small ring, a noiseless virtual hit):
