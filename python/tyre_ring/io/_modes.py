@@ -116,30 +116,33 @@ def write_modes(path: PathLike, modes: Sequence[Mode]) -> None:
         if not isinstance(m, Mode):
             raise InvalidParameterError(f"{p}: item {k} is a {type(m).__name__}, not a tyre_ring.io.Mode")
         zero = np.zeros(len(m.nodes), dtype=np.complex128)
+        # the dataset as pyuff.prepare_55 builds it; not through it: up to pyuff 2.5 its type check
+        # of r1 fails on a complex array
         sets.append(
-            pyuff.prepare_55(
-                id1=_line(m.name, "the mode's name", p),
-                id2=f"{_MARK}: radial shape in X of each node's displacement system",
-                id3="NONE",
-                id4="NONE" if m.order is None else f"{_MARK} order={m.order}",
-                id5=f"mode {k + 1}, frequency {m.frequency_hz:.5E} Hz",
-                model_type=1,
-                analysis_type=2,
-                data_ch=2,
-                spec_data_type=8,
-                data_type=5,
-                n_data_per_node=3,
-                r1=np.array(m.shape),
-                r2=zero,
-                r3=zero,
-                node_nums=np.asarray(m.nodes, dtype=int),
-                load_case=1,
-                mode_n=k + 1,
-                freq=float(m.frequency_hz),
-                modal_m=0.0,
-                modal_damp_vis=float(m.damping_ratio),
-                modal_damp_his=0.0,
-            )
+            {
+                "type": 55,
+                "id1": _line(m.name, "the mode's name", p),
+                "id2": f"{_MARK}: radial shape in X of each node's displacement system",
+                "id3": "NONE",
+                "id4": "NONE" if m.order is None else f"{_MARK} order={m.order}",
+                "id5": f"mode {k + 1}, frequency {m.frequency_hz:.5E} Hz",
+                "model_type": 1,
+                "analysis_type": 2,
+                "data_ch": 2,
+                "spec_data_type": 8,
+                "data_type": 5,
+                "n_data_per_node": 3,
+                "r1": np.array(m.shape),
+                "r2": zero,
+                "r3": zero,
+                "node_nums": np.asarray(m.nodes, dtype=int),
+                "load_case": 1,
+                "mode_n": k + 1,
+                "freq": float(m.frequency_hz),
+                "modal_m": 0.0,
+                "modal_damp_vis": float(m.damping_ratio),
+                "modal_damp_his": 0.0,
+            }
         )
     try:
         with tempfile.TemporaryDirectory(prefix="tyre-ring-uff-") as tmp:

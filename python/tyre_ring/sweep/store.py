@@ -280,6 +280,43 @@ def _read(ds: Any, name: str, index: dict[str, slice]) -> np.ndarray | str:
         return f"{name} cannot be read ({type(exc).__name__}: {' '.join(str(exc).split())[:120]})"
 
 
+_METADATA = {".zarray", ".zattrs", ".zgroup", ".zmetadata", "zarr.json"}
+
+
+def _stored_chunks(out: Path, name: str) -> set[int] | None:
+    """The first chunk indices of the chunk files of variable ``name`` on disk (Zarr 2 writes
+    ``<name>/3.0``, Zarr 3 ``<name>/c/3/0``), or None where the layout is not one of those. A deleted
+    chunk reads back as the fill value, which a checksum of an all-fill chunk cannot tell apart."""
+    folder = out / name
+    if not folder.is_dir():
+        return None
+    found: set[int] = set()
+    for f in folder.rglob("*"):
+        if not f.is_file() or f.name in _METADATA:
+            continue
+        parts = f.relative_to(folder).parts
+        key = parts[1] if parts[0] == "c" and len(parts) > 1 else parts[0].split(".")[0]
+        if not key.isdigit():
+            return None
+        found.add(int(key))
+    return found
+
+
+def _chunk_file_missing(out: Path, ds: Any, name: str, c: int, rows: int, first: str | None) -> bool:
+    """Variable ``name``'s chunk of sweep chunk ``c`` is not on disk (when its layout tells)."""
+    var = ds[name]
+    along = var.dims[0] if var.dims else None
+    size = (var.encoding.get("chunks") or (None,))[0]
+    if along == "chunk" and size == 1:
+        index = c
+    elif along is not None and along == first and size == rows:
+        index = c
+    else:
+        return False
+    stored = _stored_chunks(out, name)
+    return stored is not None and index not in stored
+
+
 def _check(out: Path, ds: Any, grid: Mapping[str, Any], rows: int) -> StoreCheck:
     """Read back every chunk of the open store ``ds`` against its checksum and its coordinates
     against ``grid`` (the configuration's)."""
@@ -320,10 +357,15 @@ def _check(out: Path, ds: Any, grid: Mapping[str, Any], rows: int) -> StoreCheck
         if isinstance(row, str):
             damaged[c] = row
             continue
+        if _chunk_file_missing(out, ds, CHECKSUM, c, rows, first):
+            damaged[c] = f"{CHECKSUM} of this chunk is missing on disk"
+            continue
         problems = []
         for i, name in enumerate(outputs):
             values = _read(ds, name, region)
-            if isinstance(values, str):
+            if _chunk_file_missing(out, ds, name, c, rows, first):
+                problems.append(f"{name} is missing on disk")
+            elif isinstance(values, str):
                 problems.append(values)
             elif int(row[0, i]) == 0:
                 problems.append(f"{name} has no checksum recorded")
