@@ -75,15 +75,16 @@ def test_other_programs_modes_are_read(tmp_path: Path) -> None:
     shape = np.array([0.5, -1.0, 0.25])
     zero = np.zeros(3)
     common = {"model_type": 1, "data_ch": 2, "spec_data_type": 8, "node_nums": np.array([4, 5, 6])}
-    normal = pyuff.prepare_55(
-        analysis_type=2, r1=zero, r2=zero, r3=shape, load_case=1, mode_n=1, freq=42.0,
+    # the datasets as pyuff.prepare_55 builds them (up to pyuff 2.5 it refuses a complex shape)
+    normal = dict(
+        type=55, analysis_type=2, r1=zero, r2=zero, r3=shape, load_case=1, mode_n=1, freq=42.0,
         modal_m=0.0, modal_damp_vis=0.03, modal_damp_his=0.0, id1="first bending", **common,
     )  # fmt: skip
     zeta, f = 0.02, 100.0
     w = 2 * np.pi * f
     eig = complex(-zeta * w, w * np.sqrt(1 - zeta**2))
-    complex_mode = pyuff.prepare_55(
-        analysis_type=3, r1=shape + 0j, r2=zero + 0j, r3=zero + 0j, load_case=1, mode_n=2, eig=eig,
+    complex_mode = dict(
+        type=55, analysis_type=3, r1=shape + 0j, r2=zero + 0j, r3=zero + 0j, load_case=1, mode_n=2, eig=eig,
         **common,
     )  # fmt: skip
     path = tmp_path / "test-lab.uff"

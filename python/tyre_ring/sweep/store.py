@@ -339,8 +339,12 @@ def _check(out: Path, ds: Any, grid: Mapping[str, Any], rows: int) -> StoreCheck
     for c in range(n_chunks):
         at = {"chunk": slice(c, c + 1)}
         flag = _read(ds, "chunk_done", at) if isinstance(flags, str) else flags[c : c + 1]
-        if isinstance(flag, str) or not bool(flag[0]):
-            continue  # not done (or its flag is unreadable): computed when the sweep runs
+        if (
+            isinstance(flag, str)
+            or not bool(flag[0])
+            or _chunk_file_missing(out, ds, "chunk_done", c, rows, first)
+        ):
+            continue  # not done (or its flag is unreadable or gone): computed when the sweep runs
         region = {first: slice(c * rows, min((c + 1) * rows, len(grid[first])))} if first else {}
         reasons = list(whole.values())
         if first is not None:
