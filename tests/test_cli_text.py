@@ -114,7 +114,16 @@ def test_rotating_modes_text_is_the_json(orders: list[int], speed_kmh: float) ->
     for k, cells in enumerate(rows):
         keys = ("forward_hz", "backward_hz", "ground_forward_hz", "ground_backward_hz")
         assert cells[1:] == [f"{data[key][k]:.1f}" for key in keys]
-    assert text.splitlines()[-1].endswith(f"{data['critical_speed_kmh']:.1f} km/h")
+    share, still = text.splitlines()[-2:]
+    assert share.split()[-3:] == [
+        f"{data['centrifugal_tension_share']:.3f}",
+        f"{data['critical_speed_kmh']:.1f}",
+        f"{data['paper_critical_speed_kmh']:.1f}",
+    ]
+    assert still.split()[-2:] == [
+        f"{data['stationary_critical_speed_kmh']:.1f}",
+        f"{data['stationary_paper_critical_speed_kmh']:.1f}",
+    ]
 
 
 # ---- hammer -------------------------------------------------------------------------------------

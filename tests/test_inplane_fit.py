@@ -98,7 +98,8 @@ def test_weights_quantity_and_share() -> None:
         centrifugal_tension_share=None,
     )  # fmt: skip
     np.testing.assert_allclose(fit.radial_branch_hz[1:], inplane.radial_branch_hz(truth, ORDERS), rtol=1e-3)
-    assert fit.ring.centrifugal_tension_share is None and fit.ring.centrifugal_share > 0.9
+    assert fit.ring.centrifugal_tension_share is None  # RotatingTyre's default share: 0.2 × the static one
+    assert fit.ring.centrifugal_share == pytest.approx(0.2 * fit.ring.static_centrifugal_share)
     assert fit.rms_relative_residual < 1e-3 and not fit.at_bound
     with pytest.raises(InvalidParameterError, match="centrifugal_tension_share"):
         fit_inplane(f, h, angles, truth.diameter, "receptance", centrifugal_tension_share=2.0)

@@ -9,12 +9,15 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, seed, settings
+from hypothesis import strategies as st
 
 import tyre_ring as tr
 from tyre_ring.cli import main
-from tyre_ring.rotating import comparison_table
+from tyre_ring.rotating import DEFAULT_BELT_MASS_FRACTION, comparison_table
 
 PRESET = tr.Tyre.preset("pirelli-175-70-r13")
+PROPERTY = settings(max_examples=12, deadline=None)
 
 
 @pytest.fixture(scope="module")
@@ -178,8 +181,105 @@ def test_steady_wave_above_the_critical_speed() -> None:
     wave = ring.steady_wave(250 / 3.6)
     assert wave.standing_wave
     assert 2 <= wave.dominant_order <= 9
-    consistent = tr.RotatingTyre()
-    assert not consistent.steady_wave(250 / 3.6).standing_wave
+    # the default tyre (belt mass fraction 0.2, critical at 208 km/h) stands at 250 km/h, not at 150
+    default = tr.RotatingTyre()
+    assert default.steady_wave(250 / 3.6).standing_wave
+    assert not default.steady_wave(150 / 3.6).standing_wave
+    # with the whole moving mass on the belt (the static share) nothing stands at road speeds
+    belt_only = tr.RotatingTyre(belt_mass_fraction=1.0)
+    assert belt_only.critical_speed() * 3.6 > 1700
+    assert not belt_only.steady_wave(300 / 3.6).standing_wave
+
+
+# ---- the centrifugal share as a tyre's parameter (docs/rotating.md, "The centrifugal share") ------
+def test_default_tyre_is_critical_at_road_speeds() -> None:
+    ring = tr.RotatingTyre()
+    assert ring.belt_mass_fraction is None and ring.centrifugal_tension_share is None
+    assert ring.centrifugal_share == pytest.approx(
+        DEFAULT_BELT_MASS_FRACTION * ring.static_centrifugal_share, rel=1e-15
+    )
+    assert ring.static_centrifugal_share == pytest.approx(0.9885, abs=1e-4)
+    assert 180 < ring.critical_speed() * 3.6 < 300
+    # every order counts, the paper's orders 1..9 are the upper value beside it
+    assert ring.critical_speed() <= ring.paper_critical_speed()
+    assert ring.critical_speed() == min(ring.standing_speed(n) for n in range(1, ring.max_order + 1))
+    assert ring.paper_critical_speed() == ring.critical_speed(range(1, 10))
+    # the preset's ring: the command's 230 km/h is above its critical speed
+    assert tr.RotatingTyre.from_tyre(PRESET).critical_speed() * 3.6 < 230
+
+
+def test_the_paper_picture_alpha_zero() -> None:
+    ring = tr.RotatingTyre(centrifugal_tension_share=0.0)
+    assert ring.paper_critical_speed() * 3.6 == pytest.approx(199.8, abs=0.1)
+    # the Fourier ring resolves every order: without bending the infimum is the string's √(T₀/μ)
+    fine = ring.replace(max_order=1500)
+    string = math.sqrt(ring.pretension / ring.mass_per_length)
+    assert string * 3.6 == pytest.approx(185.7, abs=0.05)
+    assert 1 < fine.critical_speed() / string < 1.002
+
+
+@seed(23)
+@PROPERTY
+@given(share=st.floats(0.0, 0.95))
+def test_critical_speed_scales_as_one_over_root_of_one_minus_the_share(share: float) -> None:
+    still = tr.RotatingTyre(centrifugal_tension_share=0.0).critical_speed()
+    ring = tr.RotatingTyre(centrifugal_tension_share=share)
+    assert ring.critical_speed() / still == pytest.approx(1 / math.sqrt(1 - share), rel=0.01)
+
+
+def test_half_the_share_is_root_two() -> None:
+    still = tr.RotatingTyre(centrifugal_tension_share=0.0)
+    half = tr.RotatingTyre(centrifugal_tension_share=0.5)
+    assert half.critical_speed() / still.critical_speed() == pytest.approx(math.sqrt(2), rel=0.01)
+    assert half.paper_critical_speed() / still.paper_critical_speed() == pytest.approx(math.sqrt(2), rel=0.01)
+
+
+def test_undamped_foundation_carrying_it_all_is_stable_to_500_kmh() -> None:
+    ring = tr.RotatingTyre(
+        centrifugal_tension_share=0.0, radial_damping=0.0, tangential_damping=0.0, belt_damping=0.0
+    )
+    for speed_kmh in (300.0, 444.0, 500.0):
+        assert ring.modes(speed_kmh / 3.6, orders=range(ring.max_order + 1)).stable.all(), speed_kmh
+
+
+def test_belt_mass_fraction_and_the_direct_share() -> None:
+    ring = tr.RotatingTyre(belt_mass_fraction=0.5)
+    assert ring.centrifugal_share == pytest.approx(0.5 * ring.static_centrifugal_share)
+    direct = ring.replace(centrifugal_tension_share=0.3)  # one knob replaces the other
+    assert direct.belt_mass_fraction is None and direct.centrifugal_share == 0.3
+    back = direct.replace(belt_mass_fraction=0.1)
+    assert back.centrifugal_tension_share is None
+    assert back.centrifugal_share == pytest.approx(0.1 * back.static_centrifugal_share)
+    with pytest.raises(tr.InvalidParameterError, match="not both"):
+        tr.RotatingTyre(belt_mass_fraction=0.5, centrifugal_tension_share=0.3)
+    from_tyre = tr.RotatingTyre.from_tyre(PRESET, belt_mass_fraction=0.5)
+    assert from_tyre.belt_mass_fraction == 0.5
+
+
+def test_cli_modes_rotating_critical_speeds(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["modes", "--rotating", "--speed-kmh", "230", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["critical_speed_kmh"] < 230 < data["paper_critical_speed_kmh"] + 10
+    assert data["belt_mass_fraction"] == pytest.approx(DEFAULT_BELT_MASS_FRACTION)
+    assert data["centrifugal_tension_share"] == pytest.approx(
+        DEFAULT_BELT_MASS_FRACTION * data["static_centrifugal_share"]
+    )
+    assert data["stationary_paper_critical_speed_kmh"] == pytest.approx(199.9, abs=0.2)
+    assert data["stationary_critical_speed_kmh"] < data["critical_speed_kmh"]
+    argv = ["modes", "--rotating", "--speed-kmh", "230", "--json", "--belt-mass-fraction", "0.5"]
+    assert main(argv) == 0
+    half = json.loads(capsys.readouterr().out)
+    assert half["critical_speed_kmh"] > data["critical_speed_kmh"]
+    assert main([*argv[:-2], "--centrifugal-share", "0"]) == 0
+    zero = json.loads(capsys.readouterr().out)
+    assert zero["belt_mass_fraction"] is None
+    assert zero["critical_speed_kmh"] == pytest.approx(zero["stationary_critical_speed_kmh"])
+    # the two knobs exclude each other; the radial ring has neither
+    with pytest.raises(SystemExit):
+        main([*argv, "--centrifugal-share", "0.3"])
+    assert main(["modes", "--belt-mass-fraction", "0.5"]) == 2
+    assert main(["modes", "--rotating", "--belt-mass-fraction", "1.5"]) == 1
+    capsys.readouterr()
 
 
 def test_figure_is_agg_safe() -> None:
@@ -215,6 +315,9 @@ def test_cli_modes_rotating(capsys: pytest.CaptureFixture[str]) -> None:
         {"membrane_stiffness": -5.0},
         {"centrifugal_tension_share": 1.5},
         {"centrifugal_tension_share": -0.1},
+        {"belt_mass_fraction": 1.01},
+        {"belt_mass_fraction": float("nan")},
+        {"belt_mass_fraction": True},
         {"max_order": 0},
         {"max_order": 2.5},
         {"radial_only": "yes"},

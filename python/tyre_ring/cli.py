@@ -98,21 +98,37 @@ def _print_modes(data: dict[str, Any]) -> None:
     print(f"critical speed over the resolved orders: {data['critical_speed_kmh']:.1f} km/h")
 
 
-def _rotating_modes_data(tyre: Tyre, orders: Sequence[int], speed_kmh: float) -> dict[str, Any]:
+def _rotating_modes_data(
+    tyre: Tyre,
+    orders: Sequence[int],
+    speed_kmh: float,
+    belt_mass_fraction: float | None = None,
+    centrifugal_share: float | None = None,
+) -> dict[str, Any]:
     from .rotating import RotatingTyre
 
-    rt = RotatingTyre.from_tyre(tyre)
+    rt = RotatingTyre.from_tyre(
+        tyre, belt_mass_fraction=belt_mass_fraction, centrifugal_tension_share=centrifugal_share
+    )
     m = rt.modes(speed_kmh / 3.6, orders)
+    still = rt.replace(centrifugal_tension_share=0.0)
     return {
         "tyre": tyre.name,
         "speed_kmh": speed_kmh,
         "centrifugal_tension_share": rt.centrifugal_share,
+        "belt_mass_fraction": None
+        if centrifugal_share is not None
+        else rt.centrifugal_share / rt.static_centrifugal_share,
+        "static_centrifugal_share": rt.static_centrifugal_share,
         "orders": [int(n) for n in m.order],
         "forward_hz": [float(f) for f in m.forward_hz[:, 0]],
         "backward_hz": [float(f) for f in m.backward_hz[:, 0]],
         "ground_forward_hz": [float(f) for f in m.ground_forward_hz[:, 0]],
         "ground_backward_hz": [float(f) for f in m.ground_backward_hz[:, 0]],
         "critical_speed_kmh": rt.critical_speed() * 3.6,
+        "paper_critical_speed_kmh": rt.paper_critical_speed() * 3.6,
+        "stationary_critical_speed_kmh": still.critical_speed() * 3.6,
+        "stationary_paper_critical_speed_kmh": still.paper_critical_speed() * 3.6,
     }
 
 
@@ -128,13 +144,47 @@ def _print_rotating_modes(data: dict[str, Any]) -> None:
         ["d", ".1f", ".1f", ".1f", ".1f"],
         widths=[5, 9, 9, 10, 10],
     )
-    print(f"standing-wave (critical) speed over orders 1-9: {data['critical_speed_kmh']:.1f} km/h")
+    share = data["centrifugal_tension_share"]
+    fraction = data["belt_mass_fraction"]
+    source = (
+        "set directly"
+        if fraction is None
+        else f"belt mass fraction {fraction:.3f} × {data['static_centrifugal_share']:.4f}"
+    )
+    print(f"standing-wave (critical) speed, km/h ({source}):")
+    print_table(
+        ["centrifugal share", "every order", "orders 1-9"],
+        [
+            [f"α_eff = {share:.3f}", data["critical_speed_kmh"], data["paper_critical_speed_kmh"]],
+            [
+                "α = 0 (stationary)",
+                data["stationary_critical_speed_kmh"],
+                data["stationary_paper_critical_speed_kmh"],
+            ],
+        ],
+        ["s", ".1f", ".1f"],
+        align="<>>",
+        widths=[18, 11, 10],
+    )
 
 
 def cmd_modes(args: argparse.Namespace) -> int:
     tyre = load_tyre(args.tyre)
-    if getattr(args, "rotating", False):
-        data = _rotating_modes_data(tyre, int_list(args.orders, "--orders"), args.speed_kmh)
+    if not args.rotating:
+        for flag, value in (
+            ("--belt-mass-fraction", args.belt_mass_fraction),
+            ("--centrifugal-share", args.centrifugal_share),
+        ):
+            if value is not None:
+                raise UsageError(f"{flag} needs --rotating (the radial ring has no centrifugal share)")
+    if args.rotating:
+        data = _rotating_modes_data(
+            tyre,
+            int_list(args.orders, "--orders"),
+            args.speed_kmh,
+            belt_mass_fraction=args.belt_mass_fraction,
+            centrifugal_share=args.centrifugal_share,
+        )
         if args.json:
             print_json(data)
         else:
@@ -381,6 +431,20 @@ def _add_modes(sub: Subparsers) -> None:
     )
     p.add_argument(
         "--speed-kmh", type=float, default=0.0, help="rolling speed for --rotating, km/h (default: 0)"
+    )
+    share = p.add_mutually_exclusive_group()
+    share.add_argument(
+        "--belt-mass-fraction",
+        type=float,
+        default=None,
+        help="for --rotating: the share of the moving mass whose centrifugal load the belt carries "
+        "(default 0.2; the centrifugal share is this × the static share)",
+    )
+    share.add_argument(
+        "--centrifugal-share",
+        type=float,
+        default=None,
+        help="for --rotating: the share of the centrifugal hoop tension the belt carries, set directly",
     )
 
 

@@ -42,8 +42,14 @@ __all__ = [
 
 #: A supercritical order counts as a standing wave from this fraction of the road's depth (as rolling.py).
 MIN_RELATIVE_AMPLITUDE = 0.02
-#: Orders used for critical speeds by default: those the paper's 72-element lattice resolves (1..9).
-DEFAULT_CRITICAL_ORDERS = range(1, 10)
+#: The orders of the paper's comparison convention (those its 72-element lattice resolves): 1..9.
+PAPER_COMPARISON_ORDERS = range(1, 10)
+#: The share f_b of the moving mass whose centrifugal load the hoop-stiff belt carries, by default.
+#: The rest (side walls, shoulders, on radial cords with no hoop stiffness) loads the foundation. 0.2
+#: puts the preset's critical speed at 208 km/h over every order (223 km/h over orders 1..9): within
+#: the 200-242 km/h of the paper's 14-17 ms half delays and below the 230 km/h at which it shows the
+#: standing wave (docs/rotating.md, "The centrifugal share").
+DEFAULT_BELT_MASS_FRACTION = 0.2
 
 
 def _number(name: str, value: object, *, positive: bool = False) -> float:
@@ -93,11 +99,17 @@ class RotatingTyre:
         tangential_stiffness: tangential foundation k_t, N/m². Default 3.23e5 (k_r/2).
         radial_damping: c_r, N·s/m². tangential_damping: c_t, N·s/m². belt_damping: c_b, N·s
             (the continuum form of the paper's D_n). Defaults: the preset's damping mapped.
+        belt_mass_fraction: f_b ∈ [0, 1], the share of the moving mass μ whose centrifugal load the
+            hoop-stiff belt carries (the rest hangs on the side walls' radial cords and loads the
+            foundation). The effective centrifugal share is α = f_b·α_static, where α_static =
+            (EA/R²)/(EA/R² + k_r) is the share the statics of a ring whose whole mass hangs on the belt
+            give (0.9885 for the defaults). None (default) is :data:`DEFAULT_BELT_MASS_FRACTION`, 0.2,
+            unless ``centrifugal_tension_share`` is given.
         centrifugal_tension_share: the share α ∈ [0, 1] of the centrifugal hoop tension μΩ²R² the
-            belt carries. None (default) takes the share consistent with this model's statics, the
-            belt and the radial foundation sharing the steady expansion: α = (EA/R²)/(EA/R² + k_r)
-            (0.9885 for the defaults). 1 is a free ring; 0 is "the foundation carries it all" (the
-            assumption under which the paper's moving-load picture survives rotation).
+            belt carries, set directly (then ``belt_mass_fraction`` must be None). 1 is a free ring; 0
+            is "the foundation carries it all", the paper's picture (critical speed 199.8 km/h over
+            orders 1..9 for the defaults). The foundation's share (1 − α)μΩ²R comes with its
+            geometric stiffness (docs/rotating.md), so no α makes the ring diverge at road speeds.
         max_order: highest Fourier order kept. Default 36 (as resolved by 72 points).
         radial_only: keep w alone (v ≡ 0, no membrane term): the paper's string, in the rotating frame.
         name: for reports.
@@ -107,11 +119,11 @@ class RotatingTyre:
         >>> ring = RotatingTyre()
         >>> round(float(ring.modes(0.0, orders=[4]).forward_hz[0, 0]), 1)   # Hz at rest; the preset's 136.3
         137.3
-        >>> # the foundation carrying the centrifugal load: the paper's picture, critical near 200 km/h
-        >>> round(RotatingTyre(centrifugal_tension_share=0.0).critical_speed() * 3.6)
-        200
-        >>> ring.centrifugal_share > 0.98 and ring.critical_speed() * 3.6 > 1000   # the belt carrying it
-        True
+        >>> round(ring.centrifugal_share, 4), round(ring.critical_speed() * 3.6)   # α_eff, km/h
+        (0.1977, 208)
+        >>> # the foundation carrying the centrifugal load: the paper's picture, 199.8 km/h over orders 1..9
+        >>> round(RotatingTyre(centrifugal_tension_share=0.0).paper_critical_speed() * 3.6, 1)
+        199.8
     """
 
     diameter: float = 0.6
@@ -124,6 +136,7 @@ class RotatingTyre:
     radial_damping: float = 38.2
     tangential_damping: float = 19.1
     belt_damping: float = 0.101
+    belt_mass_fraction: float | None = None
     centrifugal_tension_share: float | None = None
     max_order: int = 36
     radial_only: bool = False
@@ -146,12 +159,18 @@ class RotatingTyre:
                 "belt_damping",
             ):
                 object.__setattr__(self, f.name, _number(f.name, getattr(self, f.name)))
-        share = self.centrifugal_tension_share
-        if share is not None:
-            share = _number("centrifugal_tension_share", share)
-            if share > 1:
-                raise InvalidParameterError(f"centrifugal_tension_share = {share} must lie in [0, 1]")
-            object.__setattr__(self, "centrifugal_tension_share", share)
+        for name in ("belt_mass_fraction", "centrifugal_tension_share"):
+            share = getattr(self, name)
+            if share is not None:
+                share = _number(name, share)
+                if share > 1:
+                    raise InvalidParameterError(f"{name} = {share} must lie in [0, 1]")
+                object.__setattr__(self, name, share)
+        if self.belt_mass_fraction is not None and self.centrifugal_tension_share is not None:
+            raise InvalidParameterError(
+                "give belt_mass_fraction or centrifugal_tension_share, not both: the share is "
+                "belt_mass_fraction × the static share, or set directly"
+            )
         object.__setattr__(self, "max_order", integer(self.max_order, "max_order", minimum=1, maximum=4096))
         flag(self.radial_only, "radial_only")
         ring = _core.RotatingRing(
@@ -184,13 +203,22 @@ class RotatingTyre:
         return 0.5 * self.diameter
 
     @property
-    def centrifugal_share(self) -> float:
-        """The share α of the centrifugal hoop tension the belt carries (resolved from None)."""
-        if self.centrifugal_tension_share is not None:
-            return self.centrifugal_tension_share
+    def static_centrifugal_share(self) -> float:
+        """α_static = (EA/R²)/(EA/R² + k_r): the share of the centrifugal hoop tension the belt would
+        carry if the whole moving mass hung on it, the belt and the radial foundation sharing the
+        steady expansion in proportion to their stiffness (1 without a foundation)."""
         belt = self.membrane_stiffness / self.radius**2
         total = belt + self.radial_stiffness
         return belt / total if total > 0 else 1.0
+
+    @property
+    def centrifugal_share(self) -> float:
+        """The effective share α of the centrifugal hoop tension the belt carries: the
+        ``centrifugal_tension_share`` if set, else ``belt_mass_fraction`` (default 0.2) × α_static."""
+        if self.centrifugal_tension_share is not None:
+            return self.centrifugal_tension_share
+        fraction = DEFAULT_BELT_MASS_FRACTION if self.belt_mass_fraction is None else self.belt_mass_fraction
+        return fraction * self.static_centrifugal_share
 
     def spin(self, speed: float) -> float:
         """Ω = V/R, rad/s, for a rolling speed V in m/s."""
@@ -201,7 +229,14 @@ class RotatingTyre:
         return self.pretension + self.centrifugal_share * self.mass_per_length * _speed(speed) ** 2
 
     def replace(self, **changes: Any) -> RotatingTyre:
-        """A copy with some fields changed."""
+        """A copy with some fields changed. Setting one of ``belt_mass_fraction`` and
+        ``centrifugal_tension_share`` clears the other: the new one says what the share is."""
+        for given, other in (
+            ("belt_mass_fraction", "centrifugal_tension_share"),
+            ("centrifugal_tension_share", "belt_mass_fraction"),
+        ):
+            if changes.get(given) is not None and other not in changes:
+                changes[other] = None
         return replace(self, **changes)
 
     # ---- the mapping from the radial model -------------------------------------------------------
@@ -212,6 +247,7 @@ class RotatingTyre:
         *,
         membrane_stiffness: float = 5e6,
         tangential_ratio: float = 0.5,
+        belt_mass_fraction: float | None = None,
         centrifugal_tension_share: float | None = None,
         max_order: int | None = None,
         fit_orders: Sequence[int] | None = range(1, 10),
@@ -226,7 +262,8 @@ class RotatingTyre:
         continuum frequencies of the tyre. With tangential motion the belt's tangential inertia lowers
         the low orders (by up to √2 at n = 1); the default therefore re-fits k_r and T₀ (with
         k_t = tangential_ratio·k_r) so that the radial branch at rest matches the tyre's own
-        frequencies of ``fit_orders`` in least squares: a preset-like ring.
+        frequencies of ``fit_orders`` in least squares: a preset-like ring. ``belt_mass_fraction`` and
+        ``centrifugal_tension_share`` are passed on (see the class).
 
         Example:
             >>> import tyre_ring as tr
@@ -250,6 +287,7 @@ class RotatingTyre:
             radial_damping=c["foundation_damping"],
             tangential_damping=ratio * c["foundation_damping"],
             belt_damping=c["tension_damping"],
+            belt_mass_fraction=belt_mass_fraction,
             centrifugal_tension_share=centrifugal_tension_share,
             max_order=max_order,
             radial_only=radial_only,
@@ -324,10 +362,24 @@ class RotatingTyre:
         spin = self.ring.standing_spin(n)
         return math.inf if spin is None else spin * self.radius
 
-    def critical_speed(self, orders: Iterable[int] = DEFAULT_CRITICAL_ORDERS) -> float:
-        """The lowest standing-wave speed over ``orders`` (default 1..9, the orders the paper's
-        72-element lattice resolves, so that it compares with :func:`tyre_ring.critical_speed`), m/s."""
-        return min(self.standing_speed(n) for n in _orders(orders, self.max_order))
+    def critical_speed(self, orders: Iterable[int] | None = None) -> float:
+        """The lowest standing-wave speed over ``orders``, m/s: by default every order 1..max_order
+        the ring resolves (the Fourier ring is exact for each; with EI = 0 and α = 0 the infimum over
+        all orders is √(T₀/μ)). :meth:`paper_critical_speed` is the paper's comparison convention.
+
+        Example:
+            >>> ring = RotatingTyre(centrifugal_tension_share=0.0)
+            >>> round(ring.critical_speed() * 3.6, 1), round(ring.paper_critical_speed() * 3.6, 1)
+            (186.5, 199.8)
+        """
+        chosen = range(1, self.max_order + 1) if orders is None else orders
+        return min(self.standing_speed(n) for n in _orders(chosen, self.max_order))
+
+    def paper_critical_speed(self) -> float:
+        """The lowest standing-wave speed over orders 1..9 (:data:`PAPER_COMPARISON_ORDERS`, those
+        the paper's 72-element lattice resolves), m/s: the value to set beside
+        :func:`tyre_ring.critical_speed` of the radial model."""
+        return self.critical_speed(PAPER_COMPARISON_ORDERS)
 
     # ---- rolling: steady waves ------------------------------------------------------------------
     def _footprint(self, half_angle: float) -> ComplexArray:
@@ -386,8 +438,8 @@ class RotatingTyre:
         # α = −φ: the material that has passed the contact (φ > 0) is "behind", α < 0, as in rolling.py
         basis = np.exp(-1j * np.multiply.outer(alpha, k))
         amp = np.abs(w)
-        top = min(max(DEFAULT_CRITICAL_ORDERS), self.max_order)
-        resolved = (k >= 2) & (k <= top)
+        # order 1 is the hub's translation under the load, not a wave
+        resolved = k >= 2
         dominant = int(k[resolved][np.argmax(amp[resolved])]) if resolved.any() else 1
         standing_speeds = np.array([self.standing_speed(int(n)) if resolved[n] else math.inf for n in k])
         standing = bool(np.any(resolved & (v > standing_speeds) & (amp >= MIN_RELATIVE_AMPLITUDE * d)))
@@ -565,9 +617,9 @@ class RotatingSteadyWave:
         speed: m/s. alpha: angle from the contact centre, α = −φ (so that, as in
             :class:`tyre_ring.SteadyWave`, α < 0 is behind the contact: the belt that has passed it), rad.
         radial, tangential: w and v at alpha, m. order_amplitude: |W_n| of each order 0..max_order, m.
-        dominant_order: the order 2..9 of largest amplitude. standing_wave: an order 2..9 above its
+        dominant_order: the order ≥ 2 of largest amplitude. standing_wave: an order ≥ 2 above its
             standing speed with at least 2 % of the depth. load: N. depth: m.
-        critical_speed: the ring's (orders 1..9), m/s.
+        critical_speed: the ring's, over every order it resolves (:meth:`RotatingTyre.critical_speed`), m/s.
 
     Example:
         >>> import numpy as np
@@ -650,15 +702,18 @@ def comparison_table(
 ) -> dict[str, Any]:
     """Standing-wave speed of each order (m/s): the paper's stationary ring with a moving load, the
     rotating ring radial only without centrifugal tension, and the full rotating ring at each
-    centrifugal share α (and at the share consistent with its statics)."""
+    centrifugal share α, at the default effective share (``default_share``, the belt mass fraction
+    0.2 × the static share) and at the static share (``static_share``, the whole moving mass on the
+    belt)."""
     ks = list(orders)
     out: dict[str, Any] = {"orders": ks, "stationary": _stationary_speeds(tyre, ks)}
     radial = RotatingTyre.from_tyre(tyre, radial_only=True, centrifugal_tension_share=0.0)
     out["radial_only"] = np.array([radial.standing_speed(n) for n in ks])
     full = RotatingTyre.from_tyre(tyre)
-    out["consistent_share"] = full.centrifugal_share
+    out["default_share"] = full.centrifugal_share
+    out["static_share"] = full.static_centrifugal_share
     out["rotating"] = {}
-    for a in [*shares, full.centrifugal_share]:
+    for a in [*shares, full.centrifugal_share, full.static_centrifugal_share]:
         rt = full.replace(centrifugal_tension_share=float(a))
         out["rotating"][float(a)] = np.array([rt.standing_speed(n) for n in ks])
     return out

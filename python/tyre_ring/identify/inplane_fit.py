@@ -497,7 +497,7 @@ def fit_inplane(
         - ``reweight``: as above (only without ``weights``).
         - ``max_nfev``: the optimiser's evaluation budget per fit (60).
         - ``centrifugal_tension_share``: the fitted ring's share α (not fitted: see ``ring``); None is
-          :class:`~tyre_ring.RotatingTyre`'s default (α from EA and k_r, the belt carrying most of it).
+          :class:`~tyre_ring.RotatingTyre`'s default (its ``belt_mass_fraction`` 0.2 × the static share).
 
     Example:
         >>> import numpy as np

@@ -47,7 +47,8 @@ def plot_rotating_comparison(
     ax1.plot(ks, 3.6 * table["stationary"], "ko-", label="stationary ring, moving load (paper)")
     ax1.plot(ks, 3.6 * table["radial_only"], "s--", color="0.5", label="rotating, radial only, α = 0")
     for a, v in table["rotating"].items():
-        label = f"rotating ring, α = {a:.3g}" + (" (consistent)" if a == table["consistent_share"] else "")
+        note = {table["default_share"]: " (default)", table["static_share"]: " (whole mass on the belt)"}
+        label = f"rotating ring, α = {a:.3g}" + note.get(a, "")
         finite = np.isfinite(v)
         ax1.plot(ks[finite], 3.6 * v[finite], "^-", label=label)
     ax1.set_xlabel("order n")
@@ -72,7 +73,7 @@ def plot_rotating_comparison(
     ax2.axhline(0.0, color="k", lw=0.8)
     ax2.set_xlabel("rolling speed, km/h")
     ax2.set_ylabel("ground-frame frequency, Hz")
-    ax2.set_title(f"rotating ring (α = {rt.centrifugal_share:.3f}), radial branch")
+    ax2.set_title(f"rotating ring (α_eff = {rt.centrifugal_share:.3f}), radial branch")
     ax2.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     return fig

@@ -221,6 +221,12 @@ impl RotatingRing {
         Ok(())
     }
 
+    /// The centrifugal load per length the foundation carries in steady rotation, (1 − α)μΩ²R, N/m
+    /// (the belt carries the rest as its hoop tension αμΩ²R²).
+    pub fn foundation_preload(&self, spin: f64) -> f64 {
+        (1.0 - self.centrifugal_share) * self.mass_per_length * spin * spin * self.radius
+    }
+
     /// Degrees of freedom per order: 2 (w, v), or 1 when radial only.
     pub fn dof(&self) -> usize {
         if self.radial_only {
@@ -269,6 +275,10 @@ impl RotatingRing {
             k[(0, 1)] += I * (t * n);
             k[(1, 0)] -= I * (t * n);
             k[(1, 1)] += c(t);
+            // the foundation's pre-load (1 − α)μΩ²R points at the axle: turning with the displaced belt
+            // point it gains a tangential component −(1 − α)μΩ²·v (docs/rotating.md, "The foundation's
+            // pre-load"). Without it a rigid turn of the belt on the rim would soften by (1 − α)μΩ²
+            k[(1, 1)] += c(self.foundation_preload(spin) / self.radius);
             // Coriolis
             g[(0, 1)] = c(-2.0 * mu * spin);
             g[(1, 0)] = c(2.0 * mu * spin);
