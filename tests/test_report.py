@@ -41,8 +41,8 @@ def test_demo_writes_the_report_and_says_where(demo: tuple[Path, str]) -> None:
     assert html.is_file()
     stdout, progress = printed.split("\n--- stderr ---\n")
     assert f"report: {html.resolve()}" in stdout.splitlines()  # the result on stdout
-    assert re.search(r"\[1/9\] .*\n(.*\n)*\[9/9\] writing report.html", progress)  # progress on stderr
-    assert "[1/9]" not in stdout
+    assert re.search(r"\[1/10\] .*\n(.*\n)*\[10/10\] writing report.html", progress)  # progress on stderr
+    assert "[1/10]" not in stdout
     page = html.read_text(encoding="utf-8")
     # the paper's numbers beside the model's, and the story's sections
     for text in ("14–17 ms", "about 200 km/h", "196.3 km/h", "like the 4th mode", "order 4"):
@@ -56,9 +56,11 @@ def test_demo_writes_the_report_and_says_where(demo: tuple[Path, str]) -> None:
         "rolling",
         "sweep",
         "pressure",
+        "rotating",
     ):
         assert f'id="{anchor}"' in page
     assert "Without the delay" in page and "With the measured delay" in page
+    assert "rotating_rolling.png" in page and "Rolling for real" in page
 
 
 def test_every_image_the_report_names_exists_and_is_not_blank(demo: tuple[Path, str]) -> None:

@@ -351,3 +351,34 @@ def test_bad_calls_are_refused() -> None:
     for call in bad:
         with pytest.raises(tr.InvalidParameterError):
             call()
+
+
+# ---- rolling for real: time-stepped in the ground frame (docs/rotating.md, "Rolling for real") -----
+def test_rolling_for_real_settles_on_the_steady_wave_behind_the_contact() -> None:
+    ring = tr.RotatingTyre()  # critical at 208 km/h
+    above = ring.rolling(250 / 3.6)
+    assert above.steady.standing_wave
+    assert above.settled_within < 2e-3  # the time-stepped ring is on the frequency-domain steady wave
+    a = above.alpha
+    behind, ahead = (a < -0.3) & (a > -2.0), (a > 0.3) & (a < 2.0)
+    assert np.ptp(above.radial[behind]) > 3 * np.ptp(above.radial[ahead])  # the wave trails the contact
+    below = ring.rolling(150 / 3.6, duration=0.3)
+    assert not below.steady.standing_wave and below.settled_within < 2e-3
+    assert np.ptp(below.radial[behind]) < 1.5 * np.ptp(below.radial[ahead])
+    with pytest.raises(tr.InvalidParameterError):
+        ring.rolling(0.0)
+    with pytest.raises(tr.InvalidParameterError):
+        ring.rolling(60.0, duration=-1.0)
+
+
+def test_share_for_a_critical_speed_is_exact() -> None:
+    ring = tr.RotatingTyre()
+    still = ring.replace(centrifugal_tension_share=0.0).paper_critical_speed()
+    for kmh in (250.0, 300.0, 350.0):
+        share = ring.share_for_critical_speed(kmh / 3.6)
+        assert ring.replace(centrifugal_tension_share=share).paper_critical_speed() == pytest.approx(
+            kmh / 3.6, rel=1e-9
+        )
+        assert share == pytest.approx(1 - (still / (kmh / 3.6)) ** 2, abs=0.01)  # the closed form
+    with pytest.raises(tr.InvalidParameterError, match="not a critical speed"):
+        ring.share_for_critical_speed(150 / 3.6)  # below α = 0's

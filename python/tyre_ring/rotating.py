@@ -35,6 +35,7 @@ from .simulate import Hammer, ModeShape, MovingLoad
 
 __all__ = [
     "RotatingModes",
+    "RotatingRolling",
     "RotatingRun",
     "RotatingSteadyWave",
     "RotatingTyre",
@@ -381,6 +382,31 @@ class RotatingTyre:
         :func:`tyre_ring.critical_speed` of the radial model."""
         return self.critical_speed(PAPER_COMPARISON_ORDERS)
 
+    def share_for_critical_speed(self, speed: float) -> float:
+        """The centrifugal share α at which this ring's :meth:`paper_critical_speed` (orders 1..9) is
+        ``speed`` (m/s), solved exactly; close to 1 − (V_cr(0)/V)² (docs/rotating.md, "The
+        centrifugal share"). Raises InvalidParameterError outside what α ∈ [0, 1) reaches.
+
+        Example:
+            >>> round(RotatingTyre().share_for_critical_speed(250 / 3.6), 2)
+            0.36
+        """
+        from scipy.optimize import brentq
+
+        v = _speed(speed)
+
+        def gap(share: float) -> float:
+            return self.replace(centrifugal_tension_share=share).paper_critical_speed() - v
+
+        top = 1.0 - 1e-9
+        low, high = gap(0.0), gap(top)
+        if not low <= 0.0 <= high:
+            raise InvalidParameterError(
+                f"speed = {v:.3g} m/s is not a critical speed this ring reaches: "
+                f"{v + low:.3g} m/s at α = 0 up to {v + high:.3g} m/s at α → 1"
+            )
+        return float(brentq(gap, 0.0, top, xtol=1e-12))
+
     # ---- rolling: steady waves ------------------------------------------------------------------
     def _footprint(self, half_angle: float) -> ComplexArray:
         """Q_n per unit force of a raised-cosine footprint centred at φ = 0, pushing inward, N/m/N, as
@@ -454,6 +480,67 @@ class RotatingTyre:
             load=force,
             depth=d,
             critical_speed=self.critical_speed(),
+        )
+
+    def rolling(
+        self,
+        speed: float,
+        *,
+        duration: float = 0.5,
+        depth: float | None = None,
+        patch_length: float | None = None,
+        load: float | None = None,
+        load_ramp: float = 0.05,
+        dt: float | None = None,
+        n_points: int = 360,
+    ) -> RotatingRolling:
+        """Roll the ring for real: time-step it from rest under the road's footprint, fixed in the
+        ground frame while the ring turns at speed/R, and read the ground-frame deformation at the end.
+
+        The road is the raised-cosine force footprint of :meth:`steady_wave` (the same ``load``,
+        ``depth``, ``patch_length``), ramped on over ``load_ramp`` seconds; the ring turns at the
+        constant spin from t = 0. After ``duration`` seconds (default 0.5 s, after which the default
+        tyre at 250-300 km/h is within 0.1 % of the depth of its steady state) the kernel's final
+        state, order by order, is
+        turned to the ground frame, U_n = W_n e^{−inΩt}: exact, no interpolation. The result holds
+        it beside the frequency-domain :meth:`steady_wave` it settles on, and how far apart they are.
+        The Python layer does not step: one kernel call (``RotatingTyre.simulate``).
+
+        Example:
+            >>> ring = RotatingTyre()                 # critical at 208 km/h
+            >>> rolled = ring.rolling(250 / 3.6)
+            >>> rolled.steady.standing_wave, rolled.settled_within < 0.01   # behind the contact
+            (True, True)
+        """
+        v = _speed(speed)
+        if v <= 0:
+            raise InvalidParameterError("rolling speed must be positive")
+        duration = _number("duration", duration, positive=True)
+        steady = self.steady_wave(v, depth=depth, patch_length=patch_length, load=load, n_points=n_points)
+        dt = self.default_dt(v) if dt is None else _number("dt", dt, positive=True)
+        steps = max(1, round(duration / dt))
+        road = MovingLoad(
+            speed=v,
+            depth=steady.depth,
+            patch_length=patch_length,
+            mode="force",
+            load=steady.load,
+            load_ramp=load_ramp,
+        )
+        run = self.simulate(road, steps * dt, dt=dt, record_every=steps, n_points=1)
+        k = np.arange(self.max_order + 1)
+        ground = run.final_state[:, 0] * np.exp(-1j * k * run.spin * run.t[-1])
+        # the steady wave's basis: α = −φ, behind the contact at α < 0
+        basis = np.exp(-1j * np.multiply.outer(steady.alpha, k))
+        radial = np.real(basis @ ground)
+        return RotatingRolling(
+            tyre=self,
+            speed=v,
+            time=float(run.t[-1]),
+            alpha=steady.alpha,
+            radial=radial,
+            steady=steady,
+            settled_within=float(np.max(np.abs(radial - steady.radial)) / steady.depth),
         )
 
     # ---- time stepping --------------------------------------------------------------------------
@@ -640,6 +727,36 @@ class RotatingSteadyWave:
     load: float
     depth: float
     critical_speed: float
+
+
+@dataclass(frozen=True, eq=False)
+class RotatingRolling:
+    """The rotating ring rolled for real (:meth:`RotatingTyre.rolling`): time-stepped under the
+    ground-fixed footprint, seen from the ground at the end of the run.
+
+    Attributes:
+        tyre: the ring. speed: m/s. time: the simulated time at which ``radial`` is read, s.
+        alpha: angle from the contact centre (α < 0 behind the contact, as in
+            :class:`RotatingSteadyWave`), rad.
+        radial: w at alpha in the ground frame at ``time``, m (time-stepped).
+        steady: the frequency-domain steady wave of the same road, which the run settles on.
+        settled_within: max |radial − steady.radial| / depth: how far the run is from steady.
+
+    Example:
+        >>> import numpy as np
+        >>> rolled = RotatingTyre(centrifugal_tension_share=0.0).rolling(230 / 3.6, duration=0.3)
+        >>> behind = rolled.alpha < 0
+        >>> bool(np.ptp(rolled.radial[behind]) > np.ptp(rolled.radial[~behind]))   # the wave trails
+        True
+    """
+
+    tyre: RotatingTyre
+    speed: float
+    time: float
+    alpha: FloatArray
+    radial: FloatArray
+    steady: RotatingSteadyWave
+    settled_within: float
 
 
 @dataclass(frozen=True, eq=False)

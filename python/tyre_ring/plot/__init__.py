@@ -54,7 +54,7 @@ with needs("plot", "tyre_ring.plot (figures, --plot)"):
         road_distance,
     )
     from .rolling import critical_speed_vs_pressure, fig6_steady_wave, speed_response, steady_wave_profiles
-    from .rotating import plot_rotating_comparison
+    from .rotating import plot_rotating_comparison, plot_rotating_rolling
     from .spectra import NODE_DROP_DB, fig3_spectra, fig4_cross_correlation, identified_frfs, measured_spectra
     from .style import COLORS, EXCURSION, FONT_SIZE, RIM_FRACTION, SMALL_FONT_SIZE, auto_exaggeration
     from .time_domain import fig2_wave_fronts, fig5_time_records, space_time
@@ -91,6 +91,7 @@ __all__ = [
     "page_angles",
     "patch_width_deg",
     "plot_rotating_comparison",
+    "plot_rotating_rolling",
     "pressure_table",
     "ring_axes",
     "ring_shape",

@@ -1,5 +1,6 @@
 """The rotating ring against the paper's stationary ring with a moving load (docs/rotating.md): the
-figure of :func:`tyre_ring.rotating.comparison_table`."""
+figure of :func:`tyre_ring.rotating.comparison_table`, and the ring rolled for real beside the paper's
+picture."""
 
 from __future__ import annotations
 
@@ -9,11 +10,18 @@ import numpy as np
 import numpy.typing as npt
 from matplotlib.figure import Figure
 
+from ..errors import InvalidParameterError
+from ..modal import critical_speed
 from ..model import Tyre
 from ..paper import DEFAULT_PRESET
-from ..rotating import RotatingTyre, comparison_table
+from ..rolling import steady_wave
+from ..rotating import RotatingRolling, RotatingTyre, comparison_table
 
-__all__ = ["plot_rotating_comparison"]
+__all__ = ["plot_rotating_comparison", "plot_rotating_rolling"]
+
+#: The critical speeds (km/h, orders 1..9) whose effective shares the rolling figure shows beside the
+#: default: standing waves from 250 and from 300 km/h.
+ROLLING_CRITICAL_KMH = (250.0, 300.0)
 
 
 def plot_rotating_comparison(
@@ -75,5 +83,68 @@ def plot_rotating_comparison(
     ax2.set_ylabel("ground-frame frequency, Hz")
     ax2.set_title(f"rotating ring (α_eff = {rt.centrifugal_share:.3f}), radial branch")
     ax2.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return fig
+
+
+def plot_rotating_rolling(
+    tyre: Tyre | None = None,
+    *,
+    speeds_kmh: Sequence[float] = (250.0, 300.0),
+    rolled: Sequence[Sequence[RotatingRolling]] | None = None,
+    fig: Figure | None = None,
+) -> Figure:
+    """The rotating ring rolled for real beside the paper's stationary picture, one panel per speed.
+
+    Each panel, in the ground frame against the angle from the contact centre (negative: behind):
+    the paper's stationary ring with the load moving round it (black, :func:`tyre_ring.steady_wave`),
+    and the rotating ring (:meth:`RotatingTyre.rolling`, time-stepped, lines; its frequency-domain
+    steady wave as dots) at the default centrifugal share and at the shares that put its critical
+    speed (orders 1..9) at 250 and 300 km/h. The legend gives each model's critical speed. ``rolled``
+    (one sequence per speed, in that order of shares) reuses runs made already.
+
+    Example:
+        >>> from tyre_ring import plot
+        >>> fig = plot.plot_rotating_rolling(speeds_kmh=[250])   # doctest: +SKIP
+        >>> len(fig.axes)                                          # doctest: +SKIP
+        1
+    """
+    tyre = Tyre.preset(DEFAULT_PRESET) if tyre is None else tyre
+    ring = RotatingTyre.from_tyre(tyre)
+    shares = [ring.centrifugal_share, *(ring.share_for_critical_speed(v / 3.6) for v in ROLLING_CRITICAL_KMH)]
+    if rolled is None:
+        rolled = [
+            [ring.replace(centrifugal_tension_share=a).rolling(v / 3.6) for a in shares] for v in speeds_kmh
+        ]
+    if len(rolled) != len(speeds_kmh) or any(len(r) != len(shares) for r in rolled):
+        raise InvalidParameterError("rolled needs one run per share (default, 250, 300 km/h) for each speed")
+    fig = Figure(figsize=(11, 3.6 * len(speeds_kmh))) if fig is None else fig
+    axes = np.atleast_1d(fig.subplots(len(speeds_kmh), 1, squeeze=False)[:, 0])
+    still = 3.6 * critical_speed(tyre)
+    for ax, v, runs in zip(axes, speeds_kmh, rolled, strict=True):
+        paper = steady_wave(tyre, v / 3.6, depth=runs[0].steady.depth)
+        deg = np.degrees(runs[0].alpha)
+        ax.plot(deg, 1e3 * paper.evaluate(runs[0].alpha), "k-", lw=1.6,
+                label=f"stationary ring, moving load (paper): V_cr {still:.0f} km/h")  # fmt: skip
+        for j, r in enumerate(runs):
+            share = r.tyre.centrifugal_share
+            name = "default" if j == 0 else f"critical at {ROLLING_CRITICAL_KMH[j - 1]:.0f}"
+            v_all, v_paper = 3.6 * r.tyre.critical_speed(), 3.6 * r.tyre.paper_critical_speed()
+            label = (
+                f"rotating ring, α = {share:.2f} ({name}): V_cr {v_all:.0f} km/h (orders 1-9: {v_paper:.0f})"
+            )
+            line = ax.plot(deg, 1e3 * r.radial, lw=1.2, label=label)
+            ax.plot(deg[::12], 1e3 * r.steady.radial[::12], "o", ms=2.5, mfc="white",
+                    color=line[0].get_color())  # fmt: skip
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        ax.set_xlim(-180, 180)
+        ax.set_ylabel("radial displacement, mm")
+        ax.set_title(
+            f"rolling at {v:.0f} km/h, ground frame (lines: time-stepped for {1e3 * runs[0].time:.0f} ms; "
+            "dots: steady state)",
+            fontsize=9,
+        )
+        ax.legend(fontsize=7, loc="lower left")
+    axes[-1].set_xlabel("angle from the contact centre, ° (negative: behind)")
     fig.tight_layout()
     return fig

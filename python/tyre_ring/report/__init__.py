@@ -3,14 +3,15 @@
 :func:`build_report` runs what ``tyre-ring demo`` shows: Table 1 and the modes, a hammer hit and its
 wave speed, the paper's measurement analysis (spectra, cross-correlation, time records), the
 identification from the paper's measured peaks with and without the hammer delay, the rolling tyre
-below and above the critical speed, a speed sweep and three inflation pressures. It writes
+below and above the critical speed, a speed sweep, three inflation pressures and the rotating ring rolled
+for real beside the paper's stationary picture. It writes
 ``report.html`` with its PNG figures and GIF animations beside it, the paper's numbers next to the
 model's, and a short text for each figure.
 
 Example (tests/test_report.py runs it, in quick mode):
     >>> from tyre_ring.report import build_report
     >>> out = build_report("tyre-ring-demo")          # doctest: +SKIP
-    [1/8] the model, Table 1 and the modes ...
+    [1/10] the model, Table 1 and the modes ...
     ...
     >>> out.html                                      # doctest: +SKIP
     PosixPath('tyre-ring-demo/report.html')
@@ -30,6 +31,7 @@ from ..model import Tyre, presets
 from .identification import _identification_section, _records_section
 from .page import _CSS, _FULL, _QUICK, DEFAULT_TYRE, _Builder, _e, _key_table, _limits, _size
 from .rolling import _pressure_section, _rolling_section, _sweep_section
+from .rotating import _rotating_section
 from .standing import _hammer_section, _measurement_section, _model_section
 
 __all__ = ["DEFAULT_TYRE", "DemoReport", "build_report"]
@@ -101,7 +103,7 @@ def build_report(
     tyre = Tyre.preset(DEFAULT_TYRE) if tyre is None else tyre
     if not isinstance(tyre, Tyre):
         raise InvalidParameterError(f"tyre must be a Tyre, got {type(tyre).__name__}")
-    b = _Builder(out, _QUICK if quick else _FULL, log, n_steps=9)
+    b = _Builder(out, _QUICK if quick else _FULL, log, n_steps=10)
     _model_section(b, tyre)
     _hammer_section(b, tyre)
     _measurement_section(b, tyre)
@@ -110,6 +112,7 @@ def build_report(
     _rolling_section(b, tyre)
     _sweep_section(b, tyre)
     _pressure_section(b, tyre)
+    _rotating_section(b, tyre)
     b.step("writing report.html")
     seconds = time.perf_counter() - started
     name = tyre.name or "the tyre"
@@ -127,7 +130,7 @@ def build_report(
 <nav><a href="#model">model</a><a href="#hammer">hammer hit</a><a href="#measurement">measurement</a>
 <a href="#identification">identification</a><a href="#records">from the records</a>
 <a href="#rolling">rolling</a><a href="#sweep">speed sweep</a>
-<a href="#pressure">pressure</a><a href="#limits">limits</a></nav>
+<a href="#pressure">pressure</a><a href="#rotating">rotating ring</a><a href="#limits">limits</a></nav>
 <p>Á. Semsey, <i>Experimental and numerical investigation into non-rolling tyre</i> (TU Budapest, 1992),
 hammer-tested a standing Pirelli 175/70 R13 and modelled it as a ring of masses and springs. The question
 for a vehicle: at what speed does the tyre start to carry a standing wave behind its contact patch, the

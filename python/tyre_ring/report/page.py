@@ -36,6 +36,7 @@ class _Settings:
     roll_duration_s: float
     sweep_step_kmh: float
     ground_view: bool
+    rotating_duration_s: float
 
 
 _FULL = _Settings(
@@ -46,6 +47,7 @@ _FULL = _Settings(
     roll_duration_s=0.3,
     sweep_step_kmh=1.0,
     ground_view=True,
+    rotating_duration_s=0.5,
 )
 _QUICK = _Settings(
     dpi=60,
@@ -55,6 +57,7 @@ _QUICK = _Settings(
     roll_duration_s=0.3,
     sweep_step_kmh=5.0,
     ground_view=False,
+    rotating_duration_s=0.25,
 )
 
 
@@ -204,6 +207,13 @@ def _key_table(b: _Builder) -> str:
             f"{n['critical_speed_kmh']:.0f} km/h",
             "lowest V<sub>n</sub>, orders 1–9",
         ],
+        [
+            "critical speed of the rotating ring",
+            "left for later",
+            f"{n['rotating']['critical_speed_kmh']:.0f} km/h",  # type: ignore[index]
+            f"every order, centrifugal share {n['rotating']['centrifugal_tension_share']:.3f} "  # type: ignore[index]
+            "(section 8)",
+        ],
         ["standing waves start at", "≈ 200 km/h", f"{n['onset_speed_kmh']:.0f} km/h", "speed sweep"],
         [
             "wave form at 230 km/h",
@@ -232,11 +242,12 @@ def _key_table(b: _Builder) -> str:
 def _limits() -> str:
     return _section(
         "limits",
-        "8. What the model leaves out",
+        "9. What the model leaves out",
         _p(
             "As the paper says of its own results, these numbers come from a <i>non-rotating</i> ring: "
             "the centripetal and Coriolis effects of a real rolling tyre are not in it (they stiffen "
-            "the belt and split each mode into a forward and a backward wave). The ring is linear and "
+            "the belt and split each mode into a forward and a backward wave; section 8 adds them with "
+            "the rotating ring, whose centrifugal share is assumed, not measured). The ring is linear and "
             "moves only radially; 72 masses resolve orders up to 9, so higher orders (and the lattice's "
             "own slow short waves) are left out of the critical speed; the damping is assumed; the "
             "pressure mapping is an assumption stated in section 7. The steady-state amplitudes are for "
