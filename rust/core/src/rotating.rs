@@ -4,7 +4,8 @@
 //! The ring is a continuum (radius R, mass per length μ) with membrane stiffness EA, bending
 //! stiffness EI, an inflation pre-tension T₀ (with the pressure as a follower load), a hoop tension
 //! α·μΩ²R² from the centrifugal load (α, the share the belt carries, is a parameter), and a radial
-//! and a tangential foundation (k_r, k_t; dampers c_r, c_t) to the rim, which turns with the ring.
+//! and a tangential foundation (k_r, k_t; dampers c_r, c_t) to the rim, which turns with the ring and
+//! carries the rest of the centrifugal load, (1 − α)μΩ²R, with its geometric stiffness.
 //! It is discretised by Fourier truncation: a uniform ring decouples exactly into its orders
 //! n = 0..=n_max, each a 2-degree-of-freedom complex system for the amplitudes (W, V) of
 //! w = Re Σ W_n e^{inθ}, v = Re Σ V_n e^{inθ} (θ the material angle):
