@@ -100,8 +100,8 @@ def test_errors_are_one_line(
 def test_demo_runs_and_prints_the_story(capsys: pytest.CaptureFixture[str], tmp_path) -> None:
     code, out, err = run_cli(capsys, "demo", "--quick", "--out", str(tmp_path / "demo"))
     assert code == 0
-    assert "[1/9]" in err and "half delay" in err  # the steps, as progress
-    assert "hammer delay" in out and "report:" in out and "[1/9]" not in out  # the results
+    assert "[1/10]" in err and "half delay" in err  # the steps, as progress
+    assert "hammer delay" in out and "report:" in out and "[1/10]" not in out  # the results
 
 
 def test_the_installed_command_and_python_m() -> None:
