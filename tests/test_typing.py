@@ -81,6 +81,7 @@ def test_the_stubs_typed_dicts_are_what_the_extension_returns() -> None:
         "_RotatingRun": ring.simulate(
             10.0, 1e-4, 1e-5, "exact", 1, 8, start, np.zeros(4 * k), none, none, 0.0
         ),
+        "_BranchSplit": ring.split_branches(10.0, start, np.zeros(4 * k)),
     }
     stub = _typed_dicts()
     assert set(stub) == set(returned)

@@ -75,6 +75,13 @@ class _RotatingRun(TypedDict):
     final_im: _Floats
     n_steps: int
 
+# RotatingRing.split_branches(): the flexural and extensional parts of a state, (max_order + 1, 4) each.
+class _BranchSplit(TypedDict):
+    flexural_re: _Floats
+    flexural_im: _Floats
+    extensional_re: _Floats
+    extensional_im: _Floats
+
 @final
 class Ring:
     def __new__(
@@ -231,6 +238,7 @@ class RotatingRing:
         load_im: _Floats,
         load_ramp: float,
     ) -> _RotatingRun: ...
+    def split_branches(self, spin: float, state_re: _Floats, state_im: _Floats) -> _BranchSplit: ...
 
 @final
 class Stepper:

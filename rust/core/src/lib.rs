@@ -19,6 +19,7 @@ pub mod ring;
 pub mod ring_integrator;
 pub mod rolling;
 pub mod rotating;
+pub mod rotating_branches;
 pub mod simulate;
 pub mod stability;
 pub mod stepper;

@@ -24,6 +24,21 @@ fn complex_vector(
         .collect())
 }
 
+/// A state per order, [W, V, Ẇ, V̇] each, from its flattened real and imaginary parts.
+fn order_states(
+    re: &Bound<'_, PyAny>,
+    im: &Bound<'_, PyAny>,
+    name: &str,
+) -> PyResult<Vec<[core::rotating::C64; 4]>> {
+    let flat = complex_vector(re, im, name)?;
+    if flat.len() % 4 != 0 {
+        return Err(invalid(format!(
+            "{name} must hold 4 values ([W, V, Ẇ, V̇]) per order"
+        )));
+    }
+    Ok(flat.chunks(4).map(|s| [s[0], s[1], s[2], s[3]]).collect())
+}
+
 /// A checked rotating ring (SI units, per length; see tyre_ring.RotatingTyre).
 #[pyclass(module = "tyre_ring._core", frozen)]
 pub(crate) struct RotatingRing {
@@ -164,14 +179,7 @@ impl RotatingRing {
         load_im: &Bound<'py, PyAny>,
         load_ramp: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let init = complex_vector(initial_re, initial_im, "initial state")?;
-        if init.len() % 4 != 0 {
-            return Err(invalid(
-                "the initial state must hold 4 values ([W, V, Ẇ, V̇]) per order",
-            ));
-        }
-        let initial: Vec<[core::rotating::C64; 4]> =
-            init.chunks(4).map(|s| [s[0], s[1], s[2], s[3]]).collect();
+        let initial = order_states(initial_re, initial_im, "the initial state")?;
         let run = core::rotating::RotatingRun {
             spin,
             duration,
@@ -197,6 +205,35 @@ impl RotatingRing {
         d.set_item("final_re", array(py, re, &[k, 4])?)?;
         d.set_item("final_im", array(py, im, &[k, 4])?)?;
         d.set_item("n_steps", out.n_steps)?;
+        Ok(d)
+    }
+
+    /// The exact split of a state per order ((max_order + 1) × [W, V, Ẇ, V̇] flattened, real and
+    /// imaginary parts) at spin Ω into its flexural and extensional parts: dict of flexural_re,
+    /// flexural_im, extensional_re, extensional_im, each ((max_order + 1), 4).
+    fn split_branches<'py>(
+        &self,
+        py: Python<'py>,
+        spin: f64,
+        state_re: &Bound<'py, PyAny>,
+        state_im: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let state = order_states(state_re, state_im, "the state")?;
+        let ring = &self.inner;
+        let split = py
+            .detach(|| ring.split_branches(spin, &state))
+            .map_err(to_py)?;
+        let k = state.len();
+        let d = PyDict::new(py);
+        for (name, part) in [
+            ("flexural", &split.flexural),
+            ("extensional", &split.extensional),
+        ] {
+            let re = part.iter().flatten().map(|z| z.re).collect();
+            let im = part.iter().flatten().map(|z| z.im).collect();
+            d.set_item(format!("{name}_re"), array(py, re, &[k, 4])?)?;
+            d.set_item(format!("{name}_im"), array(py, im, &[k, 4])?)?;
+        }
         Ok(d)
     }
 }
