@@ -31,6 +31,7 @@ from ._checks import flag, integer, real_number
 from ._typing import ComplexArray, FloatArray
 from .errors import InvalidParameterError
 from .model import Tyre
+from .rotating_front import DEFAULT_GLOBAL_ORDER, DEFAULT_MEMBRANE_FRACTION, HammerFronts, hammer_fronts
 from .simulate import Hammer, ModeShape, MovingLoad
 
 __all__ = [
@@ -425,6 +426,7 @@ class RotatingTyre:
         integrator: _core._RotatingIntegrator = "exact",
         record_every: int = 1,
         n_points: int | None = None,
+        branches: bool = False,
     ) -> RotatingRun:
         """Step the rotating ring in time (in Rust, order by order; docs/rotating.md).
 
@@ -437,6 +439,9 @@ class RotatingTyre:
         ``integrator``: "exact" (e^{A dt} per order, the force held at mid-step) or "midpoint"
         (implicit midpoint: keeps the Hamiltonian exactly). Records w, v at ``n_points`` material
         points θ_j = 2πj/n_points (default 2·(max_order + 1), enough to recover every order).
+        ``branches=True`` (a Hammer or a ModeShape: free motion) also records the radial displacement
+        of the flexural and of the extensional branch apart, the kernel's exact split of every order's
+        state (``RotatingRun.radial_flexural``, ``radial_extensional``; docs/rotating.md, "Which front").
 
         Example:
             >>> import tyre_ring as tr
@@ -494,6 +499,8 @@ class RotatingTyre:
             raise InvalidParameterError(
                 f"excitation must be Hammer, ModeShape or MovingLoad, got {type(excitation).__name__}"
             )
+        if branches is True and load.size:
+            raise InvalidParameterError("branches=True splits free motion only (a Hammer or a ModeShape)")
         flat = init.ravel()
         raw = self.ring.simulate(
             spin,
@@ -508,6 +515,7 @@ class RotatingTyre:
             np.ascontiguousarray(load.imag),
             ramp,
         )
+        parts = self._branch_records(flat, spin, duration, dt, integrator, record_every, npts, branches)
         return RotatingRun(
             tyre=self,
             speed=v,
@@ -520,7 +528,39 @@ class RotatingTyre:
             tangential=raw["tangential"],
             hamiltonian=raw["hamiltonian"],
             final_state=raw["final_re"] + 1j * raw["final_im"],
+            radial_flexural=parts[0],
+            radial_extensional=parts[1],
+            hit_point=excitation.element if isinstance(excitation, Hammer) else None,
         )
+
+    def _branch_records(
+        self,
+        initial: ComplexArray,
+        spin: float,
+        duration: float,
+        dt: float,
+        integrator: _core._RotatingIntegrator,
+        record_every: int,
+        n_points: int,
+        branches: object,
+    ) -> tuple[FloatArray | None, FloatArray | None]:
+        """The radial records of the flexural and the extensional part of a free run's initial state,
+        each stepped alone (both invariant under the motion), or (None, None) without ``branches``."""
+        if not flag(branches, "branches"):
+            return None, None
+        split = self.ring.split_branches(
+            spin, np.ascontiguousarray(initial.real), np.ascontiguousarray(initial.imag)
+        )
+        none = np.zeros(0)
+        stepping = (spin, duration, dt, integrator, record_every, n_points)
+        out = []
+        for re, im in (
+            (split["flexural_re"], split["flexural_im"]),
+            (split["extensional_re"], split["extensional_im"]),
+        ):
+            part = np.ascontiguousarray(re.ravel()), np.ascontiguousarray(im.ravel())
+            out.append(self.ring.simulate(*stepping, *part, none, none, 0.0)["radial"])
+        return out[0], out[1]
 
 
 @dataclass(frozen=True, eq=False)
@@ -600,6 +640,10 @@ class RotatingRun:
         radial, tangential: (n_records, n_points) w and v at the material points, m.
         hamiltonian: (n_records,) the rotating-frame Hamiltonian, J (conserved without damping and load).
         final_state: (max_order + 1, 4) complex [W, V, Ẇ, V̇] at the end.
+        radial_flexural, radial_extensional: (n_records, n_points) the radial displacement of the
+            flexural and of the extensional branch (``simulate(..., branches=True)``; their sum is
+            ``radial`` to rounding), m; None otherwise.
+        hit_point: the index of the hammer's material point (None for another excitation).
 
     Example:
         >>> import numpy as np
@@ -623,6 +667,54 @@ class RotatingRun:
     tangential: FloatArray
     hamiltonian: FloatArray
     final_state: ComplexArray
+    radial_flexural: FloatArray | None = None
+    radial_extensional: FloatArray | None = None
+    hit_point: int | None = None
+
+    def hammer_fronts(
+        self,
+        sensors: Sequence[int] | None = None,
+        *,
+        front_fraction: float = 0.05,
+        membrane_fraction: float = DEFAULT_MEMBRANE_FRACTION,
+        global_order: float = DEFAULT_GLOBAL_ORDER,
+    ) -> HammerFronts:
+        """The flexural front and the membrane precursor of this hammer run, per sensor (indices into
+        ``theta``, default every point): :func:`tyre_ring.rotating_front.hammer_fronts`. Needs a run of a
+        :class:`~tyre_ring.Hammer` with ``branches=True`` and ``record_every=1`` (or a fine record).
+
+        Example:
+            >>> import tyre_ring as tr
+            >>> run = tr.RotatingTyre().simulate(tr.Hammer(), 0.03, record_every=1, branches=True)
+            >>> f = run.hammer_fronts()
+            >>> round(f.flexural_front_speed * 3.6), round(f.membrane_front_speed * 3.6, -2)   # km/h
+            (204, 4900.0)
+        """
+        if self.radial_flexural is None or self.hit_point is None:
+            raise InvalidParameterError(
+                "the fronts need a hammer run recorded with its branches: "
+                "RotatingTyre.simulate(Hammer(...), ..., branches=True)"
+            )
+        ring = self.tyre
+        if self.theta.size <= 2 * ring.max_order:
+            raise InvalidParameterError(
+                f"the fronts need more than 2·max_order = {2 * ring.max_order} recorded points to recover "
+                f"every order, got {self.theta.size} (n_points)"
+            )
+        membrane = math.nan if ring.radial_only else math.sqrt(ring.membrane_stiffness / ring.mass_per_length)
+        return hammer_fronts(
+            t=self.t,
+            theta=self.theta,
+            radius=ring.radius,
+            radial=self.radial,
+            radial_flexural=self.radial_flexural,
+            hit_point=self.hit_point,
+            membrane_wave_speed=membrane,
+            sensors=sensors,
+            front_fraction=front_fraction,
+            membrane_fraction=membrane_fraction,
+            global_order=global_order,
+        )
 
     def radial_at_ground(self, phi: float) -> FloatArray:
         """w seen at the ground-fixed angle φ (rad) over time: the band-limited interpolation of each
