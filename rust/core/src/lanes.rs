@@ -64,33 +64,35 @@ impl Isa {
 
 /// One kernel compiled per instruction set and picked at run time by an [`Isa`] argument.
 ///
-/// `isa_variants! { fn name<V>(isa: Isa, a: A, ...) { body } }` defines `fn name(isa: Isa, a: A, ...)`
-/// that runs `body` compiled for the baseline target or, on x86-64, in a
+/// `isa_variants! { fn name<V, P>(isa: Isa, a: A, ...) { body } }` defines `fn name(isa: Isa, a: A,
+/// ...)` that runs `body` compiled for the baseline target or, on x86-64, in a
 /// `#[target_feature(enable = "avx2")]` or `#[target_feature(enable = "avx512f")]` copy. Inside
-/// `body`, `V` (optional) names the [`Vector`] of that instruction set. The copies are the same
+/// `body`, `V` (optional) names the [`Vector`] of a whole row in that instruction set and `P`
+/// (optional) the one of a single register (a part of a row: two lanes in SSE2, four in AVX2,
+/// the whole row in AVX-512). The copies are the same
 /// operations in the same order (Rust never fuses multiply and add on its own), so every variant
 /// gives the same bits.
 macro_rules! isa_variants {
     (
         $(#[$attr:meta])*
-        $vis:vis fn $name:ident $(<$v:ident>)? ($isa:ident: Isa $(, $arg:ident: $ty:ty)* $(,)?) $body:block
+        $vis:vis fn $name:ident $(<$v:ident $(, $p:ident)?>)? ($isa:ident: Isa $(, $arg:ident: $ty:ty)* $(,)?) $body:block
     ) => {
         $(#[$attr])*
         $vis fn $name($isa: $crate::lanes::Isa $(, $arg: $ty)*) {
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx512f")]
             fn avx512($($arg: $ty),*) {
-                $(type $v = $crate::lanes::x86::Avx512;)?
+                $(#[allow(dead_code)] type $v = $crate::lanes::x86::Avx512; $(type $p = $crate::lanes::x86::Avx512;)?)?
                 $body
             }
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx2")]
             fn avx2($($arg: $ty),*) {
-                $(type $v = $crate::lanes::x86::Avx2;)?
+                $(#[allow(dead_code)] type $v = $crate::lanes::x86::Avx2; $(type $p = $crate::lanes::x86::Avx2Part;)?)?
                 $body
             }
             fn baseline($($arg: $ty),*) {
-                $(type $v = $crate::lanes::Baseline;)?
+                $(#[allow(dead_code)] type $v = $crate::lanes::Baseline; $(type $p = $crate::lanes::BaselinePart;)?)?
                 $body
             }
             match $isa {
@@ -233,6 +235,14 @@ impl LaneState {
         self.wrap();
     }
 
+    /// Advance one step without external force in one pass over the rows (evaluation and update
+    /// fused): the same bits as [`LaneState::evaluate`] then [`LaneState::step`] with no force, but
+    /// the accelerations are not kept ([`LaneState::a`] is stale afterwards).
+    pub fn advance(&mut self, c: &LaneCoefficients, symplectic: bool, dt: f64, isa: Isa) {
+        advance(isa, c, symplectic, dt, &mut self.x, &mut self.v);
+        self.wrap();
+    }
+
     /// Acceleration of element i of lane l under force f_i, recomputed with the scalar arithmetic
     /// of [`crate::ring::ForceLaw::acceleration`] (bit-equal to it).
     pub fn recorded_acceleration(&self, c: &LaneCoefficients, l: usize, i: usize, f_i: f64) -> f64 {
@@ -261,11 +271,25 @@ fn wrap(n: usize, s: &mut [Row]) {
     s[n + 3] = s[3];
 }
 
-/// Eight f64 lanes in the registers of one instruction set; only the operations the ring needs.
-/// Each operation rounds like its scalar counterpart (IEEE add, sub, mul; no fused multiply-add).
+/// [`Vector::WIDTH`] f64 lanes (a whole row of eight, or the part of a row one register holds) in
+/// the registers of one instruction set; only the operations the ring needs. Each operation rounds
+/// like its scalar counterpart (IEEE add, sub, mul; no fused multiply-add).
 pub(crate) trait Vector: Copy {
-    fn load(r: &Row) -> Self;
-    fn store(self, r: &mut Row);
+    /// Lanes held: [`LANES`] for a whole row, fewer for a part of one.
+    const WIDTH: usize;
+    /// Lanes `first..first + WIDTH` of a row (panics past its end).
+    fn load_part(r: &Row, first: usize) -> Self;
+    /// Store into lanes `first..first + WIDTH` of a row (panics past its end).
+    fn store_part(self, r: &mut Row, first: usize);
+    /// The first `WIDTH` lanes of a row: the whole row for a whole-row type.
+    #[inline(always)]
+    fn load(r: &Row) -> Self {
+        Self::load_part(r, 0)
+    }
+    #[inline(always)]
+    fn store(self, r: &mut Row) {
+        self.store_part(r, 0)
+    }
     fn splat(x: f64) -> Self;
     fn add(self, o: Self) -> Self;
     fn sub(self, o: Self) -> Self;
@@ -277,13 +301,14 @@ pub(crate) trait Vector: Copy {
 pub(crate) struct Portable(Row);
 
 impl Vector for Portable {
+    const WIDTH: usize = LANES;
     #[inline(always)]
-    fn load(r: &Row) -> Self {
-        Portable(*r)
+    fn load_part(r: &Row, first: usize) -> Self {
+        Portable(std::array::from_fn(|l| r[first + l]))
     }
     #[inline(always)]
-    fn store(self, r: &mut Row) {
-        *r = self.0;
+    fn store_part(self, r: &mut Row, first: usize) {
+        r[first..first + LANES].copy_from_slice(&self.0);
     }
     #[inline(always)]
     fn splat(x: f64) -> Self {
@@ -308,9 +333,9 @@ pub(crate) mod x86 {
     use super::{Row, Vector, LANES};
     use std::arch::x86_64::*;
 
-    /// A [`Vector`] type that holds a row in an array of registers, each operation the given
-    /// intrinsic register by register. Where it is used, a SAFETY comment says why the intrinsics
-    /// may run.
+    /// A [`Vector`] type that holds a row, or a part of one, in an array of registers, each
+    /// operation the given intrinsic register by register. Where it is used, a SAFETY comment says
+    /// why the intrinsics may run.
     macro_rules! vector_type {
         (
             $(#[$attr:meta])*
@@ -323,23 +348,29 @@ pub(crate) mod x86 {
             #[derive(Clone, Copy)]
             pub struct $name([$reg; $count]);
 
-            // the registers hold exactly one row: loads and stores stay inside it
-            const _: () = assert!($count * std::mem::size_of::<$reg>() == std::mem::size_of::<Row>());
+            impl $name {
+                /// Lanes of one register.
+                const PER: usize = std::mem::size_of::<$reg>() / std::mem::size_of::<f64>();
+            }
+
+            // the registers hold a whole number of parts of a row
+            const _: () = assert!(LANES % ($count * $name::PER) == 0);
 
             impl Vector for $name {
+                const WIDTH: usize = $count * $name::PER;
                 #[inline(always)]
-                fn load(r: &Row) -> Self {
-                    let p = r.as_ptr();
-                    // SAFETY: said where the macro is used; register k reads its lanes of the
-                    // row (asserted above to fill it), unaligned
-                    $name(std::array::from_fn(|k| unsafe { $load(p.add(k * (LANES / $count))) }))
+                fn load_part(r: &Row, first: usize) -> Self {
+                    let p = r[first..first + Self::WIDTH].as_ptr();
+                    // SAFETY: said where the macro is used; register k reads PER lanes of the
+                    // slice of WIDTH lanes just bounds-checked, unaligned
+                    $name(std::array::from_fn(|k| unsafe { $load(p.add(k * Self::PER)) }))
                 }
                 #[inline(always)]
-                fn store(self, r: &mut Row) {
-                    let p = r.as_mut_ptr();
+                fn store_part(self, r: &mut Row, first: usize) {
+                    let p = r[first..first + Self::WIDTH].as_mut_ptr();
                     for (k, v) in self.0.iter().enumerate() {
-                        // SAFETY: as in load
-                        unsafe { $store(p.add(k * (LANES / $count)), *v) }
+                        // SAFETY: as in load_part
+                        unsafe { $store(p.add(k * Self::PER), *v) }
                     }
                 }
                 #[inline(always)]
@@ -375,11 +406,29 @@ pub(crate) mod x86 {
         }
     }
 
+    // SAFETY (of the intrinsics): SSE2 is part of x86-64
+    vector_type! {
+        /// SSE2, one register: two lanes of a row.
+        Sse2Part([__m128d; 1]) {
+            load: _mm_loadu_pd, store: _mm_storeu_pd, splat: _mm_set1_pd,
+            add: _mm_add_pd, sub: _mm_sub_pd, mul: _mm_mul_pd,
+        }
+    }
+
     // SAFETY (of the intrinsics): AVX2 was detected (see the type)
     vector_type! {
         /// AVX2: two registers of four lanes. Only inlined into `#[target_feature(enable = "avx2")]`
         /// functions, which run after the CPU was seen to have AVX2.
         Avx2([__m256d; 2]) {
+            load: _mm256_loadu_pd, store: _mm256_storeu_pd, splat: _mm256_set1_pd,
+            add: _mm256_add_pd, sub: _mm256_sub_pd, mul: _mm256_mul_pd,
+        }
+    }
+
+    // SAFETY (of the intrinsics): AVX2 was detected (see the type)
+    vector_type! {
+        /// AVX2, one register: four lanes of a row; inlined only where AVX2 was detected.
+        Avx2Part([__m256d; 1]) {
             load: _mm256_loadu_pd, store: _mm256_storeu_pd, splat: _mm256_set1_pd,
             add: _mm256_add_pd, sub: _mm256_sub_pd, mul: _mm256_mul_pd,
         }
@@ -395,7 +444,78 @@ pub(crate) mod x86 {
     }
 }
 
-/// [`crate::ring::uniform_formula`] on eight lanes, operation by operation in the same order.
+/// The coefficients of a lane group in registers, and the constants of the formula.
+#[derive(Clone, Copy)]
+struct Terms<V> {
+    neg_s_f: V,
+    d_f: V,
+    s_n: V,
+    d_n: V,
+    s_b: V,
+    inv_m: V,
+    two: V,
+    four: V,
+    six: V,
+}
+
+impl<V: Vector> Terms<V> {
+    /// Of lanes `first..first + V::WIDTH`.
+    #[inline(always)]
+    fn load(c: &LaneCoefficients, first: usize) -> Terms<V> {
+        Terms {
+            neg_s_f: V::load_part(&c.neg_s_f, first),
+            d_f: V::load_part(&c.d_f, first),
+            s_n: V::load_part(&c.s_n, first),
+            d_n: V::load_part(&c.d_n, first),
+            s_b: V::load_part(&c.s_b, first),
+            inv_m: V::load_part(&c.inv_m, first),
+            two: V::splat(2.0),
+            four: V::splat(4.0),
+            six: V::splat(6.0),
+        }
+    }
+
+    /// [`crate::ring::uniform_formula`] on eight lanes, operation by operation in the same order:
+    /// the acceleration of element i from x at i−2..i+2 (`x[0..5]`, the outer two read only with
+    /// bending) and v at i−1..i+1 (`v[0..3]`).
+    #[inline(always)]
+    fn acceleration<const BENDING: bool>(&self, x: [V; 5], v: [V; 3]) -> V {
+        let [far_m, xm, xi, xp, far_p] = x;
+        let [vm, vi, vp] = v;
+        // f = −s_f x − d_f v − s_n (2x − (x₋ + x₊)) − d_n (2v − (v₋ + v₊))
+        let f = self
+            .neg_s_f
+            .mul(xi)
+            .sub(self.d_f.mul(vi))
+            .sub(self.s_n.mul(self.two.mul(xi).sub(xm.add(xp))))
+            .sub(self.d_n.mul(self.two.mul(vi).sub(vm.add(vp))));
+        let acc = f.mul(self.inv_m);
+        if !BENDING {
+            return acc;
+        }
+        // a − s_b (x₋₋ + x₊₊ − 4 (x₋ + x₊) + 6x) / m
+        let near = xm.add(xp);
+        let far = far_m.add(far_p);
+        acc.sub(
+            self.s_b
+                .mul(far.sub(self.four.mul(near)).add(self.six.mul(xi)))
+                .mul(self.inv_m),
+        )
+    }
+}
+
+/// One step of an explicit integrator on one row from its acceleration: (x, v) after the step.
+#[inline(always)]
+fn integrate<V: Vector, const SYMPLECTIC: bool>(dt: V, x: V, v: V, a: V) -> (V, V) {
+    if SYMPLECTIC {
+        let vn = v.add(dt.mul(a));
+        (x.add(dt.mul(vn)), vn)
+    } else {
+        (x.add(dt.mul(v)), v.add(dt.mul(a)))
+    }
+}
+
+/// The accelerations of every row (springs and dampers only).
 #[inline(always)]
 fn accelerations_body<V: Vector, const BENDING: bool>(
     c: &LaneCoefficients,
@@ -405,34 +525,47 @@ fn accelerations_body<V: Vector, const BENDING: bool>(
 ) {
     let n = a.len();
     assert!(x.len() == n + 4 && v.len() == n + 4);
-    let neg_s_f = V::load(&c.neg_s_f);
-    let d_f = V::load(&c.d_f);
-    let s_n = V::load(&c.s_n);
-    let d_n = V::load(&c.d_n);
-    let s_b = V::load(&c.s_b);
-    let inv_m = V::load(&c.inv_m);
-    let (two, four, six) = (V::splat(2.0), V::splat(4.0), V::splat(6.0));
+    let terms = Terms::<V>::load(c, 0);
     for i in 0..n {
-        let xm = V::load(&x[i + 1]);
-        let xi = V::load(&x[i + 2]);
-        let xp = V::load(&x[i + 3]);
-        let vm = V::load(&v[i + 1]);
-        let vi = V::load(&v[i + 2]);
-        let vp = V::load(&v[i + 3]);
-        // f = −s_f x − d_f v − s_n (2x − (x₋ + x₊)) − d_n (2v − (v₋ + v₊))
-        let f = neg_s_f
-            .mul(xi)
-            .sub(d_f.mul(vi))
-            .sub(s_n.mul(two.mul(xi).sub(xm.add(xp))))
-            .sub(d_n.mul(two.mul(vi).sub(vm.add(vp))));
-        let mut acc = f.mul(inv_m);
-        if BENDING {
-            // a − s_b (x₋₋ + x₊₊ − 4 (x₋ + x₊) + 6x) / m
-            let near = xm.add(xp);
-            let far = V::load(&x[i]).add(V::load(&x[i + 4]));
-            acc = acc.sub(s_b.mul(far.sub(four.mul(near)).add(six.mul(xi))).mul(inv_m));
+        // (without bending the outer two rows are not read, and the loads go)
+        let xs = std::array::from_fn(|k| V::load(&x[i + k]));
+        let vs = std::array::from_fn(|k| V::load(&v[i + 1 + k]));
+        terms.acceleration::<BENDING>(xs, vs).store(&mut a[i]);
+    }
+}
+
+/// One step of every row without external force in one pass: evaluation and update fused, the old
+/// state of the neighbours carried in registers (row i is overwritten while rows i+1, i+2 still
+/// need its old value). `V` is one register: the sweep runs once per part of the rows. The same
+/// operations as [`accelerations_body`] then `update`, so the same bits; the ghost rows are stale
+/// afterwards (the caller wraps).
+#[inline(always)]
+fn advance_body<V: Vector, const BENDING: bool, const SYMPLECTIC: bool>(
+    c: &LaneCoefficients,
+    dt: f64,
+    x: &mut [Row],
+    v: &mut [Row],
+) {
+    let n = x.len() - 4;
+    assert!(v.len() == n + 4);
+    let dt = V::splat(dt);
+    for first in (0..LANES).step_by(V::WIDTH) {
+        let terms = Terms::<V>::load(c, first);
+        let at = |r: &Row| V::load_part(r, first);
+        // the old x of rows i..i+4 and v of rows i+1..i+3 (element i is row i + 2)
+        let mut xs: [V; 5] = [0, 1, 2, 3, 3].map(|r| at(&x[r]));
+        let mut vs: [V; 3] = [1, 2, 3].map(|r| at(&v[r]));
+        for i in 0..n {
+            // row i + 4 is still old: only rows up to i + 1 were written
+            xs[4] = at(&x[i + 4]);
+            let next_v = at(&v[i + 4]);
+            let a = terms.acceleration::<BENDING>(xs, vs);
+            let (xn, vn) = integrate::<V, SYMPLECTIC>(dt, xs[2], vs[1], a);
+            xn.store_part(&mut x[i + 2], first);
+            vn.store_part(&mut v[i + 2], first);
+            xs = [xs[1], xs[2], xs[3], xs[4], xs[4]];
+            vs = [vs[1], vs[2], next_v];
         }
-        acc.store(&mut a[i]);
     }
 }
 
@@ -449,6 +582,10 @@ fn accelerations_inline<V: Vector>(c: &LaneCoefficients, x: &[Row], v: &[Row], a
 pub(crate) type Baseline = x86::Sse2;
 #[cfg(not(target_arch = "x86_64"))]
 pub(crate) type Baseline = Portable;
+#[cfg(target_arch = "x86_64")]
+pub(crate) type BaselinePart = x86::Sse2Part;
+#[cfg(not(target_arch = "x86_64"))]
+pub(crate) type BaselinePart = Portable;
 
 isa_variants! {
     fn accelerations<V>(isa: Isa, c: &LaneCoefficients, x: &[Row], v: &[Row], a: &mut [Row]) {
@@ -463,14 +600,26 @@ isa_variants! {
         let dt = V::splat(dt);
         for ((xr, vr), ar) in x.iter_mut().zip(v.iter_mut()).zip(a) {
             let (xo, vo, ao) = (V::load(xr), V::load(vr), V::load(ar));
-            if symplectic {
-                let vn = vo.add(dt.mul(ao));
-                vn.store(vr);
-                xo.add(dt.mul(vn)).store(xr);
+            let (xn, vn) = if symplectic {
+                integrate::<V, true>(dt, xo, vo, ao)
             } else {
-                xo.add(dt.mul(vo)).store(xr);
-                vo.add(dt.mul(ao)).store(vr);
-            }
+                integrate::<V, false>(dt, xo, vo, ao)
+            };
+            xn.store(xr);
+            vn.store(vr);
+        }
+    }
+}
+
+isa_variants! {
+    fn advance<V, P>(isa: Isa, c: &LaneCoefficients, symplectic: bool, dt: f64, x: &mut [Row], v: &mut [Row]) {
+        // one register per value: the window and the coefficients stay in registers (two AVX2
+        // registers per row would not fit in sixteen)
+        match (c.bending, symplectic) {
+            (false, true) => advance_body::<P, false, true>(c, dt, x, v),
+            (true, true) => advance_body::<P, true, true>(c, dt, x, v),
+            (false, false) => advance_body::<P, false, false>(c, dt, x, v),
+            (true, false) => advance_body::<P, true, false>(c, dt, x, v),
         }
     }
 }
@@ -539,11 +688,16 @@ mod tests {
                 let (mut xs, mut vs) = start(n, &mut s);
                 let force: Vec<f64> = (0..n).map(|i| if i == 2 { 3.0 } else { 0.0 }).collect();
                 for step in 0..40 {
-                    s.evaluate(&c, isa);
-                    let forced = step % 2 == 0;
-                    let mut f: [Option<&[f64]>; LANES] = [None; LANES];
-                    f[1] = forced.then_some(force.as_slice());
-                    s.step(&c, symplectic, dt, isa, &f);
+                    // forced, unforced in two passes, then twice the fused pass
+                    let forced = step % 4 == 0;
+                    if step % 4 < 2 {
+                        s.evaluate(&c, isa);
+                        let mut f: [Option<&[f64]>; LANES] = [None; LANES];
+                        f[1] = forced.then_some(force.as_slice());
+                        s.step(&c, symplectic, dt, isa, &f);
+                    } else {
+                        s.advance(&c, symplectic, dt, isa);
+                    }
                     for l in 0..LANES {
                         let mut a = vec![0.0; n];
                         uniform_acceleration(&u[l], &xs[l], &vs[l], &mut a);

@@ -68,7 +68,9 @@ impl LaneBatch<'_> {
             let t = k as f64 * dt;
             let hammer = self.hammer_forces(&index, t);
             let recording = records.due();
-            if k < plan.n_steps || (recording && record.acceleration) {
+            // a step without force and without a recorded acceleration is one fused pass
+            let fused = hammer.iter().all(Option::is_none) && !(recording && record.acceleration);
+            if !fused && (k < plan.n_steps || (recording && record.acceleration)) {
                 state.evaluate(&coefficients, self.isa);
             }
             if recording {
@@ -124,17 +126,21 @@ impl LaneBatch<'_> {
             if k == plan.n_steps {
                 break;
             }
-            for (l, h) in hammer.iter().enumerate() {
-                if let Some((i, value)) = *h {
-                    force[l][i] = value;
+            if fused {
+                state.advance(&coefficients, symplectic, dt, self.isa);
+            } else {
+                for (l, h) in hammer.iter().enumerate() {
+                    if let Some((i, value)) = *h {
+                        force[l][i] = value;
+                    }
                 }
-            }
-            let forces: [Option<&[f64]>; LANES] =
-                std::array::from_fn(|l| hammer[l].map(|_| force[l].as_slice()));
-            state.step(&coefficients, symplectic, dt, self.isa, &forces);
-            for (l, h) in hammer.iter().enumerate() {
-                if let Some((i, _)) = *h {
-                    force[l][i] = 0.0;
+                let forces: [Option<&[f64]>; LANES] =
+                    std::array::from_fn(|l| hammer[l].map(|_| force[l].as_slice()));
+                state.step(&coefficients, symplectic, dt, self.isa, &forces);
+                for (l, h) in hammer.iter().enumerate() {
+                    if let Some((i, _)) = *h {
+                        force[l][i] = 0.0;
+                    }
                 }
             }
             since_control += 1;
