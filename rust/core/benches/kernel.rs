@@ -7,7 +7,8 @@
 //! - `batch/lanes-2-threads`: the lane kernel on two threads;
 //! - `ring/*`: one ring (a hammer run with the four default sensors), symplectic Euler and exact;
 //! - `kernel/<isa>`: the bare lane kernel (evaluate + step) on each instruction set the CPU has,
-//!   against `kernel/straight-loop`, the scalar formula looped ring by ring;
+//!   and `kernel/<isa>-fused` (the one-pass step without force), against `kernel/straight-loop`,
+//!   the scalar formula looped ring by ring;
 //! - `exact/modal-lanes` against `exact/scalar`: `exact` on a batch, by the batched modal kernel
 //!   and ring by ring, at the explicit integrators' step (element-steps);
 //! - `hammer/*`: a hammer analysis of a batch (front speed and half delay only), by `exact` at a
@@ -129,17 +130,31 @@ fn kernel(c: &mut Criterion) {
     if best == Isa::Avx512 {
         isas.push(Isa::Avx512);
     }
+    let start = || {
+        let mut s = LaneState::new(N);
+        for l in 0..LANES {
+            s.set_lane(l, &x0, &v0);
+        }
+        s.wrap();
+        s
+    };
     for isa in isas {
         g.bench_function(isa.name(), |bench| {
             bench.iter(|| {
-                let mut s = LaneState::new(N);
-                for l in 0..LANES {
-                    s.set_lane(l, &x0, &v0);
-                }
-                s.wrap();
+                let mut s = start();
                 for _ in 0..steps {
                     s.evaluate(&coefficients, isa);
                     s.step(&coefficients, true, dt, isa, &[None; LANES]);
+                }
+                black_box(s.x(0)[0])
+            })
+        });
+        // the step the batch takes when no force acts: evaluation and update in one pass
+        g.bench_function(format!("{}-fused", isa.name()), |bench| {
+            bench.iter(|| {
+                let mut s = start();
+                for _ in 0..steps {
+                    s.advance(&coefficients, true, dt, isa);
                 }
                 black_box(s.x(0)[0])
             })

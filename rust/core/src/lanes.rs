@@ -239,8 +239,8 @@ impl LaneState {
     /// fused): the same bits as [`LaneState::evaluate`] then [`LaneState::step`] with no force, but
     /// the accelerations are not kept ([`LaneState::a`] is stale afterwards).
     pub fn advance(&mut self, c: &LaneCoefficients, symplectic: bool, dt: f64, isa: Isa) {
+        // (wraps the ghost rows too, compiled with the step)
         advance(isa, c, symplectic, dt, &mut self.x, &mut self.v);
-        self.wrap();
     }
 
     /// Acceleration of element i of lane l under force f_i, recomputed with the scalar arithmetic
@@ -264,6 +264,7 @@ impl LaneState {
     }
 }
 
+#[inline(always)]
 fn wrap(n: usize, s: &mut [Row]) {
     s[0] = s[n];
     s[1] = s[n + 1];
@@ -469,7 +470,10 @@ impl<V: Vector> Terms<V> {
             d_n: V::load_part(&c.d_n, first),
             s_b: V::load_part(&c.s_b, first),
             inv_m: V::load_part(&c.inv_m, first),
-            two: V::splat(2.0),
+            // hidden from the optimiser, which would turn 2·x into x + x: the same bits, but on
+            // the adders, the busier units (a fused row is then nine adds and nine multiplies,
+            // not eleven and seven)
+            two: std::hint::black_box(V::splat(2.0)),
             four: V::splat(4.0),
             six: V::splat(6.0),
         }
@@ -621,6 +625,9 @@ isa_variants! {
             (false, false) => advance_body::<P, false, false>(c, dt, x, v),
             (true, false) => advance_body::<P, true, false>(c, dt, x, v),
         }
+        let n = x.len() - 4;
+        wrap(n, x);
+        wrap(n, v);
     }
 }
 
