@@ -8,7 +8,10 @@ in the sdist and live in a source checkout, and the bench finds them with ``tyre
 - NumPy: symplectic Euler of uniform rings vectorised over the batch, one ring as ``simulate()``
   runs it, the exact integrator in modal coordinates, and the prescribed moving load
   (docs/physics.md §1, §4, §6), each in the kernel's order of operations.
-- C: ``c/ring_ref.c``, built once with the kernel's floating-point flags and loaded with ctypes.
+- C: ``c/ring_ref.c``, built once per instruction set with the kernel's floating-point flags and
+  loaded with ctypes.
+- Numba (optional): the ``njit`` loops a user would write instead of the kernel, per ring and
+  structure-of-arrays, when numba is installed (the ``bench`` extra).
 """
 
 from __future__ import annotations
@@ -176,11 +179,14 @@ def numpy_moving_load(
 #: The C loops of the same equations, beside this file.
 C_SOURCE = Path(__file__).resolve().parent / "c" / "ring_ref.c"
 #: no fused multiply-add, as in the kernel: both loops then give the kernel's bits, checked below
-C_FLAGS = ("-O3", "-march=native", "-ffp-contract=off", "-shared", "-fPIC")
+C_FLAGS = ("-O3", "-ffp-contract=off", "-shared", "-fPIC")
+#: the instruction set of each build, by the kernel's names of them (``tyre_ring._core.kernel_isa``)
+C_ISA_FLAGS = {"baseline": (), "avx2": ("-mavx2",), "avx512f": ("-mavx512f",)}
 
 
-def c_reference() -> tuple[ctypes.CDLL | None, str]:
-    """Build the C reference once (cached in the temp dir by source and flags) and load it.
+def c_reference(isa: str = "avx512f") -> tuple[ctypes.CDLL | None, str]:
+    """Build the C reference for the instruction set ``isa`` once (cached in the temp dir by source and
+    flags) and load it.
 
     Returns (library, how it was built) or (None, why there is none).
     """
@@ -189,15 +195,16 @@ def c_reference() -> tuple[ctypes.CDLL | None, str]:
     compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
     if compiler is None:
         return None, "no C compiler found (cc, gcc, clang or $CC)"
+    flags = (*C_FLAGS, *C_ISA_FLAGS[isa])
     source = C_SOURCE.read_bytes()
-    key = hashlib.sha256(source + " ".join((compiler, *C_FLAGS)).encode()).hexdigest()[:16]
+    key = hashlib.sha256(source + " ".join((compiler, *flags)).encode()).hexdigest()[:16]
     target = Path(tempfile.gettempdir()) / f"tyre-ring-cref-{key}" / "ring_ref.so"
-    how = f"{compiler} {' '.join(C_FLAGS)}"
+    how = f"{compiler} {' '.join(flags)}"
     if not target.is_file():
         target.parent.mkdir(parents=True, exist_ok=True)
         partial = target.with_suffix(f".{os.getpid()}.so")
         done = subprocess.run(
-            [compiler, *C_FLAGS, "-o", str(partial), str(C_SOURCE)], capture_output=True, text=True
+            [compiler, *flags, "-o", str(partial), str(C_SOURCE)], capture_output=True, text=True
         )
         if done.returncode != 0:
             return None, f"the C reference did not build ({how}): {done.stderr.strip()[:300]}"
@@ -239,4 +246,111 @@ def c_run(
         return a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
 
     getattr(lib, loop)(b, n, steps, dt, ptr(coef), ptr(x), ptr(v), ptr(out))
+    return out
+
+
+# ---------------------------------------------------------------- a Numba peer (what a user would write)
+
+
+def numba_peer() -> tuple[dict[str, Callable[..., None]] | None, str]:
+    """The Numba ``njit`` loops of the same batch, compiled once per process for the CPU Numba targets
+    (``NUMBA_CPU_NAME``, else this one): ``per_ring`` steps one tyre after another (state (B, N),
+    the ring's ends wrapped by index), ``soa`` the batch structure-of-arrays (state (N, B), the
+    inner loop over tyres). Both record element 0's displacement at every step into ``out`` (B,
+    steps + 1); coef is (B, 5) for ``per_ring`` and (5, B) for ``soa``: −s_f, d_f, s_n, d_n, 1/m.
+
+    Returns (loops, how) or (None, why there are none): numba is optional (``pip install
+    'tyre-ring[bench]'``).
+    """
+    if _NUMBA:
+        return _NUMBA, _NUMBA_HOW[0]
+    try:
+        import numba
+    except ImportError as exc:
+        return None, f"numba is not importable ({exc}); `pip install 'tyre-ring[bench]'` adds it"
+    njit = numba.njit(fastmath=False, nogil=True)
+
+    @njit  # type: ignore[misc]
+    def per_ring(coef, x, v, steps, dt, out):  # type: ignore[no-untyped-def]
+        n_tyres, n = x.shape
+        a = np.empty(n)
+        for b in range(n_tyres):
+            neg_s_f, d_f, s_n, d_n, inv_m = coef[b, 0], coef[b, 1], coef[b, 2], coef[b, 3], coef[b, 4]
+            for k in range(steps + 1):
+                out[b, k] = x[b, 0]
+                if k == steps:
+                    break
+                for i in range(n):
+                    m = i - 1 if i > 0 else n - 1
+                    p = i + 1 if i < n - 1 else 0
+                    f = (
+                        neg_s_f * x[b, i]
+                        - d_f * v[b, i]
+                        - s_n * (2.0 * x[b, i] - (x[b, m] + x[b, p]))
+                        - d_n * (2.0 * v[b, i] - (v[b, m] + v[b, p]))
+                    )
+                    a[i] = f * inv_m
+                for i in range(n):
+                    v[b, i] += dt * a[i]
+                    x[b, i] += dt * v[b, i]
+
+    @njit  # type: ignore[misc]
+    def soa(coef, x, v, steps, dt, out):  # type: ignore[no-untyped-def]
+        n, n_tyres = x.shape
+        a = np.empty((n, n_tyres))
+        for k in range(steps + 1):
+            for b in range(n_tyres):
+                out[b, k] = x[0, b]
+            if k == steps:
+                break
+            for i in range(n):
+                m = i - 1 if i > 0 else n - 1
+                p = i + 1 if i < n - 1 else 0
+                for b in range(n_tyres):
+                    f = (
+                        coef[0, b] * x[i, b]
+                        - coef[1, b] * v[i, b]
+                        - coef[2, b] * (2.0 * x[i, b] - (x[m, b] + x[p, b]))
+                        - coef[3, b] * (2.0 * v[i, b] - (v[m, b] + v[p, b]))
+                    )
+                    a[i, b] = f * coef[4, b]
+            for i in range(n):
+                for b in range(n_tyres):
+                    v[i, b] += dt * a[i, b]
+                    x[i, b] += dt * v[i, b]
+
+    loops = {"per_ring": per_ring, "soa": soa}
+    cpu = os.environ.get("NUMBA_CPU_NAME") or "host"
+    _NUMBA_HOW[0] = f"numba {numba.__version__} njit (fastmath off), CPU {cpu}"
+    for name in loops:  # compile now, not in the first timing
+        numba_run(loops, name, {k: np.ones((1, 1)) for k in _COEF}, np.zeros((1, 3)), 1, 1e-5)
+    _NUMBA.update(loops)
+    return _NUMBA, _NUMBA_HOW[0]
+
+
+_NUMBA: dict[str, Callable[..., None]] = {}
+_NUMBA_HOW = [""]
+_COEF = ("s_f", "d_f", "s_n", "d_n", "mass")
+
+
+def numba_run(
+    loops: dict[str, Callable[..., None]],
+    loop: str,
+    c: dict[str, FloatArray],
+    v0: FloatArray,
+    steps: int,
+    dt: float,
+) -> FloatArray:
+    """One Numba loop over the batch from x = 0, v = v0; element 0's displacement (B, steps + 1)."""
+    b, n = v0.shape
+    coef = np.hstack([-c["s_f"], c["d_f"], c["s_n"], c["d_n"], 1.0 / c["mass"]])
+    out = np.empty((b, steps + 1))
+    if loop == "per_ring":
+        loops[loop](
+            np.ascontiguousarray(coef), np.zeros((b, n)), np.array(v0, dtype=np.float64), steps, dt, out
+        )
+    else:
+        x = np.zeros((n, b))
+        v = np.ascontiguousarray(np.array(v0, dtype=np.float64).T)
+        loops[loop](np.ascontiguousarray(coef.T), x, v, steps, dt, out)
     return out

@@ -8,9 +8,11 @@ from pathlib import Path
 
 import pytest
 
-from tyre_ring import bench
-from tyre_ring.bench import references, run_bench, table
+from tyre_ring import _core, bench
+from tyre_ring.bench import figures, references, run_bench, table
 from tyre_ring.cli import main
+from tyre_ring.model import Tyre
+from tyre_ring.paper import DEFAULT_PRESET
 
 PACKAGE = Path(bench.__file__).resolve().parent.parent
 
@@ -83,18 +85,21 @@ def test_bench_from_a_wheel_runs_what_it_can_and_says_what_it_omits(
     captured = capsys.readouterr()
     data = json.loads(captured.out)
     assert data["references"]["folder"] is None
-    assert data["references"]["omitted"] == ["numpy", "c_reference"]
+    assert data["references"]["omitted"] == ["numpy", "c_reference", "numba"]
     assert "sdist" in data["references"]["note"] and "--references" in data["references"]["note"]
-    assert "note: omitted numpy, c_reference" in captured.err and "sdist" in captured.err
+    assert "note: omitted numpy, c_reference, numba" in captured.err and "sdist" in captured.err
     for name, fig in data["figures"].items():
         assert set(fig["references"]["numpy"]) == {"omitted"}, name
         assert fig["cpu_rate"] > 0 and "rust_scalar" in fig["references"]
-    assert "omitted" in data["c_reference"]
-    assert not [r for r in data["ratios"] if "numpy" in r or "_c_" in r]
+    (peers,) = [fig for isa, fig in data["peers"].items() if isa != "what"]
+    assert peers["kernel"]["cpu_rate"] > 0
+    assert all(set(peers[p]) == {"omitted"} for p in bench.PEERS)
+    assert not [r for r in data["ratios"] if "numpy" in r or "_c_" in r or "numba" in r]
     assert {"batch_vs_rust_scalar", "threads_2_vs_1", "exact_vs_rust_scalar"} <= set(data["ratios"])
-    assert "batch_vs_numpy" not in data["targets"] and "kernel_vs_c_interleaved" not in data["targets"]
+    assert "batch_vs_numpy" not in data["targets"]
+    assert not [t for t in data["targets"] if t.startswith("kernel_vs_")]
     text = table(data)
-    assert "omitted: numpy, c_reference:" in text and "NumPy references omitted" in text
+    assert "omitted: numpy, c_reference, numba:" in text and "NumPy references omitted" in text
 
 
 def test_bench_references_option(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -125,3 +130,40 @@ def test_the_package_reaches_into_benches_only_through_the_lookup() -> None:
         if line.startswith("CHECKOUT_REFERENCES = ")
     )
     assert paths == [("bench/references.py", lookup)]
+
+
+def test_bench_peers_compute_the_kernels_bits_or_say_why_not(result: dict[str, object]) -> None:
+    # the C and Numba loops are the kernel's arithmetic in the kernel's order: equal to the bit
+    peers = result["peers"]
+    (isa,) = [isa for isa in peers if isa != "what"]  # type: ignore[union-attr]
+    assert isa == _core.kernel_isa()
+    fig = peers[isa]  # type: ignore[index]
+    for peer in bench.PEERS:
+        assert fig[peer].get("bit_identical", False) or set(fig[peer]) == {"omitted"}, peer
+        if "omitted" not in fig[peer]:
+            assert result["ratios"][f"kernel_vs_{peer}_{isa}"] > 0  # type: ignore[index]
+
+
+def test_bench_names_numba_as_omitted_when_it_is_not_importable(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import sys
+
+    refs = bench.find_references()
+    monkeypatch.setattr(refs.module, "_NUMBA", {})
+    monkeypatch.setitem(sys.modules, "numba", None)  # import numba raises ImportError
+    fig = figures.figure_peers(Tyre.preset(DEFAULT_PRESET), bench.SIZES["c_reference"][1], refs)
+    assert set(fig["numba_soa"]) == {"omitted"} and "tyre-ring[bench]" in fig["numba_soa"]["omitted"]
+    assert set(fig["numba_per_ring"]) == {"omitted"} and "kernel_vs_numba_soa" not in fig
+    assert fig["c_interleaved"]["bit_identical"] or set(fig["c_interleaved"]) == {"omitted"}
+
+
+def test_bench_measures_each_instruction_set_in_a_process_of_its_own() -> None:
+    isas = bench.available_isas()
+    assert isas and isas[-1] == _core.kernel_isa() and set(isas) <= set(bench.ISAS)
+    tyre = Tyre.preset(DEFAULT_PRESET)
+    peers = figures.figure_isas(tyre, bench.Size(tyres=8, steps=10, repeats=1), bench.find_references(), isas)
+    assert "what" in peers
+    for isa in isas:
+        assert peers[isa]["isa"] == isa, peers[isa]
+        assert peers[isa]["c_interleaved"].get("bit_identical", "omitted" in peers[isa]["c_interleaved"])

@@ -120,15 +120,38 @@ class Sweep:
     track_end_to_end_vs_kernel = _track(lambda fig: fig["end_to_end_vs_kernel"], "ratio")
 
 
-class CReference:
-    """The lane kernel against the compiled C loops (skipped without a C compiler)."""
+def _peer_track(read: Callable[[Figure], float], unit: str) -> Callable[[Any, Figure, str], float]:
+    """A ``track_`` benchmark of :class:`Peers`: one number of one instruction set's figure; a peer
+    that was omitted is skipped (NotImplementedError)."""
 
-    timeout = 300
+    def track(self: Any, peers: Figure, isa: str) -> float:
+        try:
+            return float(read(peers[isa]))
+        except KeyError:
+            raise NotImplementedError(f"omitted on {isa}") from None
 
-    def setup(self) -> None:
-        self.fig = figures.figure_c_reference(TYRE, Size(tyres=256, steps=1000, repeats=2), 0.0, REFERENCES)
-        if "omitted" in self.fig:
-            raise NotImplementedError(self.fig["omitted"])
+    track.unit = unit  # type: ignore[attr-defined]
+    return track
 
-    track_vs_straight = _track(lambda fig: fig["kernel_vs_straight"], "ratio")
-    track_vs_interleaved = _track(lambda fig: fig["kernel_vs_interleaved"], "ratio")
+
+def _vs(peer: str) -> Callable[[Figure], float]:
+    return lambda fig: float(fig[f"kernel_vs_{peer}"])
+
+
+class Peers:
+    """The lane kernel against its compiled peers, one thread, on each instruction set the CPU has
+    (each in a process of its own): C built for that set (straight and interleaved) and Numba njit
+    (per ring and structure-of-arrays, when numba is installed)."""
+
+    timeout = 600
+    params: ClassVar[list[str]] = bench.available_isas()
+    param_names: ClassVar[list[str]] = ["isa"]
+
+    def setup_cache(self) -> Figure:
+        return figures.figure_isas(TYRE, Size(tyres=256, steps=1000, repeats=2), REFERENCES, self.params)
+
+    track_kernel_rate = _peer_track(lambda fig: fig["kernel"]["cpu_rate"] / 1e9, RATE)
+    track_vs_c_straight = _peer_track(_vs("c_straight"), "ratio")
+    track_vs_c_interleaved = _peer_track(_vs("c_interleaved"), "ratio")
+    track_vs_numba_per_ring = _peer_track(_vs("numba_per_ring"), "ratio")
+    track_vs_numba_soa = _peer_track(_vs("numba_soa"), "ratio")

@@ -331,16 +331,16 @@ def cmd_live(args: argparse.Namespace) -> int:
 def cmd_bench(args: argparse.Namespace) -> int:
     """Time the kernel (batched symplectic Euler, one ring end to end, exact, a moving load, 1
     against 2 threads) next to references run in the same process: NumPy doing the same equations
-    vectorised over the batch, and the straightforward ring-by-ring Rust path. Prints a table, or
-    JSON of the figures and their ratios. The full run takes about a minute."""
+    vectorised over the batch, and the straightforward ring-by-ring Rust path; and the batch against
+    its compiled peers (C, and Numba when installed) on each instruction set the CPU has. Prints a
+    table, or JSON of the figures and their ratios. The full run takes about a minute."""
     from .bench import run_bench, table
 
     result = run_bench(quick=args.quick, references=args.references)
     refs = result["references"]
     if refs["omitted"]:
-        note(
-            f"note: omitted {', '.join(refs['omitted'])}: {refs['note'] or result['c_reference']['omitted']}"
-        )
+        why = refs["note"] or "; ".join(refs["reasons"].values())
+        note(f"note: omitted {', '.join(refs['omitted'])}: {why}")
     if args.json:
         print_json(result)
     else:

@@ -7,7 +7,9 @@ step. Each figure is measured next to
 - ``rust_scalar``: the straightforward path of the kernel, each ring stepped alone by a plain loop
   (``kernel="scalar"``); where the figure *is* that path (one ring, ``exact``, moving loads) the
   ratio is 1 by construction and says so;
-- and once, ``c_reference``: the same loops compiled from C.
+- and once per instruction set the CPU has (``peers``), the compiled peers of the batch: the same
+  loops in C built for that set, and in Numba ``njit`` (optional: the ``bench`` extra), each
+  instruction set in a process of its own (:func:`~tyre_ring.bench.figures.figure_isas`).
 
 The NumPy and C references are a second copy of the kernel's equations, so they are not in the wheel:
 they are ``benches/references.py`` (with ``benches/c/``) of a source checkout or of the sdist, found by
@@ -40,14 +42,17 @@ from .. import _core
 from ..model import Tyre
 from ..paper import DEFAULT_PRESET
 from .figures import (
+    ISAS,
+    PEERS,
     SIZES,
     STEP_S,
     Size,
     figure_batch,
-    figure_c_reference,
     figure_exact,
     figure_hammer,
+    figure_isas,
     figure_moving_load,
+    figure_peers,
     figure_ring,
     figure_sweep,
 )
@@ -55,11 +60,14 @@ from .references import CHECKOUT_REFERENCES, REFERENCES_HOW, References, find_re
 
 __all__ = [
     "CHECKOUT_REFERENCES",
+    "ISAS",
+    "PEERS",
     "REFERENCES_HOW",
     "SIZES",
     "STEP_S",
     "References",
     "Size",
+    "available_isas",
     "find_references",
     "run_bench",
     "table",
@@ -72,8 +80,22 @@ TARGETS = {
     "batch_vs_numpy": 20.0,
     "ring_vs_numpy": 300.0,
     "python_share_max": 0.10,
-    "kernel_vs_c_interleaved": 0.9,
+    "kernel_vs_c_interleaved": 1.0,
+    "kernel_vs_numba": 2.0,
 }
+
+
+def available_isas() -> list[str]:
+    """The kernel's instruction sets this CPU runs, lowest first: every one from AVX2 up to the one
+    the kernel picks (only ``baseline`` on a CPU without AVX2).
+
+    Example:
+        >>> available_isas()[-1] == _core.kernel_isa()
+        True
+    """
+    names = list(ISAS)
+    best = names.index(_core.kernel_isa())
+    return names[min(1, best) : best + 1]
 
 
 def _target(target: float, measured: float, met: bool | None = None) -> dict[str, Any]:
@@ -107,7 +129,12 @@ def run_bench(quick: bool = False, references: Path | None = None) -> dict[str, 
     }
     batch = figures["batch_symplectic_euler"]
     ring = figures["ring_end_to_end"]
-    c_ref = figure_c_reference(tyre, SIZES["c_reference"][pick], batch["cpu_rate"], refs)
+    if quick:  # one instruction set, in this process
+        peers: dict[str, Any] = {"what": "quick: the kernel's own instruction set, in this process"}
+        peers[_core.kernel_isa()] = figure_peers(tyre, SIZES["c_reference"][pick], refs)
+    else:
+        peers = figure_isas(tyre, SIZES["c_reference"][pick], refs, available_isas())
+    by_isa = {isa: fig for isa, fig in peers.items() if isa != "what" and "omitted" not in fig}
     hammer = figure_hammer(tyre, SIZES["hammer"][pick])
     sweep = figure_sweep(SIZES["sweep"][pick])
     exact = figures["exact"]
@@ -136,9 +163,10 @@ def run_bench(quick: bool = False, references: Path | None = None) -> dict[str, 
     ratios["exact_vs_rust_scalar"] = float(exact["cpu_rate"] / exact["references"]["rust_scalar"]["cpu_rate"])
     ratios["hammer_less_work"] = float(hammer["less_work_than_fine_symplectic"])
     ratios["sweep_end_to_end_vs_kernel"] = float(sweep["end_to_end_vs_kernel"])
-    if "omitted" not in c_ref:
-        ratios["kernel_vs_c_straight"] = float(c_ref["kernel_vs_straight"])
-        ratios["kernel_vs_c_interleaved"] = float(c_ref["kernel_vs_interleaved"])
+    for isa, fig in by_isa.items():
+        for peer in PEERS:
+            if f"kernel_vs_{peer}" in fig:
+                ratios[f"kernel_vs_{peer}_{isa}"] = float(fig[f"kernel_vs_{peer}"])
     worst = max(hammer["max_rel_diff_vs_fine_exact"].values())
     against_numpy: dict[str, dict[str, Any]] = {
         name: _target(TARGETS[name], ratios[name])
@@ -160,10 +188,20 @@ def run_bench(quick: bool = False, references: Path | None = None) -> dict[str, 
         ),
         "sweep_end_to_end_vs_kernel": _target(0.8, ratios["sweep_end_to_end_vs_kernel"]),
     }
-    if "omitted" not in c_ref:
-        targets["kernel_vs_c_interleaved"] = _target(
-            TARGETS["kernel_vs_c_interleaved"], ratios["kernel_vs_c_interleaved"]
-        )
+    for isa in by_isa:
+        for peer, target in (
+            ("c_interleaved", TARGETS["kernel_vs_c_interleaved"]),
+            ("numba_per_ring", TARGETS["kernel_vs_numba"]),
+            ("numba_soa", TARGETS["kernel_vs_numba"]),
+        ):
+            name = f"kernel_vs_{peer}_{isa}"
+            if name in ratios:
+                targets[name] = _target(target, ratios[name])
+    reasons = {"numpy": refs.why} if refs.module is None else {}
+    for family, peer in (("c_reference", "c_interleaved"), ("numba", "numba_soa")):
+        whys = [fig[peer]["omitted"] for fig in by_isa.values() if "omitted" in fig[peer]]
+        if not by_isa or whys:
+            reasons[family] = whys[0] if whys else "no instruction set was measured"
     return {
         "unit": "element-steps per second (one element of one ring advanced one time step)",
         "quick": quick,
@@ -182,12 +220,12 @@ def run_bench(quick: bool = False, references: Path | None = None) -> dict[str, 
         ),
         "references": {
             "folder": None if refs.where is None else str(refs.where),
-            "omitted": (["numpy"] if refs.module is None else [])
-            + (["c_reference"] if "omitted" in c_ref else []),
+            "omitted": list(reasons),
+            "reasons": reasons,
             "note": refs.why,
         },
         "figures": figures,
-        "c_reference": c_ref,
+        "peers": peers,
         "hammer_analysis": hammer,
         "sweep": sweep,
         "ratios": ratios,
@@ -195,16 +233,35 @@ def run_bench(quick: bool = False, references: Path | None = None) -> dict[str, 
     }
 
 
-def _c_line(c: dict[str, Any]) -> str:
-    if "omitted" in c:
-        return f"C reference: omitted ({c['omitted']})"
-    return (
-        f"C reference (1 thread, G/s cpu): straight {_g(c['straight']['cpu_rate']).strip()}, "
-        f"interleaved {_g(c['interleaved']['cpu_rate']).strip()}, lane kernel "
-        f"{_g(c['kernel']['cpu_rate']).strip()}: {c['kernel_vs_straight']:.2f}x the straight loop, "
-        f"{c['kernel_vs_interleaved']:.2f}x the interleaved one (bit-identical: "
-        f"{c['straight']['bit_identical'] and c['interleaved']['bit_identical']})"
-    )
+def _peer_lines(peers: dict[str, Any]) -> list[str]:
+    """The compiled peers, one column per instruction set: G/s of CPU time, the kernel's ratio to each."""
+    isas = [isa for isa in peers if isa != "what"]
+    lines = [
+        "compiled peers of the batch (1 thread, G/s cpu, and the kernel's ratio to each):",
+        f"  {'':<16}" + "".join(f"{isa:>20}" for isa in isas),
+    ]
+    for row in ("kernel", *PEERS):
+        cells = []
+        for isa in isas:
+            fig = peers[isa]
+            cell = fig.get(row, fig) if "omitted" not in fig else fig
+            if "omitted" in cell:
+                cells.append(f"{'omitted':>20}")
+            elif row == "kernel":
+                cells.append(f"{_g(cell['cpu_rate']).strip():>20}")
+            else:
+                same = "" if cell["bit_identical"] else " (bits differ)"
+                text = f"{_g(cell['cpu_rate']).strip()} ({fig[f'kernel_vs_{row}']:.2f}x){same}"
+                cells.append(f"{text:>20}")
+        lines.append(f"  {row:<16}" + "".join(cells))
+    omitted = {
+        why
+        for isa in isas
+        for why in [peers[isa].get("omitted")] + [peers[isa].get(p, {}).get("omitted") for p in PEERS]
+        if why
+    }
+    lines += [f"  omitted: {why}" for why in sorted(omitted)]
+    return lines
 
 
 def _analysis_lines(result: dict[str, Any]) -> list[str]:
@@ -247,7 +304,7 @@ def table(result: dict[str, Any]) -> str:
     ]
     omitted = result["references"]["omitted"]
     if omitted:
-        why = result["references"]["note"] or result["c_reference"]["omitted"]
+        why = result["references"]["note"] or "; ".join(result["references"]["reasons"].values())
         lines.append(f"omitted: {', '.join(omitted)}: {why}")
     lines += [
         "",
@@ -296,7 +353,7 @@ def table(result: dict[str, Any]) -> str:
         f"per thread; peak RSS grew {m['peak_rss_growth_bytes'] / 1e6:.1f} MB",
         f"bit-identical to the scalar path: {b['references']['rust_scalar']['bit_identical']}; {agree}",
         "",
-        _c_line(result["c_reference"]),
+        *_peer_lines(result["peers"]),
         *_analysis_lines(result),
         "",
         "targets:",

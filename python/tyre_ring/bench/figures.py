@@ -5,11 +5,19 @@ scalar path), returned as a JSON-ready dict. Each takes its :class:`Size`.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
+import json
 import math
+import os
 import resource
+import subprocess
+import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from types import ModuleType
 from typing import Any
 
@@ -22,14 +30,17 @@ from ..simulate import Hammer, MovingLoad, TyreBatch, simulate
 from .references import References
 
 __all__ = [
+    "ISAS",
+    "PEERS",
     "SIZES",
     "STEP_S",
     "Size",
     "figure_batch",
-    "figure_c_reference",
     "figure_exact",
     "figure_hammer",
+    "figure_isas",
     "figure_moving_load",
+    "figure_peers",
     "figure_ring",
     "figure_sweep",
 ]
@@ -529,23 +540,24 @@ def figure_moving_load(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
     }
 
 
-def figure_c_reference(tyre: Tyre, s: Size, kernel_cpu_rate: float, refs: References) -> dict[str, Any]:
-    """The C loops on the batch figure's tyres, run next to the lane kernel (one thread each);
-    ``{"omitted": why}`` without the references or a C compiler.
+#: The kernel's instruction sets from the lowest, by ``tyre_ring._core.kernel_isa``'s names, and what
+#: Numba is told to compile for when one below the best is measured (``NUMBA_CPU_NAME``).
+ISAS = {"baseline": "x86-64", "avx2": "x86-64-v3", "avx512f": "x86-64-v4"}
+
+
+def figure_peers(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
+    """The lane kernel on the instruction set it runs with (``TYRE_RING_ISA``) next to its compiled
+    peers of that instruction set, one thread each, on the batch figure's tyres: the C loops
+    (``straight``, ``interleaved``) and the Numba ones (``numba_per_ring``, ``numba_soa``). A peer
+    that cannot run is ``{"omitted": why}``.
 
     Example:
         >>> from tyre_ring.bench import SIZES, find_references
         >>> tyre, refs = Tyre.preset("pirelli-175-70-r13"), find_references()
-        >>> fig = figure_c_reference(tyre, SIZES["c_reference"][1], 0.0, refs)
-        >>> "omitted" in fig or (fig["straight"]["bit_identical"] and fig["interleaved"]["bit_identical"])
-        True
+        >>> fig = figure_peers(tyre, SIZES["c_reference"][1], refs)
+        >>> [fig[p].get("bit_identical", "omitted" in fig[p]) for p in PEERS]
+        [True, True, True, True]
     """
-    if refs.module is None:
-        return {"omitted": refs.why}
-    c_run = refs.module.c_run
-    lib, how = refs.module.c_reference()
-    if lib is None:
-        return {"omitted": how}
     b, steps, n = s.tyres, s.steps, tyre.n_elements
     batch = _batch(tyre, b)
     c = _coefficients(batch)
@@ -553,33 +565,112 @@ def figure_c_reference(tyre: Tyre, s: Size, kernel_cpu_rate: float, refs: Refere
     v0[:, 0] = Hammer().impulse / c["mass"][:, 0]
     rings, exc = batch.rings(), [Hammer()._to_core(tyre)]
     rec: list[_core._Quantity] = ["displacement"]
-    kernel, out = _time(lambda: _core_run(rings, exc, steps, sensors=[0], record=rec), s.repeats)
-    assert isinstance(out, _core.BatchOutput)
     work = b * n * steps
-    loops: dict[str, Any] = {}
-    for loop in ("ring_straight", "ring_interleaved"):
+    isa = _core.kernel_isa()
+    runners: dict[str, tuple[Callable[[str], FloatArray] | None, str]] = {}
+    if refs.module is None:
+        runners = {"c": (None, refs.why), "numba": (None, refs.why)}
+    else:
+        module = refs.module
+        lib, c_how = module.c_reference(isa)
+        loops, numba_how = module.numba_peer()
+        runners["c"] = (
+            None if lib is None else lambda loop: module.c_run(lib, loop, c, v0, steps, STEP_S),
+            c_how,
+        )
+        runners["numba"] = (
+            None if loops is None else lambda loop: module.numba_run(loops, loop, c, v0, steps, STEP_S),
+            numba_how,
+        )
 
-        def run_c(loop: str = loop) -> FloatArray:
-            values: FloatArray = c_run(lib, loop, c, v0, steps, STEP_S)
-            return values
+    def kernel_run() -> FloatArray:
+        values: FloatArray = _core_run(rings, exc, steps, sensors=[0], record=rec).displacement[:, :, 0]
+        return values
 
-        t, x = _time(run_c, s.repeats)
-        assert isinstance(x, np.ndarray)
-        loops[loop.removeprefix("ring_")] = {
-            **_rate(work, t),
-            "bit_identical": bool(np.array_equal(x, out.displacement[:, :, 0])),
+    runs: dict[str, Callable[[], FloatArray]] = {"kernel": kernel_run}
+    fig: dict[str, Any] = {"isa": isa, "how": {family: how for family, (_, how) in runners.items()}}
+    for peer, (family, loop) in PEERS.items():
+        peer_run, how = runners[family]
+        if peer_run is None:
+            fig[peer] = {"omitted": how}
+        else:
+            runs[peer] = functools.partial(peer_run, loop)
+    # in rounds, each loop once a round, the best of each kept: a load that comes and goes on a
+    # shared machine then touches every loop alike
+    timings = {name: Timing(math.inf, math.inf) for name in runs}
+    values: dict[str, FloatArray] = {}
+    for _ in range(max(1, s.repeats)):
+        for name, run in runs.items():
+            t, out = _time(run, 1)
+            assert isinstance(out, np.ndarray)
+            values[name] = out
+            timings[name] = Timing(min(t.wall, timings[name].wall), min(t.cpu, timings[name].cpu))
+    fig["kernel"] = _rate(work, timings["kernel"])
+    for peer in [name for name in runs if name != "kernel"]:
+        fig[peer] = {
+            **_rate(work, timings[peer]),
+            "bit_identical": bool(np.array_equal(values[peer], values["kernel"])),
         }
-    kernel_rate = _rate(work, kernel)
+        fig[f"kernel_vs_{peer}"] = fig["kernel"]["cpu_rate"] / fig[peer]["cpu_rate"]
+    return fig
+
+
+#: The peers of :func:`figure_peers`: (family, loop).
+PEERS = {
+    "c_straight": ("c", "ring_straight"),
+    "c_interleaved": ("c", "ring_interleaved"),
+    "numba_per_ring": ("numba", "per_ring"),
+    "numba_soa": ("numba", "soa"),
+}
+
+
+def figure_isas(tyre: Tyre, s: Size, refs: References, isas: list[str]) -> dict[str, Any]:
+    """:func:`figure_peers` for each instruction set of ``isas``, each in a process of its own (Numba
+    picks its target CPU when imported): the kernel with ``TYRE_RING_ISA``, C built for it, Numba
+    with ``NUMBA_CPU_NAME`` below the best one. Keyed by instruction set, beside ``what``.
+    """
+    with tempfile.TemporaryDirectory() as tmp:
+        path = tyre.save(Path(tmp) / "tyre.json")
+        ask = {
+            "tyre": str(path),
+            "size": dataclasses.asdict(s),
+            "references": None if refs.where is None else str(refs.where),
+        }
+        figs: dict[str, Any] = {}
+        for isa in isas:
+            env = {**os.environ, "TYRE_RING_ISA": isa}
+            if isa != isas[-1]:
+                env["NUMBA_CPU_NAME"] = ISAS[isa]
+            done = subprocess.run(
+                [sys.executable, "-c", "from tyre_ring.bench.figures import _peers_child; _peers_child()"],
+                input=json.dumps(ask),
+                capture_output=True,
+                text=True,
+                env=env,
+                check=False,
+            )
+            if done.returncode != 0:
+                figs[isa] = {"omitted": f"the measurement failed: {done.stderr.strip()[-300:]}"}
+            else:
+                figs[isa] = json.loads(done.stdout)
     return {
         "what": (
-            f"C (benches/c/ring_ref.c, {how}): {b} tyres, N = {n}, {steps} steps of symplectic Euler, "
-            "element 0 recorded every step, one thread; 'straight' steps one tyre after another, "
-            "'interleaved' eight tyres per row like the lane kernel; 'kernel' is simulate_batch on the "
-            "same batch just before"
+            f"{s.tyres} tyres, N = {tyre.n_elements}, {s.steps} steps of symplectic Euler, element 0 "
+            "recorded every step, one thread, per instruction set in a process of its own: 'kernel' is "
+            "simulate_batch (TYRE_RING_ISA), 'c_straight' and 'c_interleaved' benches/c/ring_ref.c "
+            "built for that set (one tyre after another; eight tyres per row like the lane kernel), "
+            "'numba_per_ring' and 'numba_soa' the njit loops of benches/references.py (one tyre after "
+            "another; state (N, B), the inner loop over tyres)"
         ),
-        "kernel": kernel_rate,
-        **loops,
-        "kernel_vs_straight": kernel_rate["cpu_rate"] / loops["straight"]["cpu_rate"],
-        "kernel_vs_interleaved": kernel_rate["cpu_rate"] / loops["interleaved"]["cpu_rate"],
-        "batch_figure_vs_interleaved": kernel_cpu_rate / loops["interleaved"]["cpu_rate"],
+        **figs,
     }
+
+
+def _peers_child() -> None:
+    """:func:`figure_isas`'s child: the request as JSON on stdin, the figure as JSON on stdout."""
+    from .references import find_references
+
+    ask = json.loads(sys.stdin.read())
+    refs = find_references(None if ask["references"] is None else Path(ask["references"]))
+    size = Size(**{**ask["size"], "grid": tuple(ask["size"]["grid"])})
+    print(json.dumps(figure_peers(Tyre.load(ask["tyre"]), size, refs)))
