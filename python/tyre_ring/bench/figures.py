@@ -87,7 +87,8 @@ SIZES: dict[str, tuple[Size, Size]] = {
         Size(tyres=64, steps=5_000, numpy_steps=500, repeats=3),
         Size(tyres=4, steps=100, numpy_steps=10, repeats=1),
     ),
-    "c_reference": (Size(tyres=1024, steps=2_000, repeats=3), Size(tyres=16, steps=50, repeats=1)),
+    # 5,000 steps: the kernel call's fixed cost (checks, the stability limit of each tyre) stays near 2 %
+    "c_reference": (Size(tyres=1024, steps=5_000, repeats=3), Size(tyres=16, steps=50, repeats=1)),
 }
 
 
@@ -597,20 +598,21 @@ def figure_peers(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
             runs[peer] = functools.partial(peer_run, loop)
     # in rounds, each loop once a round, the best of each kept: a load that comes and goes on a
     # shared machine then touches every loop alike
+    # (only the kernel's records are kept: each peer's are compared with them as they come)
     timings = {name: Timing(math.inf, math.inf) for name in runs}
-    values: dict[str, FloatArray] = {}
+    kernel_values: FloatArray | None = None
+    identical = dict.fromkeys(runs, True)
     for _ in range(max(1, s.repeats)):
         for name, run in runs.items():
             t, out = _time(run, 1)
             assert isinstance(out, np.ndarray)
-            values[name] = out
+            kernel_values = out if kernel_values is None else kernel_values
+            identical[name] &= bool(np.array_equal(out, kernel_values))
             timings[name] = Timing(min(t.wall, timings[name].wall), min(t.cpu, timings[name].cpu))
+            del out
     fig["kernel"] = _rate(work, timings["kernel"])
     for peer in [name for name in runs if name != "kernel"]:
-        fig[peer] = {
-            **_rate(work, timings[peer]),
-            "bit_identical": bool(np.array_equal(values[peer], values["kernel"])),
-        }
+        fig[peer] = {**_rate(work, timings[peer]), "bit_identical": identical[peer]}
         fig[f"kernel_vs_{peer}"] = fig["kernel"]["cpu_rate"] / fig[peer]["cpu_rate"]
     return fig
 
@@ -638,7 +640,9 @@ def figure_isas(tyre: Tyre, s: Size, refs: References, isas: list[str]) -> dict[
         }
         figs: dict[str, Any] = {}
         for isa in isas:
-            env = {**os.environ, "TYRE_RING_ISA": isa}
+            # one thread means one: BLAS's idle workers spin in the process's CPU time (seen in the
+            # profile as blas_thread_server) unless told there are none
+            env = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", **os.environ, "TYRE_RING_ISA": isa}
             if isa != isas[-1]:
                 env["NUMBA_CPU_NAME"] = ISAS[isa]
             done = subprocess.run(
