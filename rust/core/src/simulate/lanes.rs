@@ -75,14 +75,24 @@ impl LaneBatch<'_> {
             }
             if recording {
                 let row = rec * n_sens;
+                // a sensor's row is read once and spread over the members (a tenth of the batch's
+                // time went to this loop when it read the row again for each member)
+                for (s, &e) in plan.sensors.iter().enumerate() {
+                    if record.displacement {
+                        let x = state.x(e);
+                        for (l, (_, out)) in members.iter_mut().enumerate() {
+                            out.displacement[row + s] = x[l];
+                        }
+                    }
+                    if record.velocity {
+                        let v = state.v(e);
+                        for (l, (_, out)) in members.iter_mut().enumerate() {
+                            out.velocity[row + s] = v[l];
+                        }
+                    }
+                }
                 for (l, (_, out)) in members.iter_mut().enumerate() {
                     for (s, &e) in plan.sensors.iter().enumerate() {
-                        if record.displacement {
-                            out.displacement[row + s] = state.x(e)[l];
-                        }
-                        if record.velocity {
-                            out.velocity[row + s] = state.v(e)[l];
-                        }
                         if record.acceleration {
                             let f_e = match hammer[l] {
                                 Some((i, value)) if i == e => value,
