@@ -69,9 +69,8 @@ impl Isa {
 /// `#[target_feature(enable = "avx2")]` or `#[target_feature(enable = "avx512f")]` copy. Inside
 /// `body`, `V` (optional) names the [`Vector`] of a whole row in that instruction set and `P`
 /// (optional) the one of a single register (a part of a row: two lanes in SSE2, four in AVX2,
-/// the whole row in AVX-512). The copies are the same
-/// operations in the same order (Rust never fuses multiply and add on its own), so every variant
-/// gives the same bits.
+/// the whole row in AVX-512). The copies are the same operations in the same order (Rust never
+/// fuses multiply and add on its own), so every variant gives the same bits.
 macro_rules! isa_variants {
     (
         $(#[$attr:meta])*
