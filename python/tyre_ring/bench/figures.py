@@ -630,6 +630,13 @@ def figure_isas(tyre: Tyre, s: Size, refs: References, isas: list[str]) -> dict[
     """:func:`figure_peers` for each instruction set of ``isas``, each in a process of its own (Numba
     picks its target CPU when imported): the kernel with ``TYRE_RING_ISA``, C built for it, Numba
     with ``NUMBA_CPU_NAME`` below the best one. Keyed by instruction set, beside ``what``.
+
+    Example:
+        >>> from tyre_ring.bench import find_references
+        >>> tyre, isa = Tyre.preset("pirelli-175-70-r13"), _core.kernel_isa()
+        >>> peers = figure_isas(tyre, Size(tyres=8, steps=10, repeats=1), find_references(), [isa])
+        >>> peers[isa]["isa"] == isa, "what" in peers
+        (True, True)
     """
     with tempfile.TemporaryDirectory() as tmp:
         path = tyre.save(Path(tmp) / "tyre.json")
