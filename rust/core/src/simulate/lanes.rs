@@ -68,19 +68,31 @@ impl LaneBatch<'_> {
             let t = k as f64 * dt;
             let hammer = self.hammer_forces(&index, t);
             let recording = records.due();
-            if k < plan.n_steps || (recording && record.acceleration) {
+            // a step without force and without a recorded acceleration is one fused pass
+            let fused = hammer.iter().all(Option::is_none) && !(recording && record.acceleration);
+            if !fused && (k < plan.n_steps || (recording && record.acceleration)) {
                 state.evaluate(&coefficients, self.isa);
             }
             if recording {
                 let row = rec * n_sens;
+                // a sensor's row is read once and spread over the members (a tenth of the batch's
+                // time went to this loop when it read the row again for each member)
+                for (s, &e) in plan.sensors.iter().enumerate() {
+                    if record.displacement {
+                        let x = state.x(e);
+                        for (l, (_, out)) in members.iter_mut().enumerate() {
+                            out.displacement[row + s] = x[l];
+                        }
+                    }
+                    if record.velocity {
+                        let v = state.v(e);
+                        for (l, (_, out)) in members.iter_mut().enumerate() {
+                            out.velocity[row + s] = v[l];
+                        }
+                    }
+                }
                 for (l, (_, out)) in members.iter_mut().enumerate() {
                     for (s, &e) in plan.sensors.iter().enumerate() {
-                        if record.displacement {
-                            out.displacement[row + s] = state.x(e)[l];
-                        }
-                        if record.velocity {
-                            out.velocity[row + s] = state.v(e)[l];
-                        }
                         if record.acceleration {
                             let f_e = match hammer[l] {
                                 Some((i, value)) if i == e => value,
@@ -124,17 +136,21 @@ impl LaneBatch<'_> {
             if k == plan.n_steps {
                 break;
             }
-            for (l, h) in hammer.iter().enumerate() {
-                if let Some((i, value)) = *h {
-                    force[l][i] = value;
+            if fused {
+                state.advance(&coefficients, symplectic, dt, self.isa);
+            } else {
+                for (l, h) in hammer.iter().enumerate() {
+                    if let Some((i, value)) = *h {
+                        force[l][i] = value;
+                    }
                 }
-            }
-            let forces: [Option<&[f64]>; LANES] =
-                std::array::from_fn(|l| hammer[l].map(|_| force[l].as_slice()));
-            state.step(&coefficients, symplectic, dt, self.isa, &forces);
-            for (l, h) in hammer.iter().enumerate() {
-                if let Some((i, _)) = *h {
-                    force[l][i] = 0.0;
+                let forces: [Option<&[f64]>; LANES] =
+                    std::array::from_fn(|l| hammer[l].map(|_| force[l].as_slice()));
+                state.step(&coefficients, symplectic, dt, self.isa, &forces);
+                for (l, h) in hammer.iter().enumerate() {
+                    if let Some((i, _)) = *h {
+                        force[l][i] = 0.0;
+                    }
                 }
             }
             since_control += 1;
