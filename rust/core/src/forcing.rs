@@ -117,7 +117,7 @@ impl<'e> Forcing<'e> {
 /// The elements within `half` rad of the contact angle and a wide margin (0.01 rad and two
 /// elements more): every element farther away is certainly outside a patch or footprint of that
 /// half-angle, so the others need not be evaluated (their answer is "outside" anyway).
-fn near_contact(ring: &Ring, angle: f64, half: f64) -> std::ops::Range<usize> {
+pub(crate) fn near_contact(ring: &Ring, angle: f64, half: f64) -> std::ops::Range<usize> {
     let n = ring.n();
     let spacing = 2.0 * std::f64::consts::PI / n as f64;
     let reach = ((half + 0.01) / spacing).ceil() + 1.0;

@@ -233,6 +233,23 @@ impl LaneState {
         self.wrap();
     }
 
+    /// Add `rows[i]` to the accelerations of element i (the contact forces' f/m of a moving load;
+    /// −0.0 where a lane is not forced, which leaves it exactly as it was).
+    pub fn add_accelerations(&mut self, rows: &[Row]) {
+        for (ar, fr) in self.a.iter_mut().zip(rows) {
+            for l in 0..LANES {
+                ar[l] += fr[l];
+            }
+        }
+    }
+
+    /// Set element i of lane l to (x, v) (a prescribed contact); call [`LaneState::wrap`] after
+    /// the last one.
+    pub fn set_element(&mut self, l: usize, i: usize, x: f64, v: f64) {
+        self.x[i + 2][l] = x;
+        self.v[i + 2][l] = v;
+    }
+
     /// Acceleration of element i of lane l under force f_i, recomputed with the scalar arithmetic
     /// of [`crate::ring::ForceLaw::acceleration`] (bit-equal to it).
     pub fn recorded_acceleration(&self, c: &LaneCoefficients, l: usize, i: usize, f_i: f64) -> f64 {

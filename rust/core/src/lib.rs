@@ -22,6 +22,7 @@ pub mod rotating;
 pub mod simulate;
 pub mod stability;
 pub mod stepper;
+pub mod trig;
 
 pub use control::Control;
 pub use detector::FrontDetection;

@@ -5,6 +5,7 @@
 
 use crate::error::{invalid, Result};
 use crate::ring::Ring;
+use crate::trig::{reduce, sin_cos};
 use std::f64::consts::PI;
 
 /// How the road acts on the ring.
@@ -39,16 +40,16 @@ pub struct MovingLoad {
 }
 
 /// A C¹ ramp from 0 to 1 on [0, 1]: r(u) = u − sin(2πu)/2π, with r' = 1 − cos 2πu.
+/// (Sines and cosines of the moving load come from [`crate::trig`], which the lane kernel
+/// evaluates to the same bits.)
 fn ramp(u: f64) -> (f64, f64) {
     if u >= 1.0 {
         (1.0, 0.0)
     } else if u <= 0.0 {
         (0.0, 0.0)
     } else {
-        (
-            u - (2.0 * PI * u).sin() / (2.0 * PI),
-            1.0 - (2.0 * PI * u).cos(),
-        )
+        let (s, c) = sin_cos(2.0 * PI * u);
+        (u - s / (2.0 * PI), 1.0 - c)
     }
 }
 
@@ -59,7 +60,7 @@ fn ramp_integral(u: f64) -> f64 {
     } else if u <= 0.0 {
         0.0
     } else {
-        0.5 * u * u + ((2.0 * PI * u).cos() - 1.0) / (4.0 * PI * PI)
+        0.5 * u * u + (sin_cos(2.0 * PI * u).1 - 1.0) / (4.0 * PI * PI)
     }
 }
 
@@ -73,6 +74,9 @@ pub struct RoadState {
     /// Depth δ, m, and its rate, m/s.
     pub depth: f64,
     pub depth_rate: f64,
+    /// sin φ and cos φ (from [`crate::trig::sin_cos`]).
+    pub sin_angle: f64,
+    pub cos_angle: f64,
 }
 
 impl MovingLoad {
@@ -146,18 +150,21 @@ impl MovingLoad {
         } else {
             (self.depth, 0.0)
         };
+        let (sin_angle, cos_angle) = sin_cos(angle);
         RoadState {
             angle,
             omega,
             depth,
             depth_rate,
+            sin_angle,
+            cos_angle,
         }
     }
 
-    /// cos ψ and sin ψ of element i's angle from the contact centre.
+    /// cos ψ and sin ψ of element i's angle ψ = θ_i − φ from the contact centre, by the angle
+    /// difference formulas from sin θ_i, cos θ_i ([`element_sin_cos`]) and the road's sin φ, cos φ.
     fn offset(ring: &Ring, i: usize, road: &RoadState) -> (f64, f64) {
-        let (s, c) = (ring.angle(i) - road.angle).sin_cos();
-        (c, s)
+        offset_of(element_sin_cos(ring, i), road)
     }
 
     /// The road's displacement and velocity for element i where it lies inside the patch (the road
@@ -214,7 +221,7 @@ impl MovingLoad {
         force: f64,
         half_angle: f64,
     ) -> f64 {
-        let psi = wrap_angle(ring.angle(i) - road.angle);
+        let psi = reduce(ring.angle(i) - road.angle);
         if psi.abs() >= half_angle {
             return 0.0;
         }
@@ -224,18 +231,23 @@ impl MovingLoad {
             1.0
         };
         let dtheta = 2.0 * PI / ring.n() as f64;
-        -force * scale * 0.5 * (1.0 + (PI * psi / half_angle).cos()) * dtheta / half_angle
+        -force * scale * 0.5 * (1.0 + sin_cos(PI * psi / half_angle).1) * dtheta / half_angle
     }
 }
 
-/// The angle in (−π, π].
-fn wrap_angle(a: f64) -> f64 {
-    let t = a.rem_euclid(2.0 * PI);
-    if t > PI {
-        t - 2.0 * PI
-    } else {
-        t
-    }
+/// (sin θ_i, cos θ_i) of element i (the C library's: a per-ring table in the lane kernel).
+#[inline(always)]
+pub(crate) fn element_sin_cos(ring: &Ring, i: usize) -> (f64, f64) {
+    ring.angle(i).sin_cos()
+}
+
+/// (cos ψ, sin ψ) of ψ = θ − φ from (sin θ, cos θ) and the road's sin φ, cos φ.
+#[inline(always)]
+pub(crate) fn offset_of((sin_theta, cos_theta): (f64, f64), road: &RoadState) -> (f64, f64) {
+    (
+        cos_theta * road.cos_angle + sin_theta * road.sin_angle,
+        sin_theta * road.cos_angle - cos_theta * road.sin_angle,
+    )
 }
 
 #[cfg(test)]

@@ -3,8 +3,9 @@
 //! The stages, one file each: `config` (how to run), `plan` (the checked run, which kernel can
 //! run it, its memory and work), `output` (the batch's buffer and each ring's share),
 //! `health` (the growth bound, the checks and how often loops look), the stepping loops
-//! `scalar` (one ring alone), `lanes` (explicit integrators on lane groups) and
-//! `modal_lanes` (`exact` on lane groups), with `lane_batch` what the two lane kernels share.
+//! `scalar` (one ring alone), `lanes` (explicit integrators on lane groups), `moving_lanes`
+//! (the same under moving loads: footprints and prescribed patches) and `modal_lanes` (`exact`
+//! on lane groups), with `lane_batch` what the two lane kernels share.
 //! This file is the entry and the dispatch: which loop runs which rings, on which threads.
 
 mod config;
@@ -12,6 +13,7 @@ pub(crate) mod health;
 mod lane_batch;
 mod lanes;
 mod modal_lanes;
+mod moving_lanes;
 mod output;
 mod plan;
 mod scalar;
@@ -29,7 +31,7 @@ use crate::memory::check_fits;
 use crate::ring::Ring;
 use lane_batch::{GroupStop, LaneBatch};
 use output::RingOut;
-use plan::{excitation_of, in_batch, lanes_apply, modal_applies};
+use plan::{excitation_of, in_batch, lanes_apply, modal_applies, LaneLoop};
 use rayon::prelude::*;
 use scalar::run_ring;
 use std::collections::HashMap;
@@ -63,7 +65,8 @@ pub fn simulate_batch(
         Kernel::Lanes => applies,
         Kernel::Auto => batch >= LANES / 2 && applies,
     };
-    let lanes = wanted(lanes_apply(rings, excitations, cfg));
+    let lane_loop = lanes_apply(rings, excitations, cfg);
+    let lanes = wanted(lane_loop.is_some());
     // `exact` on uniform rings: the modal kernel for any batch size (continuous front detection
     // needs it)
     let modal = cfg.kernel != Kernel::Scalar && modal_applies(rings, excitations, cfg);
@@ -94,7 +97,11 @@ pub fn simulate_batch(
             jobs.into_iter().partition(|(k, _)| rings[*k].s_b != 0.0);
         let mut groups = in_groups(flat);
         groups.extend(in_groups(bent));
-        run_groups(groups, threads, |m| context.run_lanes(m), scalar)?
+        let run_group = |m: &mut [(usize, RingOut<'_>)]| match lane_loop {
+            Some(LaneLoop::MovingLoad) => context.run_moving_lanes(m),
+            _ => context.run_lanes(m),
+        };
+        run_groups(groups, threads, run_group, scalar)?
     } else if batch == 1 {
         jobs.into_iter().map(scalar).collect()
     } else {

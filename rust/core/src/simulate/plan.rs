@@ -6,6 +6,7 @@ use crate::error::{invalid, Error, Result};
 use crate::excitation::Excitation;
 use crate::integrator::Integrator;
 use crate::ring::Ring;
+use crate::rolling::Contact;
 use crate::stability::{check_step, default_dt};
 
 /// Sizes and step of a checked run.
@@ -210,14 +211,35 @@ pub fn prepare(
     Ok((plan, limits))
 }
 
-/// Whether the lane kernel can run this batch: an explicit integrator, uniform rings and no
-/// moving load.
-pub(super) fn lanes_apply(rings: &[Ring], excitations: &[Excitation], cfg: &RunConfig) -> bool {
-    matches!(
+/// Which lane loop can run this batch (explicit integrators, uniform rings): the hammer's when
+/// no excitation is a moving load, the moving load's when every one is a footprint or a patch.
+pub(super) fn lanes_apply(
+    rings: &[Ring],
+    excitations: &[Excitation],
+    cfg: &RunConfig,
+) -> Option<LaneLoop> {
+    let explicit = matches!(
         cfg.integrator,
         Integrator::Euler | Integrator::SymplecticEuler
-    ) && rings.iter().all(|r| r.as_uniform().is_some())
-        && excitations.iter().all(|e| e.moving_load().is_none())
+    ) && rings.iter().all(|r| r.as_uniform().is_some());
+    if !explicit {
+        None
+    } else if excitations.iter().all(|e| e.moving_load().is_none()) {
+        Some(LaneLoop::Hammer)
+    } else if excitations.iter().all(moving_lanes_run) {
+        Some(LaneLoop::MovingLoad)
+    } else {
+        None
+    }
+}
+
+/// The lane loops of the explicit integrators.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum LaneLoop {
+    /// `lanes`: no moving load.
+    Hammer,
+    /// `moving_lanes`: footprints and prescribed patches.
+    MovingLoad,
 }
 
 /// Whether the modal lane kernel can run a batch: `exact`, uniform rings, no moving load.
@@ -225,4 +247,13 @@ pub(super) fn modal_applies(rings: &[Ring], excitations: &[Excitation], cfg: &Ru
     cfg.integrator == Integrator::Exact
         && rings.iter().all(|r| r.as_uniform().is_some())
         && excitations.iter().all(|e| e.moving_load().is_none())
+}
+
+/// Whether the moving-load lane loop runs this excitation: a footprint or a prescribed patch (the
+/// penalty contact's force depends on every element's state and stays on the scalar path).
+fn moving_lanes_run(excitation: &Excitation) -> bool {
+    matches!(
+        excitation.moving_load().map(|l| l.contact),
+        Some(Contact::Force { .. } | Contact::Prescribed)
+    )
 }
