@@ -39,33 +39,100 @@ pub struct MovingLoad {
     pub contact: Contact,
 }
 
-/// A C¹ ramp from 0 to 1 on [0, 1]: r(u) = u − sin(2πu)/2π, with r' = 1 − cos 2πu.
-/// (Sines and cosines of the moving load come from [`crate::trig`], which the lane kernel
-/// evaluates to the same bits.)
-fn ramp(u: f64) -> (f64, f64) {
+/// A C¹ ramp from 0 to 1 on [0, 1]: r(u) = u − sin(2πu)/2π, with r' = 1 − cos 2πu, and its
+/// integral ∫₀ᵘ r(s) ds: (r, r', ∫r). Sines and cosines of the moving load come from
+/// [`crate::trig`], and the branches only select among computed values, so that the lane kernel
+/// evaluates the same formulas to the same bits.
+#[inline(always)]
+fn ramp(u: f64) -> (f64, f64, f64) {
+    let (s, c) = sin_cos(2.0 * PI * u);
+    let inside = (
+        u - s / (2.0 * PI),
+        1.0 - c,
+        0.5 * u * u + (c - 1.0) / (4.0 * PI * PI),
+    );
     if u >= 1.0 {
-        (1.0, 0.0)
+        (1.0, 0.0, 0.5 + (u - 1.0))
     } else if u <= 0.0 {
-        (0.0, 0.0)
+        (0.0, 0.0, 0.0)
     } else {
-        let (s, c) = sin_cos(2.0 * PI * u);
-        (u - s / (2.0 * PI), 1.0 - c)
+        inside
     }
 }
 
-/// ∫₀ᵘ r(s) ds.
-fn ramp_integral(u: f64) -> f64 {
-    if u >= 1.0 {
-        0.5 + (u - 1.0)
-    } else if u <= 0.0 {
+/// The road at time t of a load of `speed` (m/s) on a ring of `radius` (m): [`MovingLoad::road`]
+/// from plain numbers (the lane kernel's lanes call it too).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn road_at(
+    speed: f64,
+    radius: f64,
+    start_angle: f64,
+    speed_ramp: f64,
+    depth: f64,
+    load_ramp: f64,
+    t: f64,
+) -> RoadState {
+    let omega_final = speed / radius;
+    let (r_speed, _, integral) = ramp(t / speed_ramp);
+    let (angle, omega) = if speed_ramp > 0.0 {
+        (
+            start_angle + omega_final * speed_ramp * integral,
+            omega_final * r_speed,
+        )
+    } else {
+        (start_angle + omega_final * t, omega_final)
+    };
+    let (r_depth, dr_depth, _) = ramp(t / load_ramp);
+    let (depth, depth_rate) = if load_ramp > 0.0 {
+        (depth * r_depth, depth * dr_depth / load_ramp)
+    } else {
+        (depth, 0.0)
+    };
+    let (sin_angle, cos_angle) = sin_cos(angle);
+    RoadState {
+        angle,
+        omega,
+        depth,
+        depth_rate,
+        sin_angle,
+        cos_angle,
+    }
+}
+
+/// The patch at an element of offset (cos ψ, sin ψ): its (x, v) and whether it is inside (the
+/// road line (R − δ)/cos ψ − R negative there); the values are meaningless outside.
+#[inline(always)]
+pub(crate) fn patch_at(radius: f64, road: &RoadState, (c, s): (f64, f64)) -> (f64, f64, bool) {
+    let r = radius;
+    let x = (r - road.depth) / c - r;
+    // d/dt of (R − δ)/cos ψ with dψ/dt = −Ω
+    let v = -road.depth_rate / c - (r - road.depth) * s / (c * c) * road.omega;
+    let outside = road.depth <= 0.0 || c <= 0.0 || x >= 0.0;
+    (x, v, !outside)
+}
+
+/// The footprint force at an element of angle θ (N, radial, negative inward), `scale` the depth's
+/// share of its full value, `dtheta` the element spacing in angle.
+#[inline(always)]
+pub(crate) fn footprint_at(
+    theta: f64,
+    road_angle: f64,
+    (force, half_angle): (f64, f64),
+    scale: f64,
+    dtheta: f64,
+) -> f64 {
+    let psi = reduce(theta - road_angle);
+    let f = -force * scale * 0.5 * (1.0 + sin_cos(PI * psi / half_angle).1) * dtheta / half_angle;
+    if psi.abs() >= half_angle {
         0.0
     } else {
-        0.5 * u * u + (sin_cos(2.0 * PI * u).1 - 1.0) / (4.0 * PI * PI)
+        f
     }
 }
 
 /// Where the road is at one instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RoadState {
     /// Contact angle φ, rad.
     pub angle: f64,
@@ -134,30 +201,24 @@ impl MovingLoad {
 
     /// The road at time t.
     pub fn road(&self, ring: &Ring, t: f64) -> RoadState {
-        let omega_final = self.speed / ring.radius();
-        let (angle, omega) = if self.speed_ramp > 0.0 {
-            let u = t / self.speed_ramp;
-            (
-                self.start_angle + omega_final * self.speed_ramp * ramp_integral(u),
-                omega_final * ramp(u).0,
-            )
+        road_at(
+            self.speed,
+            ring.radius(),
+            self.start_angle,
+            self.speed_ramp,
+            self.depth,
+            self.load_ramp,
+            t,
+        )
+    }
+
+    /// The depth's share of its full value at this road state (scales the footprint force).
+    #[inline(always)]
+    pub(crate) fn depth_scale(&self, road: &RoadState) -> f64 {
+        if self.depth > 0.0 {
+            road.depth / self.depth
         } else {
-            (self.start_angle + omega_final * t, omega_final)
-        };
-        let (depth, depth_rate) = if self.load_ramp > 0.0 {
-            let (r, dr) = ramp(t / self.load_ramp);
-            (self.depth * r, self.depth * dr / self.load_ramp)
-        } else {
-            (self.depth, 0.0)
-        };
-        let (sin_angle, cos_angle) = sin_cos(angle);
-        RoadState {
-            angle,
-            omega,
-            depth,
-            depth_rate,
-            sin_angle,
-            cos_angle,
+            1.0
         }
     }
 
@@ -170,21 +231,8 @@ impl MovingLoad {
     /// The road's displacement and velocity for element i where it lies inside the patch (the road
     /// line (R − δ)/cos ψ − R is negative there), else None.
     pub fn prescribed(&self, ring: &Ring, i: usize, road: &RoadState) -> Option<(f64, f64)> {
-        if road.depth <= 0.0 {
-            return None;
-        }
-        let (c, s) = Self::offset(ring, i, road);
-        if c <= 0.0 {
-            return None;
-        }
-        let r = ring.radius();
-        let x = (r - road.depth) / c - r;
-        if x >= 0.0 {
-            return None;
-        }
-        // d/dt of (R − δ)/cos ψ with dψ/dt = −Ω
-        let v = -road.depth_rate / c - (r - road.depth) * s / (c * c) * road.omega;
-        Some((x, v))
+        let (x, v, inside) = patch_at(ring.radius(), road, Self::offset(ring, i, road));
+        inside.then_some((x, v))
     }
 
     /// The penalty contact force on element i in state (x, v): (radial force on the element, N;
@@ -221,17 +269,13 @@ impl MovingLoad {
         force: f64,
         half_angle: f64,
     ) -> f64 {
-        let psi = reduce(ring.angle(i) - road.angle);
-        if psi.abs() >= half_angle {
-            return 0.0;
-        }
-        let scale = if self.depth > 0.0 {
-            road.depth / self.depth
-        } else {
-            1.0
-        };
-        let dtheta = 2.0 * PI / ring.n() as f64;
-        -force * scale * 0.5 * (1.0 + sin_cos(PI * psi / half_angle).1) * dtheta / half_angle
+        footprint_at(
+            ring.angle(i),
+            road.angle,
+            (force, half_angle),
+            self.depth_scale(road),
+            2.0 * PI / ring.n() as f64,
+        )
     }
 }
 

@@ -18,97 +18,147 @@ use super::plan::excitation_of;
 use crate::detector::FrontSummary;
 use crate::forcing::near_contact;
 use crate::integrator::Integrator;
-use crate::lanes::{LaneCoefficients, LaneState, Row, LANES};
+use crate::lanes::{isa_variants, LaneCoefficients, LaneState, Row, LANES};
 use crate::ring::Ring;
-use crate::rolling::{Contact, MovingLoad, RoadState};
+use crate::rolling::{
+    element_sin_cos, footprint_at, offset_of, patch_at, road_at, Contact, MovingLoad, RoadState,
+};
+use crate::trig::reduce;
+use std::f64::consts::PI;
 
-/// One lane's contact at one instant: the elements it touches and what it gives them.
+/// Each lane's load as rows, what the contact needs of its ring, and its window of elements.
+struct Loads {
+    speed: Row,
+    radius: Row,
+    start_angle: Row,
+    speed_ramp: Row,
+    depth: Row,
+    load_ramp: Row,
+    /// (force N, half-angle rad) of a footprint lane; (0, 1) elsewhere.
+    footprint: [(f64, f64); LANES],
+    is_footprint: [bool; LANES],
+    is_patch: [bool; LANES],
+    /// sin θ_i, cos θ_i and θ_i of every element (the scalar path's values).
+    sin_theta: Vec<f64>,
+    cos_theta: Vec<f64>,
+    theta: Vec<f64>,
+    /// Elements each lane evaluates round its contact: the widest of the lanes' windows, which
+    /// holds every element the contact can touch (those of [`near_contact`] at full depth).
+    width: usize,
+    reach: [f64; LANES],
+}
+
+/// The roads of the lanes at one instant, as rows, and where each lane's window starts.
 #[derive(Default)]
-struct LaneContact {
-    /// (element, force N) of a footprint, or (element, x m, v m/s) of a patch, in window order.
-    touched: Vec<(usize, f64, f64)>,
-    /// Whether any footprint force is not zero (the scalar path adds none otherwise).
-    forced: bool,
+struct Roads {
+    road: [RoadState; LANES],
+    start: [usize; LANES],
 }
 
-/// The loads of a group and the lanes that share an evaluation.
-struct Loads<'r> {
-    load: [MovingLoad; LANES],
-    ring: [&'r Ring; LANES],
-    /// The first lane with the same load and radius (itself if none before it).
-    source: [usize; LANES],
-}
-
-impl Loads<'_> {
-    fn road(&self, t: f64) -> [RoadState; LANES] {
-        let mut road = [self.load[0].road(self.ring[0], t); LANES];
-        for l in 1..LANES {
-            road[l] = if self.source[l] == l {
-                self.load[l].road(self.ring[l], t)
+isa_variants! {
+    /// The roads of every lane at t ([`road_at`] lane by lane, vectorised) and their windows.
+    fn roads_at(isa: Isa, g: &Loads, t: f64, out: &mut Roads) {
+        let n = g.theta.len();
+        let spacing = 2.0 * PI / n as f64;
+        let mut centre = [0.0; LANES];
+        for (l, centre) in centre.iter_mut().enumerate() {
+            out.road[l] = road_at(
+                g.speed[l],
+                g.radius[l],
+                g.start_angle[l],
+                g.speed_ramp[l],
+                g.depth[l],
+                g.load_ramp[l],
+                t,
+            );
+            *centre = (reduce(out.road[l].angle) / spacing).floor() - g.reach[l];
+        }
+        for (start, &centre) in out.start.iter_mut().zip(&centre) {
+            *start = if g.width >= n {
+                0
             } else {
-                road[self.source[l]]
+                (centre as i64).rem_euclid(n as i64) as usize
             };
         }
-        road
     }
+}
 
-    /// The footprint forces at the roads' positions (a lane of another contact touches nothing).
-    fn footprints(&self, road: &[RoadState; LANES], contact: &mut [LaneContact; LANES]) {
-        for l in 0..LANES {
-            let s = self.source[l];
-            if s != l {
-                let (head, tail) = contact.split_at_mut(l);
-                tail[0].touched.clone_from(&head[s].touched);
-                tail[0].forced = head[s].forced;
-                continue;
-            }
-            let c = &mut contact[l];
-            c.touched.clear();
-            c.forced = false;
-            let (load, ring) = (&self.load[l], self.ring[l]);
-            if let Contact::Force { force, half_angle } = load.contact {
-                for i in near_contact(ring, road[l].angle, half_angle) {
-                    let i = i % ring.n();
-                    let f = load.footprint_force(ring, i, &road[l], force, half_angle);
-                    c.forced |= f != 0.0;
-                    c.touched.push((i, f, 0.0));
-                }
-            }
+/// What the window's elements get: per position, each lane's element and value(s).
+struct Window {
+    element: Vec<[usize; LANES]>,
+    /// f/m of a footprint, or x of a patch.
+    first: Vec<Row>,
+    /// v of a patch.
+    second: Vec<Row>,
+    inside: Vec<[bool; LANES]>,
+}
+
+impl Window {
+    fn new(width: usize) -> Window {
+        Window {
+            element: vec![[0; LANES]; width],
+            first: vec![[0.0; LANES]; width],
+            second: vec![[0.0; LANES]; width],
+            inside: vec![[false; LANES]; width],
         }
     }
 
-    /// The held elements of each lane's patch at the roads' positions (as `Forcing::hold`).
-    fn patches(&self, road: &[RoadState; LANES], contact: &mut [LaneContact; LANES]) {
-        for l in 0..LANES {
-            let s = self.source[l];
-            if s != l {
-                let (head, tail) = contact.split_at_mut(l);
-                tail[0].touched.clone_from(&head[s].touched);
-                continue;
-            }
-            let c = &mut contact[l];
-            c.touched.clear();
-            let (load, ring, road) = (&self.load[l], self.ring[l], &road[l]);
-            if load.contact != Contact::Prescribed || road.depth <= 0.0 {
-                continue;
-            }
-            let r = ring.radius();
-            let half = ((r - road.depth) / r).clamp(-1.0, 1.0).acos();
-            for i in near_contact(ring, road.angle, half) {
-                let i = i % ring.n();
-                if let Some((x, v)) = load.prescribed(ring, i, road) {
-                    c.touched.push((i, x, v));
-                }
+    /// Each lane's element at each position of its window.
+    fn place(&mut self, n: usize, start: &[usize; LANES]) {
+        for (j, e) in self.element.iter_mut().enumerate() {
+            for l in 0..LANES {
+                let i = start[l] + j;
+                e[l] = if i >= n { i - n } else { i };
             }
         }
     }
 }
 
-/// Hold each lane's patch elements.
-fn hold(state: &mut LaneState, contact: &[LaneContact; LANES]) {
-    for (l, c) in contact.iter().enumerate() {
-        for &(i, x, v) in &c.touched {
-            state.set_element(l, i, x, v);
+isa_variants! {
+    /// The footprint's f/m in every lane's window ([`footprint_at`], vectorised over lanes).
+    fn footprints(isa: Isa, g: &Loads, roads: &Roads, mass: &Row, w: &mut Window) {
+        let dtheta = 2.0 * PI / g.theta.len() as f64;
+        let scale: Row = std::array::from_fn(|l| {
+            if g.depth[l] > 0.0 {
+                roads.road[l].depth / g.depth[l]
+            } else {
+                1.0
+            }
+        });
+        for (e, fm) in w.element.iter().zip(w.first.iter_mut()) {
+            let theta: Row = std::array::from_fn(|l| g.theta[e[l]]);
+            for l in 0..LANES {
+                let f = footprint_at(theta[l], roads.road[l].angle, g.footprint[l], scale[l], dtheta);
+                fm[l] = f / mass[l];
+            }
+        }
+    }
+}
+
+isa_variants! {
+    /// The patch's (x, v) in every lane's window ([`patch_at`], vectorised over lanes).
+    fn patches(isa: Isa, g: &Loads, roads: &Roads, w: &mut Window) {
+        let width = w.element.len();
+        for j in 0..width {
+            let e = w.element[j];
+            let sin_theta: Row = std::array::from_fn(|l| g.sin_theta[e[l]]);
+            let cos_theta: Row = std::array::from_fn(|l| g.cos_theta[e[l]]);
+            for l in 0..LANES {
+                let offset = offset_of((sin_theta[l], cos_theta[l]), &roads.road[l]);
+                let (x, v, inside) = patch_at(g.radius[l], &roads.road[l], offset);
+                w.first[j][l] = x;
+                w.second[j][l] = v;
+                w.inside[j][l] = inside;
+            }
+        }
+    }
+}
+
+/// Hold each patch lane's elements inside its patch.
+fn hold(state: &mut LaneState, g: &Loads, w: &Window) {
+    for j in 0..w.element.len() {
+        for l in (0..LANES).filter(|&l| g.is_patch[l] && w.inside[j][l]) {
+            state.set_element(l, w.element[j][l], w.first[j][l], w.second[j][l]);
         }
     }
     state.wrap();
@@ -120,40 +170,38 @@ struct ForceRows {
     /// Each lane's value away from its footprint: +0.0 when forced (the scalar path adds f_i/m_i = 0
     /// to every element), −0.0 when not.
     zero: Row,
+    /// Where each lane's last footprint was written.
+    last: Vec<[usize; LANES]>,
 }
 
 impl ForceRows {
-    fn new(n: usize) -> ForceRows {
+    fn new(n: usize, width: usize) -> ForceRows {
         ForceRows {
             rows: vec![[-0.0; LANES]; n],
             zero: [-0.0; LANES],
+            last: vec![[0; LANES]; width],
         }
     }
 
-    /// Clear the last footprints, write these.
-    fn set(
-        &mut self,
-        last: &[Vec<usize>; LANES],
-        contact: &[LaneContact; LANES],
-        mass: &Row,
-    ) -> [Vec<usize>; LANES] {
-        let mut written: [Vec<usize>; LANES] = Default::default();
-        for (l, c) in contact.iter().enumerate() {
-            let zero: f64 = if c.forced { 0.0 } else { -0.0 };
+    /// Clear the last footprints, write these (a lane is forced when any force is not zero, as
+    /// in the scalar path; a force of −0.0 stays −0.0).
+    fn set(&mut self, g: &Loads, w: &Window) {
+        for l in (0..LANES).filter(|&l| g.is_footprint[l]) {
+            let forced = w.first.iter().any(|fm| fm[l] != 0.0);
+            let zero: f64 = if forced { 0.0 } else { -0.0 };
             if zero.to_bits() != self.zero[l].to_bits() {
                 self.zero[l] = zero;
                 self.rows.iter_mut().for_each(|r| r[l] = zero);
             } else {
-                last[l].iter().for_each(|&i| self.rows[i][l] = zero);
+                self.last.iter().for_each(|e| self.rows[e[l]][l] = zero);
             }
-            if c.forced {
-                for &(i, f, _) in &c.touched {
-                    self.rows[i][l] = f / mass[l];
-                    written[l].push(i);
+            if forced {
+                for (e, fm) in w.element.iter().zip(&w.first) {
+                    self.rows[e[l]][l] = fm[l];
                 }
             }
         }
-        written
+        self.last.clone_from(&w.element);
     }
 }
 
@@ -178,16 +226,7 @@ impl LaneBatch<'_> {
                 .moving_load()
                 .expect("moving-load groups hold moving loads")
         });
-        let source = std::array::from_fn(|l| {
-            (0..l)
-                .find(|&j| load[j] == load[l] && ring(j).radius() == ring(l).radius())
-                .unwrap_or(l)
-        });
-        let loads = Loads {
-            load,
-            ring: std::array::from_fn(ring),
-            source,
-        };
+        let g = loads(&load, &std::array::from_fn(ring));
         let coefficients = LaneCoefficients::new(&uniform);
         let mut state = LaneState::new(n);
         let mut bound = [0.0; LANES];
@@ -197,33 +236,34 @@ impl LaneBatch<'_> {
             *bound_l = growth_bound(ring(l), excitation(l), &x0, &v0, plan);
         }
         let symplectic = cfg.integrator == Integrator::SymplecticEuler;
-        let footprint = load
-            .iter()
-            .any(|l| matches!(l.contact, Contact::Force { .. }));
-        let patch = load.iter().any(|l| l.contact == Contact::Prescribed);
+        let footprint = g.is_footprint.iter().any(|&f| f);
+        let patch = g.is_patch.iter().any(|&p| p);
         let record = cfg.record;
         let check_growth = !cfg.allow_unstable;
         let n_sens = plan.sensors.len();
         let mut records = Cadence::new(cfg.record_every);
         let mut snapshots = cfg.snapshot_every.map(Cadence::new);
-        let mut contact: [LaneContact; LANES] = Default::default();
-        let mut force_rows = ForceRows::new(n);
-        let mut written: [Vec<usize>; LANES] = Default::default();
+        let mut window = Window::new(g.width);
+        let mut force_rows = ForceRows::new(n, g.width);
         let (mut rec, mut snap) = (0usize, 0usize);
         let mut since_control = 0u64;
+        let isa = self.isa;
 
-        let mut road = loads.road(0.0);
+        let mut roads = Roads::default();
+        roads_at(isa, &g, 0.0, &mut roads);
         if patch {
-            loads.patches(&road, &mut contact);
-            hold(&mut state, &contact);
+            window.place(n, &roads.start);
+            patches(isa, &g, &roads, &mut window);
+            hold(&mut state, &g, &window);
         }
         for k in 0..=plan.n_steps {
             let recording = records.due();
             if k < plan.n_steps || (recording && record.acceleration) {
-                state.evaluate(&coefficients, self.isa);
+                state.evaluate(&coefficients, isa);
                 if footprint {
-                    loads.footprints(&road, &mut contact);
-                    written = force_rows.set(&written, &contact, &coefficients.mass);
+                    window.place(n, &roads.start);
+                    footprints(isa, &g, &roads, &coefficients.mass, &mut window);
+                    force_rows.set(&g, &window);
                     state.add_accelerations(&force_rows.rows);
                 }
             }
@@ -243,7 +283,7 @@ impl LaneBatch<'_> {
                         }
                     }
                     if let Some(angle) = out.load_angle.get_mut(rec) {
-                        *angle = road[l].angle;
+                        *angle = roads.road[l].angle;
                     }
                     if let Some(force) = out.contact_force.get_mut(rec) {
                         *force = f64::NAN;
@@ -259,7 +299,7 @@ impl LaneBatch<'_> {
                     {
                         *s = state.x(i)[l];
                     }
-                    out.snapshot_load_angle[snap] = road[l].angle;
+                    out.snapshot_load_angle[snap] = roads.road[l].angle;
                 }
                 snap += 1;
             }
@@ -272,12 +312,13 @@ impl LaneBatch<'_> {
             if k == plan.n_steps {
                 break;
             }
-            state.step(&coefficients, symplectic, dt, self.isa, &[None; LANES]);
+            state.step(&coefficients, symplectic, dt, isa, &[None; LANES]);
             // the road at t_{k+1}: the patch held after the step, the next step's footprint
-            road = loads.road((k + 1) as f64 * dt);
+            roads_at(isa, &g, (k + 1) as f64 * dt, &mut roads);
             if patch {
-                loads.patches(&road, &mut contact);
-                hold(&mut state, &contact);
+                window.place(n, &roads.start);
+                patches(isa, &g, &roads, &mut window);
+                hold(&mut state, &g, &window);
             }
             since_control += 1;
             if since_control == CONTROL_EVERY {
@@ -290,5 +331,47 @@ impl LaneBatch<'_> {
         }
         self.control.add_steps(since_control * m as u64);
         Ok((0..m).map(|_| FrontSummary::none(n_sens)).collect())
+    }
+}
+
+/// The rows of a group's loads, the ring's element angles and the window's width.
+fn loads(load: &[MovingLoad; LANES], ring: &[&Ring; LANES]) -> Loads {
+    let row = |f: &dyn Fn(usize) -> f64| -> Row { std::array::from_fn(f) };
+    let n = ring[0].n();
+    let spacing = 2.0 * PI / n as f64;
+    let mut reach = [0.0; LANES];
+    let mut width = 0;
+    for l in 0..LANES {
+        let r = ring[l].radius();
+        // the half-angle of the footprint, or of the patch at its full depth (the ramp never
+        // exceeds it), as near_contact widens it
+        let half = match load[l].contact {
+            Contact::Force { half_angle, .. } => half_angle,
+            _ => ((r - load[l].depth) / r).clamp(-1.0, 1.0).acos(),
+        };
+        let window = near_contact(ring[l], 0.0, half);
+        reach[l] = ((half + 0.01) / spacing).ceil() + 1.0;
+        width = width.max(window.len());
+    }
+    let (sin_theta, cos_theta): (Vec<f64>, Vec<f64>) =
+        (0..n).map(|i| element_sin_cos(ring[0], i)).unzip();
+    Loads {
+        speed: row(&|l| load[l].speed),
+        radius: row(&|l| ring[l].radius()),
+        start_angle: row(&|l| load[l].start_angle),
+        speed_ramp: row(&|l| load[l].speed_ramp),
+        depth: row(&|l| load[l].depth),
+        load_ramp: row(&|l| load[l].load_ramp),
+        footprint: std::array::from_fn(|l| match load[l].contact {
+            Contact::Force { force, half_angle } => (force, half_angle),
+            _ => (0.0, 1.0),
+        }),
+        is_footprint: std::array::from_fn(|l| matches!(load[l].contact, Contact::Force { .. })),
+        is_patch: std::array::from_fn(|l| load[l].contact == Contact::Prescribed),
+        sin_theta,
+        cos_theta,
+        theta: (0..n).map(|i| ring[0].angle(i)).collect(),
+        width: width.min(n),
+        reach,
     }
 }
