@@ -235,12 +235,8 @@ impl LaneState {
 
     /// Add `rows[i]` to the accelerations of element i (the contact forces' f/m of a moving load;
     /// −0.0 where a lane is not forced, which leaves it exactly as it was).
-    pub fn add_accelerations(&mut self, rows: &[Row]) {
-        for (ar, fr) in self.a.iter_mut().zip(rows) {
-            for l in 0..LANES {
-                ar[l] += fr[l];
-            }
-        }
+    pub fn add_accelerations(&mut self, rows: &[Row], isa: Isa) {
+        add_rows(isa, &mut self.a, rows);
     }
 
     /// Set element i of lane l to (x, v) (a prescribed contact); call [`LaneState::wrap`] after
@@ -488,6 +484,14 @@ isa_variants! {
                 xo.add(dt.mul(vo)).store(xr);
                 vo.add(dt.mul(ao)).store(vr);
             }
+        }
+    }
+}
+
+isa_variants! {
+    fn add_rows<V>(isa: Isa, a: &mut [Row], rows: &[Row]) {
+        for (ar, fr) in a.iter_mut().zip(rows) {
+            V::load(ar).add(V::load(fr)).store(ar);
         }
     }
 }

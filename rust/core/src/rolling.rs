@@ -43,8 +43,13 @@ pub struct MovingLoad {
 /// integral ∫₀ᵘ r(s) ds: (r, r', ∫r). Sines and cosines of the moving load come from
 /// [`crate::trig`], and the branches only select among computed values, so that the lane kernel
 /// evaluates the same formulas to the same bits.
+/// `RAMPING` false is for a caller that knows the ramp is over (u ≥ 1) or unused: the values are
+/// then those of u ≥ 1, without the sine.
 #[inline(always)]
-fn ramp(u: f64) -> (f64, f64, f64) {
+fn ramp<const RAMPING: bool>(u: f64) -> (f64, f64, f64) {
+    if !RAMPING {
+        return (1.0, 0.0, 0.5 + (u - 1.0));
+    }
     let (s, c) = sin_cos(2.0 * PI * u);
     let inside = (
         u - s / (2.0 * PI),
@@ -61,10 +66,11 @@ fn ramp(u: f64) -> (f64, f64, f64) {
 }
 
 /// The road at time t of a load of `speed` (m/s) on a ring of `radius` (m): [`MovingLoad::road`]
-/// from plain numbers (the lane kernel's lanes call it too).
+/// from plain numbers (the lane kernel's lanes call it too). `RAMPING` false (the same values
+/// with less work) only where t ≥ both ramps' durations.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn road_at(
+pub(crate) fn road_at<const RAMPING: bool>(
     speed: f64,
     radius: f64,
     start_angle: f64,
@@ -74,7 +80,7 @@ pub(crate) fn road_at(
     t: f64,
 ) -> RoadState {
     let omega_final = speed / radius;
-    let (r_speed, _, integral) = ramp(t / speed_ramp);
+    let (r_speed, _, integral) = ramp::<RAMPING>(t / speed_ramp);
     let (angle, omega) = if speed_ramp > 0.0 {
         (
             start_angle + omega_final * speed_ramp * integral,
@@ -83,7 +89,7 @@ pub(crate) fn road_at(
     } else {
         (start_angle + omega_final * t, omega_final)
     };
-    let (r_depth, dr_depth, _) = ramp(t / load_ramp);
+    let (r_depth, dr_depth, _) = ramp::<RAMPING>(t / load_ramp);
     let (depth, depth_rate) = if load_ramp > 0.0 {
         (depth * r_depth, depth * dr_depth / load_ramp)
     } else {
@@ -105,9 +111,11 @@ pub(crate) fn road_at(
 #[inline(always)]
 pub(crate) fn patch_at(radius: f64, road: &RoadState, (c, s): (f64, f64)) -> (f64, f64, bool) {
     let r = radius;
-    let x = (r - road.depth) / c - r;
+    // one division: the lane kernel evaluates this for every element near the contact
+    let inv_c = 1.0 / c;
+    let x = (r - road.depth) * inv_c - r;
     // d/dt of (R − δ)/cos ψ with dψ/dt = −Ω
-    let v = -road.depth_rate / c - (r - road.depth) * s / (c * c) * road.omega;
+    let v = -road.depth_rate * inv_c - (r - road.depth) * s * inv_c * inv_c * road.omega;
     let outside = road.depth <= 0.0 || c <= 0.0 || x >= 0.0;
     (x, v, !outside)
 }
@@ -201,7 +209,7 @@ impl MovingLoad {
 
     /// The road at time t.
     pub fn road(&self, ring: &Ring, t: f64) -> RoadState {
-        road_at(
+        road_at::<true>(
             self.speed,
             ring.radius(),
             self.start_angle,

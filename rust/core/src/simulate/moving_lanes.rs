@@ -3,8 +3,8 @@
 //!
 //! The ring's springs and dampers and the update are the hammer's lane kernel ([`LaneState`]); the
 //! contact is evaluated per lane with the scalar path's own functions near the contact only
-//! ([`near_contact`]), and enters the rows as f/m (a footprint) or as held elements after each step
-//! (a patch). Lanes with the same load on the same radius share one evaluation of the contact. The
+//! (a window round it), and enters the rows as f/m (a footprint) or as held elements after each step
+//! (a patch). The road, the footprint and the patch are evaluated for the eight lanes at once. The
 //! arithmetic is the scalar path's ([`run_ring`] with [`Forcing`]), so the results are bit-identical
 //! to it and to any grouping or thread count.
 //!
@@ -16,7 +16,6 @@ use super::lane_batch::{GroupStop, LaneBatch};
 use super::output::{Cadence, RingOut};
 use super::plan::excitation_of;
 use crate::detector::FrontSummary;
-use crate::forcing::near_contact;
 use crate::integrator::Integrator;
 use crate::lanes::{isa_variants, LaneCoefficients, LaneState, Row, LANES};
 use crate::ring::Ring;
@@ -43,7 +42,7 @@ struct Loads {
     cos_theta: Vec<f64>,
     theta: Vec<f64>,
     /// Elements each lane evaluates round its contact: the widest of the lanes' windows, which
-    /// holds every element the contact can touch (those of [`near_contact`] at full depth).
+    /// holds every element the contact can touch (at full depth).
     width: usize,
     reach: [f64; LANES],
 }
@@ -58,28 +57,39 @@ struct Roads {
 isa_variants! {
     /// The roads of every lane at t ([`road_at`] lane by lane, vectorised) and their windows.
     fn roads_at(isa: Isa, g: &Loads, t: f64, out: &mut Roads) {
-        let n = g.theta.len();
-        let spacing = 2.0 * PI / n as f64;
-        let mut centre = [0.0; LANES];
-        for (l, centre) in centre.iter_mut().enumerate() {
-            out.road[l] = road_at(
-                g.speed[l],
-                g.radius[l],
-                g.start_angle[l],
-                g.speed_ramp[l],
-                g.depth[l],
-                g.load_ramp[l],
-                t,
-            );
-            *centre = (reduce(out.road[l].angle) / spacing).floor() - g.reach[l];
+        // every ramp over: the same values without the ramps' sines
+        if (0..LANES).any(|l| t < g.speed_ramp[l] || t < g.load_ramp[l]) {
+            roads_of::<true>(g, t, out)
+        } else {
+            roads_of::<false>(g, t, out)
         }
-        for (start, &centre) in out.start.iter_mut().zip(&centre) {
-            *start = if g.width >= n {
-                0
-            } else {
-                (centre as i64).rem_euclid(n as i64) as usize
-            };
-        }
+    }
+}
+
+/// The body of [`roads_at`].
+#[inline(always)]
+fn roads_of<const RAMPING: bool>(g: &Loads, t: f64, out: &mut Roads) {
+    let n = g.theta.len();
+    let spacing = 2.0 * PI / n as f64;
+    let mut centre = [0.0; LANES];
+    for (l, centre) in centre.iter_mut().enumerate() {
+        out.road[l] = road_at::<RAMPING>(
+            g.speed[l],
+            g.radius[l],
+            g.start_angle[l],
+            g.speed_ramp[l],
+            g.depth[l],
+            g.load_ramp[l],
+            t,
+        );
+        *centre = (reduce(out.road[l].angle) / spacing).floor() - g.reach[l];
+    }
+    for (start, &centre) in out.start.iter_mut().zip(&centre) {
+        *start = if g.width >= n {
+            0
+        } else {
+            (centre as i64).rem_euclid(n as i64) as usize
+        };
     }
 }
 
@@ -264,7 +274,7 @@ impl LaneBatch<'_> {
                     window.place(n, &roads.start);
                     footprints(isa, &g, &roads, &coefficients.mass, &mut window);
                     force_rows.set(&g, &window);
-                    state.add_accelerations(&force_rows.rows);
+                    state.add_accelerations(&force_rows.rows, isa);
                 }
             }
             if recording {
@@ -340,19 +350,18 @@ fn loads(load: &[MovingLoad; LANES], ring: &[&Ring; LANES]) -> Loads {
     let n = ring[0].n();
     let spacing = 2.0 * PI / n as f64;
     let mut reach = [0.0; LANES];
-    let mut width = 0;
     for l in 0..LANES {
         let r = ring[l].radius();
         // the half-angle of the footprint, or of the patch at its full depth (the ramp never
-        // exceeds it), as near_contact widens it
+        // exceeds it); the window [centre − reach, centre + reach + 1] round the element below the
+        // road angle holds every element within it (and a margin far above rounding)
         let half = match load[l].contact {
             Contact::Force { half_angle, .. } => half_angle,
             _ => ((r - load[l].depth) / r).clamp(-1.0, 1.0).acos(),
         };
-        let window = near_contact(ring[l], 0.0, half);
-        reach[l] = ((half + 0.01) / spacing).ceil() + 1.0;
-        width = width.max(window.len());
+        reach[l] = (half / spacing + 1e-6).floor();
     }
+    let width = reach.iter().fold(0.0f64, |w, &r| w.max(2.0 * r + 2.0)) as usize;
     let (sin_theta, cos_theta): (Vec<f64>, Vec<f64>) =
         (0..n).map(|i| element_sin_cos(ring[0], i)).unzip();
     Loads {
