@@ -24,6 +24,9 @@ RATIOS = (
     "ring_kernel_vs_numpy",
     "exact_vs_numpy",
     "moving_load_vs_numpy",
+    "moving_load_vs_rust_scalar",
+    "moving_load_vs_hammer_batch",
+    "footprint_vs_hammer_batch",
 )
 
 
@@ -46,6 +49,8 @@ def test_bench_json_has_every_figure_ratio_and_target(result: dict[str, object])
 def test_bench_references_compute_the_same_numbers(result: dict[str, object]) -> None:
     figures = result["figures"]
     assert figures["batch_symplectic_euler"]["references"]["rust_scalar"]["bit_identical"]  # type: ignore[index]
+    moving = figures["moving_load"]  # type: ignore[index]
+    assert moving["references"]["rust_scalar"]["bit_identical"] and moving["footprint"]["bit_identical"]
     for fig in figures.values():  # type: ignore[attr-defined]
         assert fig["references"]["numpy"]["max_rel_diff"] < 1e-9
 

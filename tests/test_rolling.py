@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import tyre_ring as tr
-from tyre_ring import rolling
+from tyre_ring import _core, rolling
+from tyre_ring.simulate.excitations import ContactMode
 
 KMH = 1 / 3.6
 
@@ -280,3 +281,40 @@ def test_the_sweeps_steady_wave_analysis_equals_direct_calls(tmp_path, preset: t
             assert float(ds["critical_speed_kmh"][i, j]) == pytest.approx(
                 3.6 * wave.critical_speed, rel=1e-12
             )
+
+
+@pytest.mark.parametrize("mode", ["prescribed", "force"])
+def test_moving_loads_on_the_lane_kernel_give_the_scalar_bits(mode: ContactMode) -> None:
+    """A batch of moving loads (speeds differing, ramps on and off) on the lane kernel, on one and
+    two threads, against each tyre stepped alone: every output the same to the bit."""
+    base = tr.Tyre.preset("pirelli-175-70-r13")
+    tyres = tr.TyreBatch.from_tyre(base, s_n=base.s_n * np.linspace(0.8, 1.2, 11))
+    loads = [
+        tr.MovingLoad(speed=(60.0 + 15.0 * k) / 3.6, mode=mode, speed_ramp=0.004 * (k % 2), load_ramp=0.002)
+        for k in range(11)
+    ]
+    exc = [m._to_core(base) for m in loads]
+
+    def run(kernel: _core._Kernel, threads: int) -> _core.BatchOutput:
+        return _core.simulate_batch(
+            tyres.rings(),
+            exc,
+            duration=0.01,
+            dt=2e-5,
+            integrator="symplectic_euler",
+            sensors=[0, 5, 40],
+            record_every=2,
+            snapshot_every=50,
+            front_fraction=0.05,
+            allow_unstable=False,
+            threads=threads,
+            kernel=kernel,
+        )
+
+    scalar = run("scalar", 1)
+    assert np.abs(scalar.displacement).max() > 1e-4  # the load pressed the tread in
+    names = ("displacement", "velocity", "acceleration", "snapshots", "load_angle", "snapshot_load_angle")
+    for threads in (1, 2):
+        lanes = run("lanes", threads)
+        for name in names:
+            np.testing.assert_array_equal(getattr(lanes, name), getattr(scalar, name), err_msg=name)

@@ -95,6 +95,20 @@ class Exact(_BatchFigure):
     )
 
 
+class MovingLoad(_BatchFigure):
+    """Prescribed moving loads and force footprints on 64 tyres (the lane kernel) against a hammer
+    on the same batch."""
+
+    figure = figures.figure_moving_load
+    size = Size(tyres=64, steps=2000, numpy_steps=200, scalar_steps=200, repeats=2)
+    track_vs_hammer_batch = _track(
+        lambda fig: fig["cpu_rate"] / fig["hammer_same_batch"]["cpu_rate"], "ratio"
+    )
+    track_footprint_vs_hammer_batch = _track(
+        lambda fig: fig["footprint"]["cpu_rate"] / fig["hammer_same_batch"]["cpu_rate"], "ratio"
+    )
+
+
 class HammerAnalysis(_Figure):
     """A hammer analysis by exact at 1/omega_max (continuous fronts) against fine steps."""
 

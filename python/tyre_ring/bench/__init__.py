@@ -5,8 +5,8 @@ step. Each figure is measured next to
 
 - ``numpy``: the same equations written in NumPy, vectorised over the batch (and over the ring), and
 - ``rust_scalar``: the straightforward path of the kernel, each ring stepped alone by a plain loop
-  (``kernel="scalar"``); where the figure *is* that path (one ring, ``exact``, moving loads) the
-  ratio is 1 by construction and says so;
+  (``kernel="scalar"``); where the figure *is* that path (one ring) the ratio is 1 by construction
+  and says so;
 - and once, ``c_reference``: the same loops compiled from C.
 
 The NumPy and C references are a second copy of the kernel's equations, so they are not in the wheel:
@@ -73,6 +73,7 @@ TARGETS = {
     "ring_vs_numpy": 300.0,
     "python_share_max": 0.10,
     "kernel_vs_c_interleaved": 0.9,
+    "moving_load_vs_hammer_batch": 0.8,
 }
 
 
@@ -128,12 +129,17 @@ def run_bench(quick: bool = False, references: Path | None = None) -> dict[str, 
         "ring_kernel_vs_numpy": vs(ring, "numpy", ring["kernel"]["cpu_rate"]),
         "exact_vs_numpy": vs(figures["exact"], "numpy"),
         "moving_load_vs_numpy": vs(figures["moving_load"], "numpy"),
+        "moving_load_vs_rust_scalar": vs(figures["moving_load"], "rust_scalar"),
     }
     ratios = {name: value for name, value in measured.items() if value is not None}
     ratios["exact_vs_symplectic_euler"] = float(
         exact["cpu_rate"] / exact["symplectic_euler_same_run"]["cpu_rate"]
     )
     ratios["exact_vs_rust_scalar"] = float(exact["cpu_rate"] / exact["references"]["rust_scalar"]["cpu_rate"])
+    moving = figures["moving_load"]
+    hammer_rate = moving["hammer_same_batch"]["cpu_rate"]
+    ratios["moving_load_vs_hammer_batch"] = float(moving["cpu_rate"] / hammer_rate)
+    ratios["footprint_vs_hammer_batch"] = float(moving["footprint"]["cpu_rate"] / hammer_rate)
     ratios["hammer_less_work"] = float(hammer["less_work_than_fine_symplectic"])
     ratios["sweep_end_to_end_vs_kernel"] = float(sweep["end_to_end_vs_kernel"])
     if "omitted" not in c_ref:
@@ -159,6 +165,9 @@ def run_bench(quick: bool = False, references: Path | None = None) -> dict[str, 
             1e-3, worst, met=worst <= 1e-3 and hammer["less_work_than_fine_symplectic"] >= 5.0
         ),
         "sweep_end_to_end_vs_kernel": _target(0.8, ratios["sweep_end_to_end_vs_kernel"]),
+        "moving_load_vs_hammer_batch": _target(
+            TARGETS["moving_load_vs_hammer_batch"], ratios["moving_load_vs_hammer_batch"]
+        ),
     }
     if "omitted" not in c_ref:
         targets["kernel_vs_c_interleaved"] = _target(
@@ -277,6 +286,19 @@ def table(result: dict[str, Any]) -> str:
         f"{'  batch recording x, v and a':<34} {_g(b['record_all_three']['rate'])} {'':>8} "
         f"{'':>9} {result['ratios']['record_all_three_vs_displacement']:8.2f}x vs x only (wall)"
     )
+    ml = f["moving_load"]
+    for label, fig, ratio in (
+        ("  moving load: hammer, same batch", ml["hammer_same_batch"], None),
+        ("  moving load: force footprint", ml["footprint"], "footprint_vs_hammer_batch"),
+    ):
+        lines.append(
+            f"{label:<34} {_g(fig['rate'])} {_g(fig['cpu_rate'])} "
+            + (f"{'':>9} {result['ratios'][ratio]:8.2f}x the hammer batch (cpu)" if ratio else "")
+        )
+    lines.append(
+        f"{'  moving load (prescribed)':<34} {'':>8} {'':>8} {'':>9} "
+        f"{result['ratios']['moving_load_vs_hammer_batch']:8.2f}x the hammer batch (cpu)"
+    )
     r = f["ring_end_to_end"]
     lines.append(
         f"{'  ring: kernel call alone':<34} {_g(r['kernel']['rate'])} {_g(r['kernel']['cpu_rate'])}"
@@ -289,12 +311,13 @@ def table(result: dict[str, Any]) -> str:
         if None not in numpy_diffs
         else "NumPy references omitted"
     )
+    identical = all(fig["references"]["rust_scalar"]["bit_identical"] for fig in (b, ml))
     lines += [
         "",
         f"memory of the batch: records {m['recorded_bytes'] / 1e6:.1f} MB, other outputs "
         f"{m['other_output_bytes'] / 1e6:.2f} MB, kernel state {m['state_bytes_per_thread'] / 1e3:.1f} kB "
         f"per thread; peak RSS grew {m['peak_rss_growth_bytes'] / 1e6:.1f} MB",
-        f"bit-identical to the scalar path: {b['references']['rust_scalar']['bit_identical']}; {agree}",
+        f"bit-identical to the scalar path: {identical}; {agree}",
         "",
         _c_line(result["c_reference"]),
         *_analysis_lines(result),

@@ -73,8 +73,8 @@ SIZES: dict[str, tuple[Size, Size]] = {
     "hammer": (Size(grid=(16, 16), repeats=3), Size(grid=(2, 4), repeats=1)),
     "sweep": (Size(grid=(40, 50), repeats=3), Size(grid=(2, 4), repeats=1)),
     "moving_load": (
-        Size(tyres=64, steps=5_000, numpy_steps=500, repeats=3),
-        Size(tyres=4, steps=100, numpy_steps=10, repeats=1),
+        Size(tyres=64, steps=5_000, numpy_steps=500, scalar_steps=500, repeats=3),
+        Size(tyres=4, steps=100, numpy_steps=10, scalar_steps=20, repeats=1),
     ),
     "c_reference": (Size(tyres=1024, steps=2_000, repeats=3), Size(tyres=16, steps=50, repeats=1)),
 }
@@ -488,7 +488,9 @@ def figure_sweep(s: Size) -> dict[str, Any]:
 
 
 def figure_moving_load(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
-    """Prescribed moving loads of 100-300 km/h (each ring alone, symplectic Euler) against NumPy.
+    """Prescribed moving loads of 100-300 km/h (symplectic Euler, the lane kernel) against NumPy,
+    the scalar path, and a hammer on the same batch just after (``hammer_same_batch``: the rate a
+    batch of lanes reaches without a contact); the same with a force footprint (``footprint``).
 
     Example:
         >>> from tyre_ring.bench import SIZES, find_references
@@ -496,15 +498,30 @@ def figure_moving_load(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
         >>> fig = figure_moving_load(tyre, SIZES["moving_load"][1], refs)
         >>> fig["references"]["numpy"]["max_rel_diff"] < 1e-9
         True
+        >>> fig["references"]["rust_scalar"]["bit_identical"], fig["footprint"]["bit_identical"]
+        (True, True)
     """
     b, steps, n = s.tyres, s.steps, tyre.n_elements
     speeds = np.linspace(100.0, 300.0, b) / 3.6
     ramps = (0.01, 0.05)
     loads = [MovingLoad(speed=float(sp), load_ramp=ramps[0], speed_ramp=ramps[1]) for sp in speeds]
     rings = [tyre.ring] * b
+    record: list[_core._Quantity] = ["displacement"]
+
+    def run(exc: list[_core.Excitation], steps: int, kernel: _core._Kernel = "auto") -> tuple[Timing, Any]:
+        def once() -> _core.BatchOutput:
+            return _core_run(rings, exc, steps, sensors=[0], record=record, kernel=kernel)
+
+        return _time(once, s.repeats)
+
     exc = [m._to_core(tyre) for m in loads]
-    t, out = _time(lambda: _core_run(rings, exc, steps, sensors=[0], threads=1), s.repeats)
-    assert isinstance(out, _core.BatchOutput)
+    t, out = run(exc, steps)
+    ss = s.scalar_steps
+    scalar, out_scalar = run(exc, ss, "scalar")
+    hammer, _ = run([Hammer(element=0)._to_core(tyre)], steps)
+    footprints = [MovingLoad(speed=float(sp), mode="force")._to_core(tyre) for sp in speeds]
+    t_force, out_force = run(footprints, steps)
+    _, out_force_scalar = run(footprints, ss, "scalar")
     c = _coefficients(TyreBatch.from_tyres([tyre] * b))
     c["n"] = np.array([[n]], dtype=np.float64)
     ns = s.numpy_steps
@@ -515,16 +532,23 @@ def figure_moving_load(tyre: Tyre, s: Size, refs: References) -> dict[str, Any]:
         b * n * ns,
         out.displacement[:, : ns + 1, 0],
     )
+
+    def same(a: Any, ref: Any) -> bool:
+        return bool(np.array_equal(a.displacement[:, : ss + 1], ref.displacement))
+
     work = b * n * steps
     return {
         "what": (
             f"simulate_batch: {b} tyres under prescribed moving loads of 100-300 km/h, N = {n}, "
-            f"{steps} steps of symplectic_euler, sensor 0, 1 thread"
+            f"{steps} steps of symplectic_euler, sensor 0, displacement recorded, 1 thread, kernel 'auto' "
+            "(the lane kernel); hammer_same_batch: a hammer on the same tyres, steps and records, just after"
         ),
         **_rate(work, t),
+        "hammer_same_batch": _rate(work, hammer),
+        "footprint": {**_rate(work, t_force), "bit_identical": same(out_force, out_force_scalar)},
         "references": {
             "numpy": numpy,
-            "rust_scalar": {"note": "moving loads run each ring alone: ratio 1 by construction"},
+            "rust_scalar": {**_rate(b * n * ss, scalar), "bit_identical": same(out, out_scalar)},
         },
     }
 
