@@ -146,35 +146,11 @@ fn a_blow_up_in_a_lane_is_reported_like_the_scalar_path() {
 /// bit-equality test again in a child process for each lower one this CPU runs, and say which ran.
 #[test]
 fn every_instruction_set_this_cpu_runs_gives_the_scalar_bits() {
-    if std::env::var_os("TYRE_RING_ISA").is_some() {
-        return; // a child of this test: the parent checks each set
+    let covered = common::rerun_on_lower_isas("lanes_give_the_bits_of_the_scalar_path");
+    if covered.is_empty() {
+        return; // a child of this test
     }
     let best = Isa::detect();
-    let mut covered = vec![best.name()];
-    let lower: &[&str] = match best {
-        Isa::Avx512 => &["avx2", "baseline"],
-        Isa::Avx2 => &["baseline"],
-        Isa::Baseline => &[],
-    };
-    let exe = std::env::current_exe().unwrap();
-    for isa in lower {
-        let out = std::process::Command::new(&exe)
-            .args([
-                "--exact",
-                "lanes_give_the_bits_of_the_scalar_path",
-                "--nocapture",
-            ])
-            .env("TYRE_RING_ISA", isa)
-            .output()
-            .unwrap();
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "{isa}: {stderr}");
-        assert!(
-            stderr.contains(&format!("instruction set {isa}")),
-            "the child ran another set: {stderr}"
-        );
-        covered.push(isa);
-    }
     // shown with --nocapture, and in the failure report
     eprintln!(
         "lane kernel checked against the scalar path on: {}",

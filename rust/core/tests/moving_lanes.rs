@@ -112,30 +112,5 @@ fn moving_lanes_give_the_bits_of_the_scalar_path() {
 /// As the hammer's lane test: again in a child process for each lower instruction set.
 #[test]
 fn every_instruction_set_this_cpu_runs_gives_the_scalar_bits() {
-    if std::env::var_os("TYRE_RING_ISA").is_some() {
-        return;
-    }
-    let lower: &[&str] = match Isa::detect() {
-        Isa::Avx512 => &["avx2", "baseline"],
-        Isa::Avx2 => &["baseline"],
-        Isa::Baseline => &[],
-    };
-    let exe = std::env::current_exe().unwrap();
-    for isa in lower {
-        let out = std::process::Command::new(&exe)
-            .args([
-                "--exact",
-                "moving_lanes_give_the_bits_of_the_scalar_path",
-                "--nocapture",
-            ])
-            .env("TYRE_RING_ISA", isa)
-            .output()
-            .unwrap();
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "{isa}: {stderr}");
-        assert!(
-            stderr.contains(&format!("instruction set {isa}")),
-            "the child ran another set: {stderr}"
-        );
-    }
+    common::rerun_on_lower_isas("moving_lanes_give_the_bits_of_the_scalar_path");
 }

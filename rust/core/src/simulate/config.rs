@@ -102,9 +102,9 @@ impl Record {
 /// The stepping code of a batch. Every choice gives bit-identical results; they differ in speed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Kernel {
-    /// The lane kernel where a run allows it (explicit integrators, uniform rings, no moving load,
-    /// four rings or more), the batched modal kernel for `exact` on uniform rings without a moving
-    /// load (any number), else each ring alone.
+    /// The lane kernel where a run allows it (explicit integrators, uniform rings, four rings or
+    /// more; no moving load, or only force footprints and prescribed patches), the batched modal
+    /// kernel for `exact` on uniform rings without a moving load (any number), else each ring alone.
     #[default]
     Auto,
     /// Each ring stepped alone: the straightforward path, the reference of the others.

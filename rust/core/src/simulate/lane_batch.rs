@@ -1,11 +1,12 @@
 //! What the two lane kernels share: the batch their groups come from and how a group stops.
 
 use super::config::RunConfig;
+use super::health::{CONTROL_EVERY, GROUP_HEALTH_EVERY};
 use super::output::RingOut;
 use super::plan::{excitation_of, Plan};
 use crate::control::Control;
 use crate::excitation::Excitation;
-use crate::lanes::{Isa, LANES};
+use crate::lanes::{Isa, LaneState, LANES};
 use crate::ring::{Ring, Uniform};
 
 /// What the lane groups of a batch share (the lane kernel's and the modal kernel's).
@@ -39,6 +40,81 @@ impl LaneBatch<'_> {
         } else {
             std::array::from_fn(|l| excitation_of(self.excitations, index[l]).hammer_force(t))
         }
+    }
+}
+
+/// What the explicit lane loops (hammer and moving load) do alike at each step.
+impl LaneBatch<'_> {
+    /// Record each member's sensors (record `rec`): x and v from the state, the acceleration of
+    /// lane l at element e from `acceleration(l, e)`.
+    pub fn record_sensors(
+        &self,
+        members: &mut [(usize, RingOut<'_>)],
+        rec: usize,
+        state: &LaneState,
+        acceleration: impl Fn(usize, usize) -> f64,
+    ) {
+        let record = self.cfg.record;
+        let row = rec * self.plan.sensors.len();
+        for (l, (_, out)) in members.iter_mut().enumerate() {
+            for (s, &e) in self.plan.sensors.iter().enumerate() {
+                if record.displacement {
+                    out.displacement[row + s] = state.x(e)[l];
+                }
+                if record.velocity {
+                    out.velocity[row + s] = state.v(e)[l];
+                }
+                if record.acceleration {
+                    out.acceleration[row + s] = acceleration(l, e);
+                }
+            }
+        }
+    }
+
+    /// Record each member's snapshot `snap` of the whole ring, with lane l's load angle.
+    pub fn record_snapshot(
+        &self,
+        members: &mut [(usize, RingOut<'_>)],
+        snap: usize,
+        state: &LaneState,
+        load_angle: impl Fn(usize) -> f64,
+    ) {
+        let n = self.plan.n_elements;
+        for (l, (_, out)) in members.iter_mut().enumerate() {
+            for (i, s) in out.snapshots[snap * n..(snap + 1) * n]
+                .iter_mut()
+                .enumerate()
+            {
+                *s = state.x(i)[l];
+            }
+            out.snapshot_load_angle[snap] = load_angle(l);
+        }
+    }
+
+    /// At step k (every [`GROUP_HEALTH_EVERY`] and the last), whether any of the first m lanes
+    /// is not finite or has grown past its bound (when growth is checked): a lane that goes wrong
+    /// is rerun alone, which finds the step it went wrong at, so the group need not look as often.
+    pub fn diverged(&self, k: u64, state: &LaneState, m: usize, bound: &[f64; LANES]) -> bool {
+        if !k.is_multiple_of(GROUP_HEALTH_EVERY) && k != self.plan.n_steps {
+            return false;
+        }
+        let check_growth = !self.cfg.allow_unstable;
+        let (big, finite) = state.health();
+        (0..m).any(|l| !finite[l] || (check_growth && big[l] > bound[l]))
+    }
+
+    /// Count a step of the group's m rings: every [`CONTROL_EVERY`] steps report the progress and
+    /// stop if the run was cancelled.
+    pub fn progress(&self, since_control: &mut u64, m: usize) -> Result<(), GroupStop> {
+        *since_control += 1;
+        if *since_control == CONTROL_EVERY {
+            self.control.add_steps(*since_control * m as u64);
+            *since_control = 0;
+            if self.control.is_cancelled() {
+                return Err(GroupStop::Cancelled);
+            }
+        }
+        Ok(())
     }
 }
 

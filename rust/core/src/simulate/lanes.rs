@@ -1,6 +1,6 @@
 //! The lane loop: [`LANES`] uniform rings stepped together by an explicit integrator.
 
-use super::health::{growth_bound, CONTROL_EVERY, GROUP_HEALTH_EVERY};
+use super::health::growth_bound;
 use super::lane_batch::{GroupStop, LaneBatch};
 use super::output::{Cadence, RingOut};
 use super::plan::excitation_of;
@@ -56,7 +56,6 @@ impl LaneBatch<'_> {
         };
         let symplectic = cfg.integrator == Integrator::SymplecticEuler;
         let record = cfg.record;
-        let check_growth = !cfg.allow_unstable;
         let n_sens = plan.sensors.len();
         let mut records = Cadence::new(cfg.record_every);
         let mut snapshots = cfg.snapshot_every.map(Cadence::new);
@@ -72,37 +71,17 @@ impl LaneBatch<'_> {
                 state.evaluate(&coefficients, self.isa);
             }
             if recording {
-                let row = rec * n_sens;
-                for (l, (_, out)) in members.iter_mut().enumerate() {
-                    for (s, &e) in plan.sensors.iter().enumerate() {
-                        if record.displacement {
-                            out.displacement[row + s] = state.x(e)[l];
-                        }
-                        if record.velocity {
-                            out.velocity[row + s] = state.v(e)[l];
-                        }
-                        if record.acceleration {
-                            let f_e = match hammer[l] {
-                                Some((i, value)) if i == e => value,
-                                _ => 0.0,
-                            };
-                            out.acceleration[row + s] =
-                                state.recorded_acceleration(&coefficients, l, e, f_e);
-                        }
-                    }
-                }
+                self.record_sensors(members, rec, &state, |l, e| {
+                    let f_e = match hammer[l] {
+                        Some((i, value)) if i == e => value,
+                        _ => 0.0,
+                    };
+                    state.recorded_acceleration(&coefficients, l, e, f_e)
+                });
                 rec += 1;
             }
             if snapshots.as_mut().is_some_and(Cadence::due) {
-                for (l, (_, out)) in members.iter_mut().enumerate() {
-                    for (i, s) in out.snapshots[snap * n..(snap + 1) * n]
-                        .iter_mut()
-                        .enumerate()
-                    {
-                        *s = state.x(i)[l];
-                    }
-                    out.snapshot_load_angle[snap] = f64::NAN;
-                }
+                self.record_snapshot(members, snap, &state, |_| f64::NAN);
                 snap += 1;
             }
             if let Some(d) = shared_front.as_mut() {
@@ -113,13 +92,8 @@ impl LaneBatch<'_> {
                     d.update(t, dt, |i| state.x(i)[l]);
                 }
             }
-            // a lane that goes wrong is rerun alone, which finds the step it went wrong at: the
-            // group need not look as often
-            if k % GROUP_HEALTH_EVERY == 0 || k == plan.n_steps {
-                let (big, finite) = state.health();
-                if (0..m).any(|l| !finite[l] || (check_growth && big[l] > bound[l])) {
-                    return Err(GroupStop::Diverged);
-                }
+            if self.diverged(k, &state, m, &bound) {
+                return Err(GroupStop::Diverged);
             }
             if k == plan.n_steps {
                 break;
@@ -137,14 +111,7 @@ impl LaneBatch<'_> {
                     force[l][i] = 0.0;
                 }
             }
-            since_control += 1;
-            if since_control == CONTROL_EVERY {
-                self.control.add_steps(since_control * m as u64);
-                since_control = 0;
-                if self.control.is_cancelled() {
-                    return Err(GroupStop::Cancelled);
-                }
-            }
+            self.progress(&mut since_control, m)?;
         }
         self.control.add_steps(since_control * m as u64);
         if let Some(d) = shared_front {

@@ -11,7 +11,7 @@
 //! [`run_ring`]: super::scalar::run_ring
 //! [`Forcing`]: crate::forcing::Forcing
 
-use super::health::{growth_bound, CONTROL_EVERY, GROUP_HEALTH_EVERY};
+use super::health::growth_bound;
 use super::lane_batch::{GroupStop, LaneBatch};
 use super::output::{Cadence, RingOut};
 use super::plan::excitation_of;
@@ -249,7 +249,6 @@ impl LaneBatch<'_> {
         let footprint = g.is_footprint.iter().any(|&f| f);
         let patch = g.is_patch.iter().any(|&p| p);
         let record = cfg.record;
-        let check_growth = !cfg.allow_unstable;
         let n_sens = plan.sensors.len();
         let mut records = Cadence::new(cfg.record_every);
         let mut snapshots = cfg.snapshot_every.map(Cadence::new);
@@ -278,20 +277,9 @@ impl LaneBatch<'_> {
                 }
             }
             if recording {
-                let row = rec * n_sens;
+                // + 0.0 as the scalar path's record
+                self.record_sensors(members, rec, &state, |l, e| state.a(e)[l] + 0.0);
                 for (l, (_, out)) in members.iter_mut().enumerate() {
-                    for (s, &e) in plan.sensors.iter().enumerate() {
-                        if record.displacement {
-                            out.displacement[row + s] = state.x(e)[l];
-                        }
-                        if record.velocity {
-                            out.velocity[row + s] = state.v(e)[l];
-                        }
-                        if record.acceleration {
-                            // + 0.0 as the scalar path's record
-                            out.acceleration[row + s] = state.a(e)[l] + 0.0;
-                        }
-                    }
                     if let Some(angle) = out.load_angle.get_mut(rec) {
                         *angle = roads.road[l].angle;
                     }
@@ -302,22 +290,11 @@ impl LaneBatch<'_> {
                 rec += 1;
             }
             if snapshots.as_mut().is_some_and(Cadence::due) {
-                for (l, (_, out)) in members.iter_mut().enumerate() {
-                    for (i, s) in out.snapshots[snap * n..(snap + 1) * n]
-                        .iter_mut()
-                        .enumerate()
-                    {
-                        *s = state.x(i)[l];
-                    }
-                    out.snapshot_load_angle[snap] = roads.road[l].angle;
-                }
+                self.record_snapshot(members, snap, &state, |l| roads.road[l].angle);
                 snap += 1;
             }
-            if k % GROUP_HEALTH_EVERY == 0 || k == plan.n_steps {
-                let (big, finite) = state.health();
-                if (0..m).any(|l| !finite[l] || (check_growth && big[l] > bound[l])) {
-                    return Err(GroupStop::Diverged);
-                }
+            if self.diverged(k, &state, m, &bound) {
+                return Err(GroupStop::Diverged);
             }
             if k == plan.n_steps {
                 break;
@@ -330,14 +307,7 @@ impl LaneBatch<'_> {
                 patches(isa, &g, &roads, &mut window);
                 hold(&mut state, &g, &window);
             }
-            since_control += 1;
-            if since_control == CONTROL_EVERY {
-                self.control.add_steps(since_control * m as u64);
-                since_control = 0;
-                if self.control.is_cancelled() {
-                    return Err(GroupStop::Cancelled);
-                }
-            }
+            self.progress(&mut since_control, m)?;
         }
         self.control.add_steps(since_control * m as u64);
         Ok((0..m).map(|_| FrontSummary::none(n_sens)).collect())

@@ -2,6 +2,7 @@
 // each test file uses what it needs of this
 #![allow(dead_code)]
 
+use tyre_ring_core::lanes::Isa;
 use tyre_ring_core::{Ring, Uniform};
 
 /// The preset tyre's uniform coefficients (pirelli-175-70-r13).
@@ -32,4 +33,36 @@ pub fn rings(batch: usize, n: usize) -> Vec<Ring> {
             Ring::uniform(n, 0.6, u).unwrap()
         })
         .collect()
+}
+
+/// Run the test `name` of this test binary again in a child process for each instruction set
+/// below the best one this CPU runs (`TYRE_RING_ISA`), and check that the child ran that set (it
+/// prints "instruction set NAME"). Returns the sets covered, the best first; nothing in a child.
+pub fn rerun_on_lower_isas(name: &str) -> Vec<&'static str> {
+    if std::env::var_os("TYRE_RING_ISA").is_some() {
+        return Vec::new(); // a child: the parent checks each set
+    }
+    let best = Isa::detect();
+    let mut covered = vec![best.name()];
+    let lower: &[&'static str] = match best {
+        Isa::Avx512 => &["avx2", "baseline"],
+        Isa::Avx2 => &["baseline"],
+        Isa::Baseline => &[],
+    };
+    let exe = std::env::current_exe().unwrap();
+    for isa in lower {
+        let out = std::process::Command::new(&exe)
+            .args(["--exact", name, "--nocapture"])
+            .env("TYRE_RING_ISA", isa)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{isa}: {stderr}");
+        assert!(
+            stderr.contains(&format!("instruction set {isa}")),
+            "the child ran another set: {stderr}"
+        );
+        covered.push(isa);
+    }
+    covered
 }
