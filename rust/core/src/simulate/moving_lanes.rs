@@ -1,10 +1,11 @@
 //! The moving-load lane loop: [`LANES`] uniform rings under moving loads (a force footprint or a
 //! prescribed patch, docs/physics.md §6) stepped together by an explicit integrator.
 //!
-//! The ring's springs and dampers and the update are the hammer's lane kernel ([`LaneState`]); the
-//! contact is evaluated per lane with the scalar path's own functions near the contact only
-//! (a window round it), and enters the rows as f/m (a footprint) or as held elements after each step
-//! (a patch). The road, the footprint and the patch are evaluated for the eight lanes at once. The
+//! The ring's springs and dampers and the update are the hammer's lane kernel ([`LaneState`]). The
+//! contact is the scalar path's own formulas (`rolling::road_at`, `patch_at`, `footprint_at`, their
+//! sines from [`crate::trig`]) evaluated for the eight lanes at once (vectorised, a copy per
+//! instruction set) over a window round each lane's contact, a superset of every element it can
+//! touch; it enters the rows as f/m (a footprint) or as held elements after each step (a patch). The
 //! arithmetic is the scalar path's ([`run_ring`] with [`Forcing`]), so the results are bit-identical
 //! to it and to any grouping or thread count.
 //!
@@ -44,6 +45,7 @@ struct Loads {
     /// Elements each lane evaluates round its contact: the widest of the lanes' windows, which
     /// holds every element the contact can touch (at full depth).
     width: usize,
+    /// Elements each lane's window reaches below the element under its road angle.
     reach: [f64; LANES],
 }
 
