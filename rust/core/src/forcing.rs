@@ -6,7 +6,7 @@
 use crate::excitation::Excitation;
 use crate::ring::Ring;
 use crate::ring_integrator::RingIntegrator;
-use crate::rolling::{Contact, MovingLoad, RoadState};
+use crate::rolling::{element_sin_cos, Contact, MovingLoad, RoadState};
 
 /// The per-step forcing of one ring by one excitation.
 pub(crate) struct Forcing<'e> {
@@ -16,6 +16,8 @@ pub(crate) struct Forcing<'e> {
     force: Vec<f64>,
     /// Whether `force` holds anything but zeros.
     forced: bool,
+    /// (sin θ_i, cos θ_i) of every element (a moving load only).
+    theta: Vec<(f64, f64)>,
 }
 
 /// The forcing at one instant.
@@ -35,6 +37,10 @@ impl<'e> Forcing<'e> {
             load: excitation.moving_load(),
             force: vec![0.0; ring.n()],
             forced: false,
+            theta: match excitation.moving_load() {
+                Some(_) => (0..ring.n()).map(|i| element_sin_cos(ring, i)).collect(),
+                None => Vec::new(),
+            },
         }
     }
 
@@ -50,7 +56,7 @@ impl<'e> Forcing<'e> {
                 for (i, fi) in self.force.iter_mut().enumerate() {
                     let state = (integration.displacement(i), integration.velocity(i));
                     let (radial, normal) =
-                        l.penalty_force(ring, i, state, road, (stiffness, damping));
+                        l.penalty_force_at(ring, self.theta[i], state, road, (stiffness, damping));
                     *fi = radial;
                     self.forced |= radial != 0.0;
                     normal_force += normal;
@@ -105,7 +111,7 @@ impl<'e> Forcing<'e> {
         };
         integration.constrain(|x, v| {
             for i in window.map(|i| i % ring.n()) {
-                if let Some((xr, vr)) = load.prescribed(ring, i, &road) {
+                if let Some((xr, vr)) = load.prescribed_at(ring, self.theta[i], &road) {
                     x[i] = xr;
                     v[i] = vr;
                 }

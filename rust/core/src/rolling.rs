@@ -5,7 +5,7 @@
 
 use crate::error::{invalid, Result};
 use crate::ring::Ring;
-use crate::trig::{reduce, sin_cos};
+use crate::trig::{cos, reduce, sin_cos};
 use std::f64::consts::PI;
 
 /// How the road acts on the ring.
@@ -131,7 +131,7 @@ pub(crate) fn footprint_at(
     dtheta: f64,
 ) -> f64 {
     let psi = reduce(theta - road_angle);
-    let f = -force * scale * 0.5 * (1.0 + sin_cos(PI * psi / half_angle).1) * dtheta / half_angle;
+    let f = -force * scale * 0.5 * (1.0 + cos(PI * psi / half_angle)) * dtheta / half_angle;
     if psi.abs() >= half_angle {
         0.0
     } else {
@@ -209,7 +209,13 @@ impl MovingLoad {
 
     /// The road at time t.
     pub fn road(&self, ring: &Ring, t: f64) -> RoadState {
-        road_at::<true>(
+        // once both ramps are over the same values without the ramps' sines
+        let road = if t < self.speed_ramp || t < self.load_ramp {
+            road_at::<true>
+        } else {
+            road_at::<false>
+        };
+        road(
             self.speed,
             ring.radius(),
             self.start_angle,
@@ -230,16 +236,20 @@ impl MovingLoad {
         }
     }
 
-    /// cos ψ and sin ψ of element i's angle ψ = θ_i − φ from the contact centre, by the angle
-    /// difference formulas from sin θ_i, cos θ_i ([`element_sin_cos`]) and the road's sin φ, cos φ.
-    fn offset(ring: &Ring, i: usize, road: &RoadState) -> (f64, f64) {
-        offset_of(element_sin_cos(ring, i), road)
-    }
-
     /// The road's displacement and velocity for element i where it lies inside the patch (the road
     /// line (R − δ)/cos ψ − R is negative there), else None.
     pub fn prescribed(&self, ring: &Ring, i: usize, road: &RoadState) -> Option<(f64, f64)> {
-        let (x, v, inside) = patch_at(ring.radius(), road, Self::offset(ring, i, road));
+        self.prescribed_at(ring, element_sin_cos(ring, i), road)
+    }
+
+    /// [`MovingLoad::prescribed`] of the element with (sin θ_i, cos θ_i) = `theta`.
+    pub(crate) fn prescribed_at(
+        &self,
+        ring: &Ring,
+        theta: (f64, f64),
+        road: &RoadState,
+    ) -> Option<(f64, f64)> {
+        let (x, v, inside) = patch_at(ring.radius(), road, offset_of(theta, road));
         inside.then_some((x, v))
     }
 
@@ -253,7 +263,20 @@ impl MovingLoad {
         road: &RoadState,
         (stiffness, damping): (f64, f64),
     ) -> (f64, f64) {
-        let (c, s) = Self::offset(ring, i, road);
+        let theta = element_sin_cos(ring, i);
+        self.penalty_force_at(ring, theta, (x, v), road, (stiffness, damping))
+    }
+
+    /// [`MovingLoad::penalty_force`] of the element with (sin θ_i, cos θ_i) = `theta`.
+    pub(crate) fn penalty_force_at(
+        &self,
+        ring: &Ring,
+        theta: (f64, f64),
+        (x, v): (f64, f64),
+        road: &RoadState,
+        (stiffness, damping): (f64, f64),
+    ) -> (f64, f64) {
+        let (c, s) = offset_of(theta, road);
         if c <= 0.0 {
             return (0.0, 0.0);
         }
@@ -293,7 +316,8 @@ pub(crate) fn element_sin_cos(ring: &Ring, i: usize) -> (f64, f64) {
     ring.angle(i).sin_cos()
 }
 
-/// (cos ψ, sin ψ) of ψ = θ − φ from (sin θ, cos θ) and the road's sin φ, cos φ.
+/// (cos ψ, sin ψ) of an element's angle ψ = θ − φ from the contact centre, by the angle difference
+/// formulas from (sin θ, cos θ) and the road's sin φ, cos φ.
 #[inline(always)]
 pub(crate) fn offset_of((sin_theta, cos_theta): (f64, f64), road: &RoadState) -> (f64, f64) {
     (

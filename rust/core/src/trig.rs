@@ -80,19 +80,40 @@ pub fn reduce(x: f64) -> f64 {
 pub fn sin_cos(x: f64) -> (f64, f64) {
     let h = 0.5 * reduce(x);
     let u = h * h;
-    // Horner from the highest power: sin h = h·(1 + u·(−1/3! + u·(1/5! + …))), cos h = 1 + u·(…)
-    let mut s = term(21);
     let mut c = term(22);
+    let mut k = 20;
+    while k >= 2 {
+        c = c * u + term(k);
+        k -= 2;
+    }
+    let sin_h = half_sin(h, u);
+    let cos_h = 1.0 + u * c;
+    (2.0 * sin_h * cos_h, 1.0 - 2.0 * (sin_h * sin_h))
+}
+
+/// cos x, the bits of [`sin_cos`]`(x).1` with half the work (cos x = 1 − 2 sin²(x/2)).
+///
+/// ```
+/// use tyre_ring_core::trig::{cos, sin_cos};
+/// assert_eq!(cos(2.5).to_bits(), sin_cos(2.5).1.to_bits());
+/// ```
+#[inline(always)]
+pub fn cos(x: f64) -> f64 {
+    let h = 0.5 * reduce(x);
+    let sin_h = half_sin(h, h * h);
+    1.0 - 2.0 * (sin_h * sin_h)
+}
+
+/// sin h for |h| ≤ π/2, u = h²: Horner from the highest power, h·(1 + u·(−1/3! + u·(1/5! + …))).
+#[inline(always)]
+fn half_sin(h: f64, u: f64) -> f64 {
+    let mut s = term(21);
     let mut k = 19;
     while k >= 3 {
         s = s * u + term(k);
-        c = c * u + term(k + 1);
         k -= 2;
     }
-    c = c * u + term(2);
-    let sin_h = h + h * (u * s);
-    let cos_h = 1.0 + u * c;
-    (2.0 * sin_h * cos_h, 1.0 - 2.0 * (sin_h * sin_h))
+    h + h * (u * s)
 }
 
 /// [`sin_cos`] of each lane: the same operations, so the same bits as eight scalar calls.
@@ -124,6 +145,10 @@ mod tests {
             assert!(s.is_nan() && c.is_nan());
         }
         assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        for i in -1000..=1000 {
+            let x = i as f64 * 0.0137;
+            assert_eq!(cos(x).to_bits(), sin_cos(x).1.to_bits());
+        }
     }
 
     #[test]
