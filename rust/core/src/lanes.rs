@@ -242,6 +242,19 @@ impl LaneState {
         advance(isa, c, symplectic, dt, &mut self.x, &mut self.v);
     }
 
+    /// Add `rows[i]` to the accelerations of element i (the contact forces' f/m of a moving load;
+    /// −0.0 where a lane is not forced, which leaves it exactly as it was).
+    pub fn add_accelerations(&mut self, rows: &[Row], isa: Isa) {
+        add_rows(isa, &mut self.a, rows);
+    }
+
+    /// Set element i of lane l to (x, v) (a prescribed contact); call [`LaneState::wrap`] after
+    /// the last one.
+    pub fn set_element(&mut self, l: usize, i: usize, x: f64, v: f64) {
+        self.x[i + 2][l] = x;
+        self.v[i + 2][l] = v;
+    }
+
     /// Acceleration of element i of lane l under force f_i, recomputed with the scalar arithmetic
     /// of [`crate::ring::ForceLaw::acceleration`] (bit-equal to it).
     pub fn recorded_acceleration(&self, c: &LaneCoefficients, l: usize, i: usize, f_i: f64) -> f64 {
@@ -627,6 +640,14 @@ isa_variants! {
         let n = x.len() - 4;
         wrap(n, x);
         wrap(n, v);
+    }
+}
+
+isa_variants! {
+    fn add_rows<V>(isa: Isa, a: &mut [Row], rows: &[Row]) {
+        for (ar, fr) in a.iter_mut().zip(rows) {
+            V::load(ar).add(V::load(fr)).store(ar);
+        }
     }
 }
 

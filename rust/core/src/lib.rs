@@ -23,6 +23,7 @@ pub mod rotating_branches;
 pub mod simulate;
 pub mod stability;
 pub mod stepper;
+pub mod trig;
 
 pub use control::Control;
 pub use detector::FrontDetection;

@@ -5,6 +5,7 @@
 
 use crate::error::{invalid, Result};
 use crate::ring::Ring;
+use crate::trig::{cos, reduce, sin_cos};
 use std::f64::consts::PI;
 
 /// How the road acts on the ring.
@@ -38,33 +39,108 @@ pub struct MovingLoad {
     pub contact: Contact,
 }
 
-/// A C¹ ramp from 0 to 1 on [0, 1]: r(u) = u − sin(2πu)/2π, with r' = 1 − cos 2πu.
-fn ramp(u: f64) -> (f64, f64) {
+/// A C¹ ramp from 0 to 1 on [0, 1]: r(u) = u − sin(2πu)/2π, with r' = 1 − cos 2πu, and its
+/// integral ∫₀ᵘ r(s) ds: (r, r', ∫r). Sines and cosines of the moving load come from
+/// [`crate::trig`], and the branches only select among computed values, so that the lane kernel
+/// evaluates the same formulas to the same bits.
+/// `RAMPING` false is for a caller that knows the ramp is over (u ≥ 1) or unused: the values are
+/// then those of u ≥ 1, without the sine.
+#[inline(always)]
+fn ramp<const RAMPING: bool>(u: f64) -> (f64, f64, f64) {
+    if !RAMPING {
+        return (1.0, 0.0, 0.5 + (u - 1.0));
+    }
+    let (s, c) = sin_cos(2.0 * PI * u);
+    let inside = (
+        u - s / (2.0 * PI),
+        1.0 - c,
+        0.5 * u * u + (c - 1.0) / (4.0 * PI * PI),
+    );
     if u >= 1.0 {
-        (1.0, 0.0)
+        (1.0, 0.0, 0.5 + (u - 1.0))
     } else if u <= 0.0 {
-        (0.0, 0.0)
+        (0.0, 0.0, 0.0)
     } else {
-        (
-            u - (2.0 * PI * u).sin() / (2.0 * PI),
-            1.0 - (2.0 * PI * u).cos(),
-        )
+        inside
     }
 }
 
-/// ∫₀ᵘ r(s) ds.
-fn ramp_integral(u: f64) -> f64 {
-    if u >= 1.0 {
-        0.5 + (u - 1.0)
-    } else if u <= 0.0 {
+/// The road at time t of a load of `speed` (m/s) on a ring of `radius` (m): [`MovingLoad::road`]
+/// from plain numbers (the lane kernel's lanes call it too). `RAMPING` false (the same values
+/// with less work) only where t ≥ both ramps' durations.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn road_at<const RAMPING: bool>(
+    speed: f64,
+    radius: f64,
+    start_angle: f64,
+    speed_ramp: f64,
+    depth: f64,
+    load_ramp: f64,
+    t: f64,
+) -> RoadState {
+    let omega_final = speed / radius;
+    let (r_speed, _, integral) = ramp::<RAMPING>(t / speed_ramp);
+    let (angle, omega) = if speed_ramp > 0.0 {
+        (
+            start_angle + omega_final * speed_ramp * integral,
+            omega_final * r_speed,
+        )
+    } else {
+        (start_angle + omega_final * t, omega_final)
+    };
+    let (r_depth, dr_depth, _) = ramp::<RAMPING>(t / load_ramp);
+    let (depth, depth_rate) = if load_ramp > 0.0 {
+        (depth * r_depth, depth * dr_depth / load_ramp)
+    } else {
+        (depth, 0.0)
+    };
+    let (sin_angle, cos_angle) = sin_cos(angle);
+    RoadState {
+        angle,
+        omega,
+        depth,
+        depth_rate,
+        sin_angle,
+        cos_angle,
+    }
+}
+
+/// The patch at an element of offset (cos ψ, sin ψ): its (x, v) and whether it is inside (the
+/// road line (R − δ)/cos ψ − R negative there); the values are meaningless outside.
+#[inline(always)]
+pub(crate) fn patch_at(radius: f64, road: &RoadState, (c, s): (f64, f64)) -> (f64, f64, bool) {
+    let r = radius;
+    // one division: the lane kernel evaluates this for every element near the contact
+    let inv_c = 1.0 / c;
+    let x = (r - road.depth) * inv_c - r;
+    // d/dt of (R − δ)/cos ψ with dψ/dt = −Ω
+    let v = -road.depth_rate * inv_c - (r - road.depth) * s * inv_c * inv_c * road.omega;
+    let outside = road.depth <= 0.0 || c <= 0.0 || x >= 0.0;
+    (x, v, !outside)
+}
+
+/// The footprint force at an element of angle θ (N, radial, negative inward), `scale` the depth's
+/// share of its full value, `dtheta` the element spacing in angle.
+#[inline(always)]
+pub(crate) fn footprint_at(
+    theta: f64,
+    road_angle: f64,
+    (force, half_angle): (f64, f64),
+    scale: f64,
+    dtheta: f64,
+) -> f64 {
+    let psi = reduce(theta - road_angle);
+    let f = -force * scale * 0.5 * (1.0 + cos(PI * psi / half_angle)) * dtheta / half_angle;
+    if psi.abs() >= half_angle {
         0.0
     } else {
-        0.5 * u * u + ((2.0 * PI * u).cos() - 1.0) / (4.0 * PI * PI)
+        f
     }
 }
 
 /// Where the road is at one instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RoadState {
     /// Contact angle φ, rad.
     pub angle: f64,
@@ -73,6 +149,9 @@ pub struct RoadState {
     /// Depth δ, m, and its rate, m/s.
     pub depth: f64,
     pub depth_rate: f64,
+    /// sin φ and cos φ (from [`crate::trig::sin_cos`]).
+    pub sin_angle: f64,
+    pub cos_angle: f64,
 }
 
 impl MovingLoad {
@@ -130,54 +209,48 @@ impl MovingLoad {
 
     /// The road at time t.
     pub fn road(&self, ring: &Ring, t: f64) -> RoadState {
-        let omega_final = self.speed / ring.radius();
-        let (angle, omega) = if self.speed_ramp > 0.0 {
-            let u = t / self.speed_ramp;
-            (
-                self.start_angle + omega_final * self.speed_ramp * ramp_integral(u),
-                omega_final * ramp(u).0,
-            )
+        // once both ramps are over the same values without the ramps' sines
+        let road = if t < self.speed_ramp || t < self.load_ramp {
+            road_at::<true>
         } else {
-            (self.start_angle + omega_final * t, omega_final)
+            road_at::<false>
         };
-        let (depth, depth_rate) = if self.load_ramp > 0.0 {
-            let (r, dr) = ramp(t / self.load_ramp);
-            (self.depth * r, self.depth * dr / self.load_ramp)
-        } else {
-            (self.depth, 0.0)
-        };
-        RoadState {
-            angle,
-            omega,
-            depth,
-            depth_rate,
-        }
+        road(
+            self.speed,
+            ring.radius(),
+            self.start_angle,
+            self.speed_ramp,
+            self.depth,
+            self.load_ramp,
+            t,
+        )
     }
 
-    /// cos ψ and sin ψ of element i's angle from the contact centre.
-    fn offset(ring: &Ring, i: usize, road: &RoadState) -> (f64, f64) {
-        let (s, c) = (ring.angle(i) - road.angle).sin_cos();
-        (c, s)
+    /// The depth's share of its full value at this road state (scales the footprint force).
+    #[inline(always)]
+    pub(crate) fn depth_scale(&self, road: &RoadState) -> f64 {
+        if self.depth > 0.0 {
+            road.depth / self.depth
+        } else {
+            1.0
+        }
     }
 
     /// The road's displacement and velocity for element i where it lies inside the patch (the road
     /// line (R − δ)/cos ψ − R is negative there), else None.
     pub fn prescribed(&self, ring: &Ring, i: usize, road: &RoadState) -> Option<(f64, f64)> {
-        if road.depth <= 0.0 {
-            return None;
-        }
-        let (c, s) = Self::offset(ring, i, road);
-        if c <= 0.0 {
-            return None;
-        }
-        let r = ring.radius();
-        let x = (r - road.depth) / c - r;
-        if x >= 0.0 {
-            return None;
-        }
-        // d/dt of (R − δ)/cos ψ with dψ/dt = −Ω
-        let v = -road.depth_rate / c - (r - road.depth) * s / (c * c) * road.omega;
-        Some((x, v))
+        self.prescribed_at(ring, element_sin_cos(ring, i), road)
+    }
+
+    /// [`MovingLoad::prescribed`] of the element with (sin θ_i, cos θ_i) = `theta`.
+    pub(crate) fn prescribed_at(
+        &self,
+        ring: &Ring,
+        theta: (f64, f64),
+        road: &RoadState,
+    ) -> Option<(f64, f64)> {
+        let (x, v, inside) = patch_at(ring.radius(), road, offset_of(theta, road));
+        inside.then_some((x, v))
     }
 
     /// The penalty contact force on element i in state (x, v): (radial force on the element, N;
@@ -190,7 +263,20 @@ impl MovingLoad {
         road: &RoadState,
         (stiffness, damping): (f64, f64),
     ) -> (f64, f64) {
-        let (c, s) = Self::offset(ring, i, road);
+        let theta = element_sin_cos(ring, i);
+        self.penalty_force_at(ring, theta, (x, v), road, (stiffness, damping))
+    }
+
+    /// [`MovingLoad::penalty_force`] of the element with (sin θ_i, cos θ_i) = `theta`.
+    pub(crate) fn penalty_force_at(
+        &self,
+        ring: &Ring,
+        theta: (f64, f64),
+        (x, v): (f64, f64),
+        road: &RoadState,
+        (stiffness, damping): (f64, f64),
+    ) -> (f64, f64) {
+        let (c, s) = offset_of(theta, road);
         if c <= 0.0 {
             return (0.0, 0.0);
         }
@@ -214,28 +300,30 @@ impl MovingLoad {
         force: f64,
         half_angle: f64,
     ) -> f64 {
-        let psi = wrap_angle(ring.angle(i) - road.angle);
-        if psi.abs() >= half_angle {
-            return 0.0;
-        }
-        let scale = if self.depth > 0.0 {
-            road.depth / self.depth
-        } else {
-            1.0
-        };
-        let dtheta = 2.0 * PI / ring.n() as f64;
-        -force * scale * 0.5 * (1.0 + (PI * psi / half_angle).cos()) * dtheta / half_angle
+        footprint_at(
+            ring.angle(i),
+            road.angle,
+            (force, half_angle),
+            self.depth_scale(road),
+            2.0 * PI / ring.n() as f64,
+        )
     }
 }
 
-/// The angle in (−π, π].
-fn wrap_angle(a: f64) -> f64 {
-    let t = a.rem_euclid(2.0 * PI);
-    if t > PI {
-        t - 2.0 * PI
-    } else {
-        t
-    }
+/// (sin θ_i, cos θ_i) of element i (the C library's: a per-ring table in the lane kernel).
+#[inline(always)]
+pub(crate) fn element_sin_cos(ring: &Ring, i: usize) -> (f64, f64) {
+    ring.angle(i).sin_cos()
+}
+
+/// (cos ψ, sin ψ) of an element's angle ψ = θ − φ from the contact centre, by the angle difference
+/// formulas from (sin θ, cos θ) and the road's sin φ, cos φ.
+#[inline(always)]
+pub(crate) fn offset_of((sin_theta, cos_theta): (f64, f64), road: &RoadState) -> (f64, f64) {
+    (
+        cos_theta * road.cos_angle + sin_theta * road.sin_angle,
+        sin_theta * road.cos_angle - cos_theta * road.sin_angle,
+    )
 }
 
 #[cfg(test)]

@@ -1,0 +1,358 @@
+//! The moving-load lane loop: [`LANES`] uniform rings under moving loads (a force footprint or a
+//! prescribed patch, docs/physics.md §6) stepped together by an explicit integrator.
+//!
+//! The ring's springs and dampers and the update are the hammer's lane kernel ([`LaneState`]). The
+//! contact is the scalar path's own formulas (`rolling::road_at`, `patch_at`, `footprint_at`, their
+//! sines from [`crate::trig`]) evaluated for the eight lanes at once (vectorised, a copy per
+//! instruction set) over a window round each lane's contact, a superset of every element it can
+//! touch; it enters the rows as f/m (a footprint) or as held elements after each step (a patch). The
+//! arithmetic is the scalar path's ([`run_ring`] with [`Forcing`]), so the results are bit-identical
+//! to it and to any grouping or thread count.
+//!
+//! [`run_ring`]: super::scalar::run_ring
+//! [`Forcing`]: crate::forcing::Forcing
+
+use super::health::growth_bound;
+use super::lane_batch::{GroupStop, LaneBatch};
+use super::output::{Cadence, RingOut};
+use super::plan::excitation_of;
+use crate::detector::FrontSummary;
+use crate::integrator::Integrator;
+use crate::lanes::{isa_variants, LaneCoefficients, LaneState, Row, LANES};
+use crate::ring::Ring;
+use crate::rolling::{
+    element_sin_cos, footprint_at, offset_of, patch_at, road_at, Contact, MovingLoad, RoadState,
+};
+use crate::trig::reduce;
+use std::f64::consts::PI;
+
+/// Each lane's load as rows, what the contact needs of its ring, and its window of elements.
+struct Loads {
+    speed: Row,
+    radius: Row,
+    start_angle: Row,
+    speed_ramp: Row,
+    depth: Row,
+    load_ramp: Row,
+    /// (force N, half-angle rad) of a footprint lane; (0, 1) elsewhere.
+    footprint: [(f64, f64); LANES],
+    is_footprint: [bool; LANES],
+    is_patch: [bool; LANES],
+    /// sin θ_i, cos θ_i and θ_i of every element (the scalar path's values).
+    sin_theta: Vec<f64>,
+    cos_theta: Vec<f64>,
+    theta: Vec<f64>,
+    /// Elements each lane evaluates round its contact: the widest of the lanes' windows, which
+    /// holds every element the contact can touch (at full depth).
+    width: usize,
+    /// Elements each lane's window reaches below the element under its road angle.
+    reach: [f64; LANES],
+}
+
+/// The roads of the lanes at one instant, as rows, and where each lane's window starts.
+#[derive(Default)]
+struct Roads {
+    road: [RoadState; LANES],
+    start: [usize; LANES],
+}
+
+isa_variants! {
+    /// The roads of every lane at t ([`road_at`] lane by lane, vectorised) and their windows.
+    fn roads_at(isa: Isa, g: &Loads, t: f64, out: &mut Roads) {
+        // every ramp over: the same values without the ramps' sines
+        if (0..LANES).any(|l| t < g.speed_ramp[l] || t < g.load_ramp[l]) {
+            roads_of::<true>(g, t, out)
+        } else {
+            roads_of::<false>(g, t, out)
+        }
+    }
+}
+
+/// The body of [`roads_at`].
+#[inline(always)]
+fn roads_of<const RAMPING: bool>(g: &Loads, t: f64, out: &mut Roads) {
+    let n = g.theta.len();
+    let spacing = 2.0 * PI / n as f64;
+    let mut centre = [0.0; LANES];
+    for (l, centre) in centre.iter_mut().enumerate() {
+        out.road[l] = road_at::<RAMPING>(
+            g.speed[l],
+            g.radius[l],
+            g.start_angle[l],
+            g.speed_ramp[l],
+            g.depth[l],
+            g.load_ramp[l],
+            t,
+        );
+        *centre = (reduce(out.road[l].angle) / spacing).floor() - g.reach[l];
+    }
+    for (start, &centre) in out.start.iter_mut().zip(&centre) {
+        *start = if g.width >= n {
+            0
+        } else {
+            (centre as i64).rem_euclid(n as i64) as usize
+        };
+    }
+}
+
+/// What the window's elements get: per position, each lane's element and value(s).
+struct Window {
+    element: Vec<[usize; LANES]>,
+    /// f/m of a footprint, or x of a patch.
+    first: Vec<Row>,
+    /// v of a patch.
+    second: Vec<Row>,
+    inside: Vec<[bool; LANES]>,
+}
+
+impl Window {
+    fn new(width: usize) -> Window {
+        Window {
+            element: vec![[0; LANES]; width],
+            first: vec![[0.0; LANES]; width],
+            second: vec![[0.0; LANES]; width],
+            inside: vec![[false; LANES]; width],
+        }
+    }
+
+    /// Each lane's element at each position of its window.
+    fn place(&mut self, n: usize, start: &[usize; LANES]) {
+        for (j, e) in self.element.iter_mut().enumerate() {
+            for l in 0..LANES {
+                let i = start[l] + j;
+                e[l] = if i >= n { i - n } else { i };
+            }
+        }
+    }
+}
+
+isa_variants! {
+    /// The footprint's f/m in every lane's window ([`footprint_at`], vectorised over lanes).
+    fn footprints(isa: Isa, g: &Loads, roads: &Roads, mass: &Row, w: &mut Window) {
+        let dtheta = 2.0 * PI / g.theta.len() as f64;
+        let scale: Row = std::array::from_fn(|l| {
+            if g.depth[l] > 0.0 {
+                roads.road[l].depth / g.depth[l]
+            } else {
+                1.0
+            }
+        });
+        for (e, fm) in w.element.iter().zip(w.first.iter_mut()) {
+            let theta: Row = std::array::from_fn(|l| g.theta[e[l]]);
+            for l in 0..LANES {
+                let f = footprint_at(theta[l], roads.road[l].angle, g.footprint[l], scale[l], dtheta);
+                fm[l] = f / mass[l];
+            }
+        }
+    }
+}
+
+isa_variants! {
+    /// The patch's (x, v) in every lane's window ([`patch_at`], vectorised over lanes).
+    fn patches(isa: Isa, g: &Loads, roads: &Roads, w: &mut Window) {
+        let width = w.element.len();
+        for j in 0..width {
+            let e = w.element[j];
+            let sin_theta: Row = std::array::from_fn(|l| g.sin_theta[e[l]]);
+            let cos_theta: Row = std::array::from_fn(|l| g.cos_theta[e[l]]);
+            for l in 0..LANES {
+                let offset = offset_of((sin_theta[l], cos_theta[l]), &roads.road[l]);
+                let (x, v, inside) = patch_at(g.radius[l], &roads.road[l], offset);
+                w.first[j][l] = x;
+                w.second[j][l] = v;
+                w.inside[j][l] = inside;
+            }
+        }
+    }
+}
+
+/// Hold each patch lane's elements inside its patch.
+fn hold(state: &mut LaneState, g: &Loads, w: &Window) {
+    for j in 0..w.element.len() {
+        for l in (0..LANES).filter(|&l| g.is_patch[l] && w.inside[j][l]) {
+            state.set_element(l, w.element[j][l], w.first[j][l], w.second[j][l]);
+        }
+    }
+    state.wrap();
+}
+
+/// The f/m rows of the footprints: f/m where a lane is forced, −0.0 (adds nothing) where it is not.
+struct ForceRows {
+    rows: Vec<Row>,
+    /// Each lane's value away from its footprint: +0.0 when forced (the scalar path adds f_i/m_i = 0
+    /// to every element), −0.0 when not.
+    zero: Row,
+    /// Where each lane's last footprint was written.
+    last: Vec<[usize; LANES]>,
+}
+
+impl ForceRows {
+    fn new(n: usize, width: usize) -> ForceRows {
+        ForceRows {
+            rows: vec![[-0.0; LANES]; n],
+            zero: [-0.0; LANES],
+            last: vec![[0; LANES]; width],
+        }
+    }
+
+    /// Clear the last footprints, write these (a lane is forced when any force is not zero, as
+    /// in the scalar path; a force of −0.0 stays −0.0).
+    fn set(&mut self, g: &Loads, w: &Window) {
+        for l in (0..LANES).filter(|&l| g.is_footprint[l]) {
+            let forced = w.first.iter().any(|fm| fm[l] != 0.0);
+            let zero: f64 = if forced { 0.0 } else { -0.0 };
+            if zero.to_bits() != self.zero[l].to_bits() {
+                self.zero[l] = zero;
+                self.rows.iter_mut().for_each(|r| r[l] = zero);
+            } else {
+                self.last.iter().for_each(|e| self.rows[e[l]][l] = zero);
+            }
+            if forced {
+                for (e, fm) in w.element.iter().zip(&w.first) {
+                    self.rows[e[l]][l] = fm[l];
+                }
+            }
+        }
+        self.last.clone_from(&w.element);
+    }
+}
+
+impl LaneBatch<'_> {
+    /// Step up to [`LANES`] rings under moving loads together, doing for each what [`run_ring`]
+    /// does for one (same records, health checks and progress), with the same arithmetic.
+    ///
+    /// [`run_ring`]: super::scalar::run_ring
+    pub(super) fn run_moving_lanes(
+        &self,
+        members: &mut [(usize, RingOut<'_>)],
+    ) -> std::result::Result<Vec<FrontSummary>, GroupStop> {
+        let (cfg, plan) = (self.cfg, self.plan);
+        let m = members.len();
+        let n = plan.n_elements;
+        let dt = plan.dt;
+        let (index, uniform) = self.lanes(members);
+        let ring = |l: usize| &self.rings[index[l]];
+        let excitation = |l: usize| excitation_of(self.excitations, index[l]);
+        let load: [MovingLoad; LANES] = std::array::from_fn(|l| {
+            *excitation(l)
+                .moving_load()
+                .expect("moving-load groups hold moving loads")
+        });
+        let g = loads(&load, &std::array::from_fn(ring));
+        let coefficients = LaneCoefficients::new(&uniform);
+        let mut state = LaneState::new(n);
+        let mut bound = [0.0; LANES];
+        let (x0, v0) = (vec![0.0; n], vec![0.0; n]);
+        for (l, bound_l) in bound.iter_mut().enumerate() {
+            // a moving load starts from rest
+            *bound_l = growth_bound(ring(l), excitation(l), &x0, &v0, plan);
+        }
+        let symplectic = cfg.integrator == Integrator::SymplecticEuler;
+        let footprint = g.is_footprint.iter().any(|&f| f);
+        let patch = g.is_patch.iter().any(|&p| p);
+        let record = cfg.record;
+        let n_sens = plan.sensors.len();
+        let mut records = Cadence::new(cfg.record_every);
+        let mut snapshots = cfg.snapshot_every.map(Cadence::new);
+        let mut window = Window::new(g.width);
+        let mut force_rows = ForceRows::new(n, g.width);
+        let (mut rec, mut snap) = (0usize, 0usize);
+        let mut since_control = 0u64;
+        let isa = self.isa;
+
+        let mut roads = Roads::default();
+        roads_at(isa, &g, 0.0, &mut roads);
+        if patch {
+            window.place(n, &roads.start);
+            patches(isa, &g, &roads, &mut window);
+            hold(&mut state, &g, &window);
+        }
+        for k in 0..=plan.n_steps {
+            let recording = records.due();
+            if k < plan.n_steps || (recording && record.acceleration) {
+                state.evaluate(&coefficients, isa);
+                if footprint {
+                    window.place(n, &roads.start);
+                    footprints(isa, &g, &roads, &coefficients.mass, &mut window);
+                    force_rows.set(&g, &window);
+                    state.add_accelerations(&force_rows.rows, isa);
+                }
+            }
+            if recording {
+                // + 0.0 as the scalar path's record
+                self.record_sensors(members, rec, &state, |l, e| state.a(e)[l] + 0.0);
+                for (l, (_, out)) in members.iter_mut().enumerate() {
+                    if let Some(angle) = out.load_angle.get_mut(rec) {
+                        *angle = roads.road[l].angle;
+                    }
+                    if let Some(force) = out.contact_force.get_mut(rec) {
+                        *force = f64::NAN;
+                    }
+                }
+                rec += 1;
+            }
+            if snapshots.as_mut().is_some_and(Cadence::due) {
+                self.record_snapshot(members, snap, &state, |l| roads.road[l].angle);
+                snap += 1;
+            }
+            if self.diverged(k, &state, m, &bound) {
+                return Err(GroupStop::Diverged);
+            }
+            if k == plan.n_steps {
+                break;
+            }
+            state.step(&coefficients, symplectic, dt, isa, &[None; LANES]);
+            // the road at t_{k+1}: the patch held after the step, the next step's footprint
+            roads_at(isa, &g, (k + 1) as f64 * dt, &mut roads);
+            if patch {
+                window.place(n, &roads.start);
+                patches(isa, &g, &roads, &mut window);
+                hold(&mut state, &g, &window);
+            }
+            self.progress(&mut since_control, m)?;
+        }
+        self.control.add_steps(since_control * m as u64);
+        Ok((0..m).map(|_| FrontSummary::none(n_sens)).collect())
+    }
+}
+
+/// The rows of a group's loads, the ring's element angles and the window's width.
+fn loads(load: &[MovingLoad; LANES], ring: &[&Ring; LANES]) -> Loads {
+    let row = |f: &dyn Fn(usize) -> f64| -> Row { std::array::from_fn(f) };
+    let n = ring[0].n();
+    let spacing = 2.0 * PI / n as f64;
+    let mut reach = [0.0; LANES];
+    for l in 0..LANES {
+        let r = ring[l].radius();
+        // the half-angle of the footprint, or of the patch at its full depth (the ramp never
+        // exceeds it); the window [centre − reach, centre + reach + 1] round the element below the
+        // road angle holds every element within it (and a margin far above rounding)
+        let half = match load[l].contact {
+            Contact::Force { half_angle, .. } => half_angle,
+            _ => ((r - load[l].depth) / r).clamp(-1.0, 1.0).acos(),
+        };
+        reach[l] = (half / spacing + 1e-6).floor();
+    }
+    let width = reach.iter().fold(0.0f64, |w, &r| w.max(2.0 * r + 2.0)) as usize;
+    let (sin_theta, cos_theta): (Vec<f64>, Vec<f64>) =
+        (0..n).map(|i| element_sin_cos(ring[0], i)).unzip();
+    Loads {
+        speed: row(&|l| load[l].speed),
+        radius: row(&|l| ring[l].radius()),
+        start_angle: row(&|l| load[l].start_angle),
+        speed_ramp: row(&|l| load[l].speed_ramp),
+        depth: row(&|l| load[l].depth),
+        load_ramp: row(&|l| load[l].load_ramp),
+        footprint: std::array::from_fn(|l| match load[l].contact {
+            Contact::Force { force, half_angle } => (force, half_angle),
+            _ => (0.0, 1.0),
+        }),
+        is_footprint: std::array::from_fn(|l| matches!(load[l].contact, Contact::Force { .. })),
+        is_patch: std::array::from_fn(|l| load[l].contact == Contact::Prescribed),
+        sin_theta,
+        cos_theta,
+        theta: (0..n).map(|i| ring[0].angle(i)).collect(),
+        width: width.min(n),
+        reach,
+    }
+}
