@@ -53,6 +53,9 @@ _AA_ORDER = 8
 _FIT_BAND = 0.7
 #: Bending levels S_b/S_n of the starting grid (the family's rings have 0-0.1).
 _GRID_BENDING = (0.0, 0.04, 0.1)
+#: Parameter sets of the starting grid evaluated in one array operation (memory ~ batch × samples ×
+#: orders complex values).
+_GRID_BATCH = 64
 #: Parameter draws from the fit's covariance for the arrivals' uncertainty.
 _N_DRAWS = 48
 #: Relative floor of the stated uncertainty (the scatter the covariance misses on the bench).
@@ -147,28 +150,62 @@ class FrontArrivals:
 # --------------------------------------------------------------------------------------------------
 def _poles(params: FloatArray, n_elements: int) -> tuple[ComplexArray, FloatArray]:
     """Poles s_n = −σ_n + iω_dn of orders 0..N/2 and the undamped ω_n [rad/s] from
-    (S_f, S_n, S_b, D_f, D_n) per mass."""
+    (S_f, S_n, S_b, D_f, D_n) per mass: (n_orders,) each for params (5,), (B, n_orders) for (B, 5)."""
     orders, _ = order_weights(n_elements)
-    k = order_stiffness(params[0], params[1], orders, n_elements, params[2])
-    sigma = 0.5 * order_damping(params[3], params[4], orders, n_elements)
+    q = np.asarray(params, dtype=np.float64)[..., np.newaxis]
+    k = order_stiffness(q[..., 0, :], q[..., 1, :], orders, n_elements, q[..., 2, :])
+    sigma = 0.5 * order_damping(q[..., 3, :], q[..., 4, :], orders, n_elements)
     wd = np.sqrt(np.maximum(k - sigma**2, 1e-6 * np.maximum(k, 1.0)))
     return -sigma + 1j * wd, np.sqrt(np.maximum(k, 0.0))
+
+
+def _exp_on_grid(s: ComplexArray, t: FloatArray) -> ComplexArray:
+    """e^{s t} as (..., n_t, n_orders) for poles s (..., n_orders) and increasing times t (n_t,). On an
+    even grid (every caller's) as the products of e^{s(t₀ + bΔ)} and e^{s·aBΔ} over b < B, a < n_t/B
+    with B ≈ √n_t: 2√n_t complex exponentials per order instead of n_t, equal to rounding."""
+    st = s[..., np.newaxis, :]
+    n = t.size
+    if n < 16:
+        return np.asarray(np.exp(st * t[:, np.newaxis]), dtype=np.complex128)
+    dt = (float(t[-1]) - float(t[0])) / (n - 1)
+    if not (dt > 0.0 and np.allclose(np.diff(t), dt, rtol=1e-6, atol=0.0)):
+        return np.asarray(np.exp(st * t[:, np.newaxis]), dtype=np.complex128)
+    b = math.isqrt(n - 1) + 1
+    a = -(-n // b)
+    inner = np.exp(st * (float(t[0]) + dt * np.arange(b))[:, np.newaxis])  # (..., b, n_orders)
+    outer = np.exp(st * (dt * b * np.arange(a))[:, np.newaxis])  # (..., a, n_orders)
+    grid = outer[..., :, np.newaxis, :] * inner[..., np.newaxis, :, :]  # (..., a, b, n_orders)
+    return np.asarray(grid.reshape(*grid.shape[:-3], a * b, grid.shape[-1])[..., :n, :], dtype=np.complex128)
 
 
 def _pulse_response(s: ComplexArray, pulse_s: float, t: FloatArray) -> ComplexArray:
     """(n_t, n_orders) complex I_n(t) = ∫ e^{s(t−u)} f(u) du over a unit-impulse half-sine f on
     [0, τ], so that a mode's displacement is Im(I)/ω_d, its velocity Im(s I)/ω_d, and its
-    acceleration Im(s² I)/ω_d plus the force itself."""
-    tt = np.maximum(t, 0.0)[:, np.newaxis]
+    acceleration Im(s² I)/ω_d plus the force itself; (B, n_t, n_orders) for poles s of (B, n_orders).
+    The times t are increasing (0 before the hit)."""
+    out = np.zeros((*s.shape[:-1], t.size, s.shape[-1]), dtype=np.complex128)
+    after = np.flatnonzero(t >= 0.0)
+    if after.size == 0:
+        return out
+    tt = t[after]
+    grown = _exp_on_grid(s, tt)  # e^{s t}
     if pulse_s <= 0.0:
-        out = np.exp(s * tt)
-    else:
-        p = math.pi / pulse_s
-        end = np.minimum(tt, pulse_s)
-        inner = np.exp(-s * end) * (-s * np.sin(p * end) - p * np.cos(p * end)) + p
-        out = np.exp(s * tt) * inner / (s**2 + p**2) * (p / 2.0)
-    out[t < 0.0] = 0.0
-    return np.asarray(out, dtype=np.complex128)
+        out[..., after, :] = grown
+        return out
+    p = math.pi / pulse_s
+    sv = s[..., np.newaxis, :]
+    # ∫ over the pulse so far: e^{−s·end}(−s sin(p·end) − p cos(p·end)) + p with end = min(t, τ),
+    # one value per order once the pulse is over
+    during = tt < pulse_s
+    end = np.where(during, tt, pulse_s)[:, np.newaxis]
+    inner = np.empty_like(grown)
+    inner[..., ~during, :] = (
+        np.exp(-s * pulse_s) * (-s * math.sin(p * pulse_s) - p * math.cos(p * pulse_s)) + p
+    )[..., np.newaxis, :]
+    e_d = end[during]
+    inner[..., during, :] = np.exp(-sv * e_d) * (-sv * np.sin(p * e_d) - p * np.cos(p * e_d)) + p
+    out[..., after, :] = grown * inner * ((p / 2.0) / (sv**2 + p**2))
+    return out
 
 
 def _ring_response(
@@ -181,16 +218,19 @@ def _ring_response(
     order_factor: Callable[[ComplexArray, FloatArray], NDArray[np.complex128]] | None = None,
 ) -> FloatArray:
     """(n_t, n_channels) response per unit impulse over unit mass at element ``distances`` from the hit
-    (the force term of the hit element's acceleration left out)."""
+    (the force term of the hit element's acceleration left out); (B, n_t, n_channels) for params of
+    (B, 5), the same pulse for all."""
     s, w = _poles(params, n_elements)
-    wd = s.imag
-    resp = _pulse_response(s, pulse_s, t)
+    # each order's Im(I · c) with c = factor (· s² for the acceleration) / ω_d, summed over the orders
+    # with the shape: Re I @ (Im c · shape) + Im I @ (Re c · shape), no complex product of the full grid
+    coef = (1.0 if quantity == "displacement" else s**2) / s.imag
     if order_factor is not None:
-        resp = resp * order_factor(s, w)[np.newaxis, :]
-    y = resp.imag / wd if quantity == "displacement" else (resp * s**2).imag / wd
+        coef = coef * order_factor(s, w)
+    resp = _pulse_response(s, pulse_s, t)
     orders, weights = order_weights(n_elements)
-    shape = weights * np.cos(2.0 * np.pi * np.outer(distances, orders) / n_elements) / n_elements
-    return np.asarray(y @ shape.T, dtype=np.float64)
+    shape = (weights * np.cos(2.0 * np.pi * np.outer(distances, orders) / n_elements) / n_elements).T
+    c = np.asarray(coef, dtype=np.complex128)[..., :, np.newaxis]
+    return np.asarray(resp.real @ (c.imag * shape) + resp.imag @ (c.real * shape), dtype=np.float64)
 
 
 def _kernel_arrivals(
@@ -232,7 +272,7 @@ def _analyser_factor(
     del z
 
     def analogue(s: ComplexArray) -> ComplexArray:
-        return np.asarray(k / np.prod(s[:, np.newaxis] - p[np.newaxis, :], axis=1), dtype=np.complex128)
+        return np.asarray(k / np.prod(s[..., np.newaxis] - p, axis=-1), dtype=np.complex128)
 
     def factor(s: ComplexArray, w: FloatArray) -> NDArray[np.complex128]:
         own = 1.0 / (1.0 + (w / (2.0 * math.pi * band_hz)) ** 8)
@@ -397,6 +437,29 @@ def _fit_ring(
 
         return residual
 
+    def make_grid_costs(end: float, every: int) -> Callable[[FloatArray], FloatArray]:
+        """Σ residual² of each row of a (B, n_q) stack of parameter sets that share the start's pulse
+        and centre (the grid's), the rows' responses in batches (one array operation each)."""
+        tw, yw, keep = window(end, every)
+        kept = keep[0]  # a channel is kept or not over the whole window
+        y = yw[:, kept]
+
+        def costs(qs: FloatArray) -> FloatArray:
+            _, pulse, start = unpack(qs[0])
+            out = np.empty(qs.shape[0])
+            for lo in range(0, qs.shape[0], _GRID_BATCH):
+                rows = qs[lo : lo + _GRID_BATCH, :5]
+                model = _ring_response(rows, n_elements, pulse, tw - start, distances, "acceleration", factor)
+                m = model[:, :, kept]
+                mm = np.einsum("btc,btc->bc", m, m)
+                my = np.einsum("btc,tc->bc", m, y)
+                gain = np.divide(my, mm, out=np.zeros_like(mm), where=mm > 0.0)
+                r = (y[np.newaxis] - gain[:, np.newaxis, :] * m) / noise_rms[kept]
+                out[lo : lo + rows.shape[0]] = np.einsum("btc,btc->b", r, r)
+            return out
+
+        return costs
+
     def pack(*values: float) -> FloatArray:
         # (S_f, S_n, S_b, D_f, D_n, pulse, centre); a pulse fixed by the force record is not fitted
         return np.array([*values[:5], values[6]] if fixed_pulse else list(values))
@@ -405,15 +468,16 @@ def _fit_ring(
     # levels picks the basins; a bounded least-squares fit of all parameters finishes from the best of
     # each level and the runner-up overall. A grid without bending led a bending ring's fit into a
     # bending-free basin (S_f/m ~3x, S_n/m ~1.3x too stiff, S_b/m 0) that reads the front 6-9 % early
-    coarse = make_residual(short_end, thin)
     per_level: list[list[tuple[float, FloatArray]]] = []
+    coarse_costs = make_grid_costs(short_end, thin)
     for ratio in _GRID_BENDING:
-        level = []
+        grid = []
         for s_n in np.geomspace(5e5, 2.5e7, 41):
             for s_f in np.geomspace(3e4, 1.5e6, 12):
                 d_f, d_n = _rayleigh(s_f, s_n, n_elements, 0.02)
-                q = pack(s_f, s_n, ratio * s_n, d_f, d_n, pulse0, centre0)
-                level.append((float(np.sum(coarse(q) ** 2)), q))
+                grid.append(pack(s_f, s_n, ratio * s_n, d_f, d_n, pulse0, centre0))
+        costs = coarse_costs(np.array(grid))
+        level = [(float(c), q) for c, q in zip(costs, grid, strict=True)]
         level.sort(key=lambda c: c[0])
         per_level.append(level)
     candidates = [level[0] for level in per_level]
