@@ -174,31 +174,38 @@ class _Model:
         radius = 0.5 * diameter
         self.shape = point_weights(self.orders, angles, radius)  # (n_orders, n_ch)
         self.gain = (1j * self.w) ** power  # (n_f,)
+        # the Jacobian's sum over orders as one real matrix product: row (k, n), column (j, c) holds
+        # unit[k, j, n] · shape[n, c] for the entries k = ww, vv, Im wv and the parameters j
+        n_orders, n_ch = self.shape.shape
+        self.unit_shape = np.ascontiguousarray(
+            (self.unit[:, :, :, None] * self.shape[None, None])
+            .transpose(0, 2, 1, 3)
+            .reshape(3 * n_orders, len(_FIELDS) * n_ch)
+        )
 
     def evaluate(self, p: FloatArray, jacobian: bool) -> tuple[ComplexArray, ComplexArray | None]:
         """H (n_f, n_ch) and ∂H/∂p (n_f, n_ch, 9) at the physical vector p."""
-        stiff = np.einsum("j,kjn->kn", p[:_N_STIFF], self.unit[:, :_N_STIFF])
-        damp = np.einsum("j,kjn->kn", p[_N_STIFF:8], self.unit[:, _N_STIFF:])
+        stiff = p[:_N_STIFF] @ self.unit[:, :_N_STIFF]  # (3, n_orders)
+        damp = p[_N_STIFF:8] @ self.unit[:, _N_STIFF:]
         w = self.w[:, None]
         a = stiff[0] - w**2 + 1j * w * damp[0]
         d = stiff[1] - w**2 + 1j * w * damp[1]
         x = stiff[2]
-        det = a * d - x**2
-        ww = d / det  # (n_f, n_orders): [(K − ω² + iωC)⁻¹]_ww per unit mass
+        inv_det = 1.0 / (a * d - x**2)
+        ww = d * inv_det  # (n_f, n_orders): [(K − ω² + iωC)⁻¹]_ww per unit mass
         g = p[8] * self.gain[:, None]
-        # einsum, not BLAS: OpenBLAS's threads on these small products cost more than they save on a
-        # shared machine
-        h = g * np.einsum("fn,nc->fc", ww, self.shape)
+        # real and imaginary parts apart: a complex-by-real product would upcast to a zgemm (and
+        # OpenBLAS's threads on these small products cost more than they save on a shared machine)
+        h = g * (ww.real @ self.shape + 1j * (ww.imag @ self.shape))
         if not jacobian:
             return h, None
-        det2 = det**2
-        partial = np.stack([-(d**2) / det2, -(x**2) / det2, 2.0 * x * d / det2])  # ∂ww/∂(a, d, x)
-        dww: ComplexArray = partial[0][:, None, :] * self.unit[0][None]  # (n_f, 8, n_orders)
-        for k in (1, 2):
-            dww = dww + partial[k][:, None, :] * self.unit[k][None]
-        dww[:, _N_STIFF:] *= 1j * w[:, :, None]  # the dampings enter as iωC
+        # ∂ww/∂(a, d, x), side by side, then summed over the orders with the unit rings' entries
+        partial = np.concatenate([-(ww**2), -((x * inv_det) ** 2), 2.0 * x * ww * inv_det], axis=1)
+        dh = partial.real @ self.unit_shape + 1j * (partial.imag @ self.unit_shape)
+        dh = dh.reshape(h.shape[0], len(_FIELDS), h.shape[1])
+        dh[:, _N_STIFF:] *= 1j * w[:, :, None]  # the dampings enter as iωC
         jac = np.empty((*h.shape, 9), dtype=np.complex128)
-        jac[:, :, :8] = g[:, :, None] * np.einsum("fjn,nc->fcj", dww, self.shape)
+        jac[:, :, :8] = g[:, :, None] * dh.transpose(0, 2, 1)
         jac[:, :, 8] = h / p[8]
         return h, jac
 
