@@ -142,7 +142,7 @@ def _terms(p: FitParams, hit: _Hit, band: npt.NDArray[np.bool_], n_elements: int
     ez = np.exp(poles * dt)[np.newaxis] * z  # (F, O, 2)
     tail = amp[np.newaxis] / (1.0 - ez)  # (F, O, 2)
     over_f = 1.0 / hit.force_spectrum[band][:, np.newaxis]
-    value = direct - tail.sum(axis=2) * over_f
+    value = direct - _pair_sum(tail) * over_f
     shift = np.exp(-1j * w * p.skew)
     if not jacobian:
         return _Terms(value, None, None, shift, w)
@@ -161,9 +161,15 @@ def _terms(p: FitParams, hit: _Hit, band: npt.NDArray[np.bool_], n_elements: int
     g_p = g_fixed[np.newaxis] + dt * ez / (1.0 - ez)  # (F, O, 2)
     dp_k, dq_k = 1j / (2.0 * big_q), 1.0 / (2.0 * big_q)
     dp_b, dq_b = -0.5 - 1j * beta[:, np.newaxis] / (4.0 * big_q), -beta[:, np.newaxis] / (4.0 * big_q)
-    d_tail_k = (tail * (g_p * dp_k[np.newaxis] - (dq_k / big_q)[np.newaxis])).sum(axis=2)
-    d_tail_b = (tail * (g_p * dp_b[np.newaxis] - (dq_b / big_q)[np.newaxis])).sum(axis=2)
+    d_tail_k = _pair_sum(tail * (g_p * dp_k[np.newaxis] - (dq_k / big_q)[np.newaxis]))
+    d_tail_b = _pair_sum(tail * (g_p * dp_b[np.newaxis] - (dq_b / big_q)[np.newaxis]))
     return _Terms(value, d_direct_k - d_tail_k * over_f, d_direct_b - d_tail_b * over_f, shift, w)
+
+
+def _pair_sum(x: ComplexArray) -> ComplexArray:
+    """The sum over the last axis of length 2 (each order's two poles): ``x.sum(axis=-1)``, which numpy
+    reduces in a slow strided loop, as one addition."""
+    return np.asarray(x[..., 0] + x[..., 1], dtype=np.complex128)
 
 
 def _shape_matrix(angles: FloatArray, n_elements: int) -> FloatArray:
