@@ -320,6 +320,35 @@ def test_the_command_line_refuses_in_one_line(tmp_path: Path, capsys: pytest.Cap
     _fails(["identify", "--records", str(no_force), "--delay-ms", "15"], capsys, "--delay-ms")
 
 
+def test_each_file_is_a_tyre_and_a_failed_file_keeps_its_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    case = family(0)
+    records, _ = case.measure()
+    good, no_force, garbage = tmp_path / "good.uff", tmp_path / "no_force.uff", tmp_path / "garbage.uff"
+    write_records(good, records)
+    write_records(no_force, records.select(names=[r.name for r in records if r.unit != "N"]))
+    garbage.write_text("not a record\n")
+    files = [str(no_force), str(good), str(garbage)]
+    common = ["identify", "--records", *files, "--diameter-m", str(case.diameter), "--model", "radial"]
+    # two worker processes: every file gets its line, in the files' order, and the exit code says one failed
+    assert main([*common, "--each", "--json", "--jobs", "2"]) == 1
+    lines = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert [line["file"] for line in lines] == files
+    assert [line["ok"] for line in lines] == [False, True, False]
+    assert lines[1]["s_n_per_mass"] == pytest.approx(case.b, rel=0.02)
+    assert lines[1]["critical_speed_kmh"] == pytest.approx(3.6 * tr.critical_speed(case.tyre), rel=0.02)
+    assert "force" in lines[0]["message"] and lines[0]["reason"]
+    assert "garbage.uff" in lines[2]["message"]
+    # the table, in this process: a row per file, the reason where it failed
+    assert main(["identify", "--records", str(no_force), str(garbage), "--each", "--jobs", "1"]) == 1
+    table = capsys.readouterr().out.splitlines()
+    assert len(table) == 3 and table[1].startswith("no_force.uff") and table[2].startswith("garbage.uff")
+    assert all(" no " in row for row in table[1:])
+    _fails([*common, "--each", "--save", str(tmp_path / "t.toml")], capsys, "--each")
+    _fails([*common, "--jobs", "2"], capsys, "--each")
+
+
 # --------------------------------------------------------------------------------------------------
 # bad records
 # --------------------------------------------------------------------------------------------------

@@ -1,14 +1,22 @@
 """The ``tyre-ring identify`` command: a tyre from measured peaks (and the delay), or from hammer-test
 records and analyser FRF exports (:func:`tyre_ring.identify_records`), with the radial or the in-plane
 ring; a fit that does not hold is an answer too (exit 1, ``{"ok": false, ...}`` with ``--json``).
+With ``--each`` every file is a tyre of its own, identified in worker processes spread over the
+cores: one table row or JSON line per file, a file that fails among them.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
+import multiprocessing
+import os
+import time
+from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from ._cli_base import (
     EXIT_FAILED,
@@ -26,7 +34,8 @@ from ._cli_base import (
     subcommand,
     wrote,
 )
-from .errors import IdentificationError
+from ._display import Cell
+from .errors import IdentificationError, TyreRingError
 from .identify import identify
 from .io import read_records
 
@@ -88,6 +97,25 @@ def cmd_identify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _fit_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The keyword arguments of :func:`tyre_ring.identify_records` the flags give (picklable)."""
+    return {
+        "diameter": args.diameter_m,
+        "n_elements": args.n_elements,
+        "hit_element": args.hit_element,
+        "sensor_elements": int_list(args.sensor_elements, "--sensor-elements")
+        if args.sensor_elements
+        else None,
+        "hit_angle_deg": args.hit_angle_deg,
+        "sensor_angles_deg": float_list(args.sensor_angles_deg, "--sensor-angles-deg")
+        if args.sensor_angles_deg
+        else None,
+        "bending": {"auto": None, "yes": True, "no": False}[args.bending],
+        "fmax_hz": args.fmax_hz,
+        "model": args.model,
+    }
+
+
 def _identify_records(args: argparse.Namespace) -> int:
     for flag in ("delay_ms", "orders", "mass_kg"):
         if getattr(args, flag) is not None:
@@ -95,6 +123,10 @@ def _identify_records(args: argparse.Namespace) -> int:
             raise UsageError(
                 f"{name} applies to --freqs-hz: with --records the delay, orders and mass come from the files"
             )
+    if args.each:
+        return _identify_each(args)
+    if args.jobs is not None:
+        raise UsageError("--jobs spreads the files of --each over processes; without --each one fit runs")
     # here: the other commands start without scipy
     from .identify.inplane_records import InPlaneIdentification
     from .identify.records import identify_records
@@ -104,22 +136,7 @@ def _identify_records(args: argparse.Namespace) -> int:
     modes_path = output_file(args.modes_out, (".uff", ".unv"), "--modes-out")
     recs = [read_records(path) for path in args.records]
     try:
-        fit = identify_records(
-            recs,
-            diameter=args.diameter_m,
-            n_elements=args.n_elements,
-            hit_element=args.hit_element,
-            sensor_elements=int_list(args.sensor_elements, "--sensor-elements")
-            if args.sensor_elements
-            else None,
-            hit_angle_deg=args.hit_angle_deg,
-            sensor_angles_deg=float_list(args.sensor_angles_deg, "--sensor-angles-deg")
-            if args.sensor_angles_deg
-            else None,
-            bending={"auto": None, "yes": True, "no": False}[args.bending],
-            fmax_hz=args.fmax_hz,
-            model=args.model,
-        )
+        fit = identify_records(recs, **_fit_options(args))
     except IdentificationError as exc:
         if not args.json:
             raise
@@ -201,6 +218,123 @@ def _print_inplane(fit: InPlaneIdentification, args: argparse.Namespace, plot_pa
     return 0
 
 
+#: Environment variables that hold a worker's BLAS and OpenMP libraries to one thread: the files are
+#: the parallelism, and threads of small matrix products fight over the cores.
+_ONE_THREAD = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+#: More files than this report their progress on stderr.
+_PROGRESS_FILES = 4
+
+
+def _available_cores() -> int:
+    """The cores this process may run on (its affinity where the system tells it)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(len(os.sched_getaffinity(0)), 1)
+    return max(os.cpu_count() or 1, 1)
+
+
+def identify_one(path: Path, options: dict[str, Any]) -> dict[str, Any]:
+    """One file of ``--each``: its identification's JSON keys with ``"file"`` and ``"ok"``; a file that
+    cannot be read or identified gives ``{"ok": false, "message", "reason", "evidence"}``. Runs in a
+    worker process (module level, so that it pickles); the kernel's hammer runs use one thread."""
+    from .identify.records import identify_records
+
+    head: dict[str, Any] = {"file": str(path)}
+    try:
+        fit = identify_records(read_records(path), threads=1, **options)
+    except IdentificationError as exc:
+        return {**head, "ok": False, "message": str(exc), "reason": exc.reason, "evidence": exc.evidence}
+    except (TyreRingError, OSError, ValueError) as exc:
+        # an unreadable file, a record the checks refuse: this file's failure, not the batch's
+        reason = "the file cannot be read" if isinstance(exc, OSError) else "the records are refused"
+        return {**head, "ok": False, "message": str(exc), "reason": reason, "evidence": {}}
+    return {**head, "ok": True, **fit.to_json()}
+
+
+def _results(paths: list[Path], options: dict[str, Any], jobs: int) -> Iterator[dict[str, Any]]:
+    """Each file's result, in the files' order: in this process for one job, else from a pool of
+    ``jobs`` worker processes (started from a server process that has imported the package once)."""
+    if jobs <= 1 or len(paths) <= 1:
+        for path in paths:
+            yield identify_one(path, options)
+        return
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    if "forkserver" in methods:
+        context.set_forkserver_preload(["tyre_ring.cli_identify", "tyre_ring.identify.records"])
+    saved = {name: os.environ.get(name) for name in _ONE_THREAD}
+    for name in _ONE_THREAD:
+        os.environ.setdefault(name, "1")  # read by the workers' libraries when they load
+    try:
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+            futures = [pool.submit(identify_one, path, options) for path in paths]
+            try:
+                for future in futures:
+                    yield future.result()
+            except BaseException:
+                for future in futures:
+                    future.cancel()
+                raise
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
+def _identify_each(args: argparse.Namespace) -> int:
+    """``--records A B ... --each``: one tyre per file, a table row or a JSON line each, in the files'
+    order; exit 1 when any file failed."""
+    for flag, value in (("--save", args.save), ("--plot", args.plot), ("--modes-out", args.modes_out)):
+        if value is not None:
+            raise UsageError(f"{flag} writes one tyre's file; with --each every file is a tyre: leave it out")
+    if args.jobs is not None and args.jobs < 1:
+        raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
+    options = _fit_options(args)
+    paths = list(args.records)
+    jobs = min(args.jobs if args.jobs is not None else _available_cores(), len(paths))
+    start = time.perf_counter()
+    rows: list[list[Cell]] = []
+    failed = 0
+    for k, result in enumerate(_results(paths, options, jobs), start=1):
+        failed += not result["ok"]
+        if args.json:
+            print(json.dumps(result, allow_nan=False), flush=True)
+        else:
+            rows.append(_each_row(result))
+        if len(paths) > _PROGRESS_FILES:
+            note(
+                f"tyre-ring identify: {k}/{len(paths)} files, {failed} failed, "
+                f"{time.perf_counter() - start:.1f} s ({jobs} process{'es' if jobs > 1 else ''})"
+            )
+    if not args.json:
+        print_table(
+            ["file", "ok", "model", "critical speed km/h", "± km/h", "orders", "note"],
+            rows,
+            ["", "", "", ".1f", ".2g", "", ""],
+            align="<<<>><<",
+        )
+    return EXIT_FAILED if failed else 0
+
+
+def _each_row(result: dict[str, Any]) -> list[Cell]:
+    """A table row of one ``--each`` result: the speed and its noise interval, or the reason it failed."""
+    name = Path(str(result["file"])).name
+    if not result["ok"]:
+        return [name, "no", None, None, None, None, str(result["reason"])]
+    low, high = result["critical_speed_interval_kmh"]["noise"]
+    spread = 0.5 * (high - low) if low is not None and high is not None else None
+    orders = list(result["orders"])
+    shown = ",".join(map(str, orders[:6])) + ("…" if len(orders) > 6 else "")
+    return [name, "yes", result["model"], result["critical_speed_kmh"], spread, shown, _each_note(result)]
+
+
+def _each_note(result: dict[str, Any]) -> str:
+    if result.get("ambiguous"):
+        return "ambiguous: see the JSON's alternatives"
+    return ""
+
+
 def add_parser(sub: Subparsers) -> None:
     p = subcommand(
         sub,
@@ -215,6 +349,16 @@ def add_parser(sub: Subparsers) -> None:
         help="hammer-test files of one tyre: time records (UFF 58/58b, CSV, NPZ: force and "
         "accelerometers) or an analyser's FRF export (UFF 58 function type 4, with coherence where "
         "present); fit the ring's FRF to them (several files, e.g. with the sensors moved, enter one fit)",
+    )  # fmt: skip
+    p.add_argument(
+        "--each", action="store_true",
+        help="with --records: every file is a tyre of its own (a production line's hits), identified in "
+        "worker processes over the cores; a table row, or with --json a JSON line, per file in the files' "
+        "order, a failed one with its reason (exit 1 when any failed)",
+    )  # fmt: skip
+    p.add_argument(
+        "--jobs", type=int, default=None, metavar="N",
+        help="with --each: worker processes (default: the cores this process may use, at most one per file)",
     )  # fmt: skip
     p.add_argument(
         "--hit-element", type=int, default=None,
