@@ -397,7 +397,7 @@ def _solve(
     lower, upper = bounds[0][free], bounds[1][free]
     u0 = np.clip(u_all[free], lower, upper)
     res = least_squares(
-        fun, u0, jac=jac, bounds=(lower, upper), x_scale="jac", max_nfev=max_nfev, tr_solver="exact"
+        fun, u0, jac=jac, bounds=(lower, upper), x_scale="jac", max_nfev=max_nfev, tr_solver="lsmr"
     )
     return full(res.x), float(2.0 * res.cost), bool(res.success)
 
