@@ -163,6 +163,19 @@ def _unit_matrices(diameter: float, orders: npt.NDArray[np.int64]) -> FloatArray
     return out
 
 
+#: Rows of one block of the Jacobian's matrix product: OpenBLAS runs a product of m·n·k up to 2^18 on one
+#: thread, and its threads on products of a millisecond cost ten times that on a loaded machine.
+_BLOCK_ROWS = 32
+
+
+def _by_row_blocks(a: FloatArray, b: FloatArray) -> FloatArray:
+    """``a @ b`` for a real (m, k) and (k, n), computed :data:`_BLOCK_ROWS` rows at a time."""
+    out = np.empty((a.shape[0], b.shape[1]))
+    for lo in range(0, a.shape[0], _BLOCK_ROWS):
+        out[lo : lo + _BLOCK_ROWS] = a[lo : lo + _BLOCK_ROWS] @ b
+    return out
+
+
 class _Model:
     """The radial FRF of the per-mass ring times 1/μ at fixed bins and angles, and its derivatives."""
 
@@ -194,14 +207,15 @@ class _Model:
         inv_det = 1.0 / (a * d - x**2)
         ww = d * inv_det  # (n_f, n_orders): [(K − ω² + iωC)⁻¹]_ww per unit mass
         g = p[8] * self.gain[:, None]
-        # real and imaginary parts apart: a complex-by-real product would upcast to a zgemm (and
-        # OpenBLAS's threads on these small products cost more than they save on a shared machine)
+        # real and imaginary parts apart: a complex-by-real product would upcast to a zgemm (threaded)
         h = g * (ww.real @ self.shape + 1j * (ww.imag @ self.shape))
         if not jacobian:
             return h, None
         # ∂ww/∂(a, d, x), side by side, then summed over the orders with the unit rings' entries
         partial = np.concatenate([-(ww**2), -((x * inv_det) ** 2), 2.0 * x * ww * inv_det], axis=1)
-        dh = partial.real @ self.unit_shape + 1j * (partial.imag @ self.unit_shape)
+        dh = _by_row_blocks(partial.real, self.unit_shape) + 1j * _by_row_blocks(
+            partial.imag, self.unit_shape
+        )
         dh = dh.reshape(h.shape[0], len(_FIELDS), h.shape[1])
         dh[:, _N_STIFF:] *= 1j * w[:, :, None]  # the dampings enter as iωC
         jac = np.empty((*h.shape, 9), dtype=np.complex128)
