@@ -1,0 +1,140 @@
+"""Issue 24, item 4: how long one identification of a 0.5 s four-sensor hammer file takes, in-process and
+from the command, and the batch form's throughput (``tyre-ring identify --records ... --each``).
+
+The files are issue 13's family (``identify_records_cases.py``: drawn radial 72-rings, a half-sine hit,
+four sensors in the paper's kind of arrangement, 0.2-1 % noise), each 0.5 s at 8192 Hz, written as the
+UFF a user has. For each file it times ``tyre_ring.identify_records`` in this process (the radial model,
+the function's default, and ``model="auto"``, the command's) and prints what each found, so that two
+runs on two versions of the code can be compared value by value; then one ``tyre-ring identify`` as a
+subprocess (start-up and imports included) and one ``--each`` over all the files.
+
+    python benches/identify_speed.py [--files 8] [--seed 0] [--json OUT.json] [--no-command]
+
+The machine's load moves the wall times; the values must not move beyond their standard errors.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import tyre_ring as tr
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import identify_records_cases as cases
+
+DURATION_S = 0.5
+FS_HZ = 8192.0
+
+
+def write_files(folder: Path, n_files: int, seed: int) -> list[tuple[Path, float]]:
+    """``n_files`` hammer files of drawn tyres, (path, diameter) each."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(n_files):
+        case = {**cases.draw(rng, k), "duration": DURATION_S, "fs": FS_HZ}
+        run = tr.simulate(
+            cases.tyre_of(case),
+            tr.Hammer(element=0, impulse=1e-2, duration=float(case["pulse_s"])),  # type: ignore[arg-type]
+            duration=DURATION_S,
+            dt=1e-5,
+            integrator="exact",
+            sensors=list(case["sensors"]),  # type: ignore[call-overload]
+        )
+        noise = float(case["noise"]) * float(np.abs(run.acceleration).max())  # type: ignore[arg-type]
+        rec = tr.measure.virtual_measurement(run, FS_HZ, noise=noise, seed=seed * 1000 + k, pretrigger_s=0.01)
+        path = folder / f"tyre{k:02d}.uff"
+        tr.io.write_records(path, rec)
+        out.append((path, float(case["diameter"])))  # type: ignore[arg-type]
+    return out
+
+
+def summary(fit: object) -> dict[str, object]:
+    if isinstance(fit, tr.RecordsIdentification):
+        err = fit.standard_errors
+        return {
+            "model": "radial",
+            "orders": list(fit.orders[:8]),
+            "s_f_per_mass": fit.s_f_per_mass,
+            "s_f_err": err.get("s_f_per_mass"),
+            "s_n_per_mass": fit.s_n_per_mass,
+            "s_n_err": err.get("s_n_per_mass"),
+            "s_b_per_mass": fit.s_b_per_mass,
+            "critical_speed_kmh": fit.critical_speed_kmh,
+            "critical_speed_err": err.get("critical_speed_kmh"),
+            "measured_half_delay_ms": 1e3 * fit.measured_half_delay,
+            "measured_half_delay_err": 1e3 * fit.measured_half_delay_uncertainty,
+        }
+    return {"model": "in-plane", "critical_speed_kmh": fit.critical_speed_kmh}  # type: ignore[attr-defined]
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--files", type=int, default=8)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", type=Path, default=None, help="write every value and time here")
+    p.add_argument("--no-command", action="store_true", help="only the in-process timings")
+    args = p.parse_args()
+    report: dict[str, object] = {"files": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        files = write_files(Path(tmp), args.files, args.seed)
+        rows = []
+        for path, diameter in files:
+            row: dict[str, object] = {"file": path.name, "diameter_m": diameter}
+            for model in ("radial", "auto"):
+                start = time.perf_counter()
+                try:
+                    fit = tr.identify_records(path, diameter=diameter, model=model)
+                    row[model] = summary(fit)
+                except tr.errors.IdentificationError as exc:
+                    row[model] = {"failed": str(exc)[:120]}
+                row[f"{model}_s"] = time.perf_counter() - start
+            rows.append(row)
+            print(
+                f"{path.name}: radial {row['radial_s']:.2f} s, auto {row['auto_s']:.2f} s; "
+                f"radial {json.dumps(row['radial'])}",
+                flush=True,
+            )
+        report["files"] = rows
+        for model in ("radial", "auto"):
+            times = np.array([float(r[f"{model}_s"]) for r in rows])  # type: ignore[arg-type]
+            print(f"in-process {model}: median {np.median(times):.2f} s, max {times.max():.2f} s")
+            report[f"{model}_median_s"] = float(np.median(times))
+        if not args.no_command:
+            env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+            path, diameter = files[0]
+            cmd = [sys.executable, "-m", "tyre_ring", "identify", "--records", str(path)]
+            cmd += ["--diameter-m", str(diameter), "--json"]
+            one = []
+            for _ in range(3):
+                start = time.perf_counter()
+                subprocess.run(cmd, capture_output=True, check=False, env=env)
+                one.append(time.perf_counter() - start)
+            print(f"command, one file: best of 3 {min(one):.2f} s ({', '.join(f'{s:.2f}' for s in one)})")
+            report["command_s"] = one
+            each = [sys.executable, "-m", "tyre_ring", "identify", "--records", *(str(f) for f, _ in files)]
+            each += ["--diameter-m", "0.6", "--each", "--json"]
+            start = time.perf_counter()
+            done = subprocess.run(each, capture_output=True, text=True, check=False, env=env)
+            seconds = time.perf_counter() - start
+            cores = os.cpu_count() or 1
+            print(
+                f"--each over {len(files)} files: {seconds:.2f} s, {len(files) / seconds:.2f} files/s, "
+                f"{len(files) / seconds / cores:.2f} files/s per core ({cores} cores); exit {done.returncode}"
+            )
+            report["each_s"] = seconds
+    if args.json is not None:
+        args.json.write_text(json.dumps(report, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
