@@ -281,9 +281,15 @@ def _fit(
     scale = np.maximum(np.abs(start), 1.0)
     from scipy.optimize import least_squares  # here: `import tyre_ring` does not load scipy
 
+    def jacobian(p: FloatArray) -> FloatArray:
+        # f = √k / 2π with k = a + 4b sin²: ∂f/∂k = 1 / (8π² f), ∂k/∂(a, b) the design's rows
+        f_hz = np.maximum(order_frequency_hz(p[0], p[1], orders, n_elements), 1e-9)
+        return np.asarray(design / (8.0 * math.pi**2 * f_hz)[:, np.newaxis], dtype=np.float64)
+
     fit = least_squares(
         lambda p: order_frequency_hz(p[0], p[1], orders, n_elements) - freqs,
         start,
+        jac=jacobian,
         bounds=([0.0, 0.0], [np.inf, np.inf]),
         x_scale=scale,
         xtol=1e-14,

@@ -78,6 +78,7 @@ from .prepare import (
 )
 from .results import HitFit, ModeEvidence, RecordsIdentification
 from .solve import (
+    BAND_TOLERANCE,
     POSITIVE_FLOOR,
     _covariance,
     _Fit,
@@ -414,7 +415,8 @@ def _radial(
             first_fits.append(_solve(problem, p0, bending=False, max_nfev=FIRST_PASS_EVALUATIONS))
         # the promising starts go on to convergence
         kept = sorted(first_fits, key=lambda f: f.cost)[:FIRST_PASS_KEEP]
-        return problem, sorted((_solve(problem, f.params, bending=False) for f in kept), key=lambda f: f.cost)
+        converged = (_solve(problem, f.params, bending=False, tolerance=BAND_TOLERANCE) for f in kept)
+        return problem, sorted(converged, key=lambda f: f.cost)
 
     candidates: dict[float, list[_Fit]] = {}
 
@@ -425,7 +427,7 @@ def _radial(
 
     def warm(bottom: float, top: float, fit: _Fit) -> tuple[_Problem, _Fit]:
         problem = _problem_in(hits, n_elements, bottom, top)
-        return problem, _solve(problem, fit.params, bending=False)
+        return problem, _solve(problem, fit.params, bending=False, tolerance=BAND_TOLERANCE)
 
     limit = band_top if fmax_hz is None else min(band_top, float(fmax_hz))
 

@@ -34,6 +34,13 @@ BENDING_SCALE_FLOOR = 1e-3
 SKEW_SCALE = 1e-5
 #: Lower bound of S_f/m, S_n/m and 1/m (positive; the damping is only not negative).
 POSITIVE_FLOOR = 1e-12
+#: Relative tolerance (xtol, ftol, gtol of ``least_squares``) of the fits whose optimum is the result:
+#: the noise-weighted pass 2, with and without the delay.
+FINAL_TOLERANCE = 1e-12
+#: ... and of the pass-1 fits that only choose the band and carry the starts to it (each is refitted
+#: in pass 2 to :data:`FINAL_TOLERANCE`); scipy's default. Far below the parameters' standard errors
+#: (~1e-4 relative): the band's test compares residuals with 35 % of the FRF.
+BAND_TOLERANCE = 1e-8
 
 
 @dataclass(frozen=True)
@@ -97,8 +104,15 @@ class _Fit:
     delay_used: bool = False  # the delay entered the fit (|delay_z| ≤ DELAY_CONSISTENCY)
 
 
-def _solve(problem: _Problem, start: FitParams, bending: bool, max_nfev: int = 100) -> _Fit:
-    """The least-squares fit of ``problem`` from ``start``, in scaled parameters (:data:`SCALE_FLOOR`)."""
+def _solve(
+    problem: _Problem,
+    start: FitParams,
+    bending: bool,
+    max_nfev: int = 100,
+    tolerance: float = FINAL_TOLERANCE,
+) -> _Fit:
+    """The least-squares fit of ``problem`` from ``start``, in scaled parameters (:data:`SCALE_FLOOR`), to
+    the relative ``tolerance``."""
     at = FitParams.index
     v0 = start.vector(bending)
     scale = np.maximum(np.abs(v0), SCALE_FLOOR)
@@ -139,9 +153,9 @@ def _solve(problem: _Problem, start: FitParams, bending: bool, max_nfev: int = 1
         method="trf",
         x_scale="jac",
         tr_solver="lsmr",
-        xtol=1e-12,
-        ftol=1e-12,
-        gtol=1e-12,
+        xtol=tolerance,
+        ftol=tolerance,
+        gtol=tolerance,
         max_nfev=max_nfev,
     )
     v = res.x * scale
