@@ -178,34 +178,41 @@ def _exp_on_grid(s: ComplexArray, t: FloatArray) -> ComplexArray:
     return np.asarray(grid.reshape(*grid.shape[:-3], a * b, grid.shape[-1])[..., :n, :], dtype=np.complex128)
 
 
-def _pulse_response(s: ComplexArray, pulse_s: float, t: FloatArray) -> ComplexArray:
-    """(n_t, n_orders) complex I_n(t) = ∫ e^{s(t−u)} f(u) du over a unit-impulse half-sine f on
-    [0, τ], so that a mode's displacement is Im(I)/ω_d, its velocity Im(s I)/ω_d, and its
-    acceleration Im(s² I)/ω_d plus the force itself; (B, n_t, n_orders) for poles s of (B, n_orders).
-    The times t are increasing (0 before the hit)."""
-    out = np.zeros((*s.shape[:-1], t.size, s.shape[-1]), dtype=np.complex128)
-    after = np.flatnonzero(t >= 0.0)
-    if after.size == 0:
-        return out
-    tt = t[after]
-    grown = _exp_on_grid(s, tt)  # e^{s t}
+@dataclass(frozen=True)
+class _PulseResponse:
+    """I_n(t) = ∫ e^{s(t−u)} f(u) du over a unit-impulse half-sine f on [0, τ] (so that a mode's
+    displacement is Im(I)/ω_d, its velocity Im(s I)/ω_d, and its acceleration Im(s² I)/ω_d plus the
+    force itself) at increasing times t, in two parts: the rows ``during`` the pulse, I itself
+    (..., n_during, n_orders), and the rows ``after`` it, e^{st} (..., n_after, n_orders) times one
+    factor per order (..., n_orders), the pulse's whole integral; 0 before the hit (t < 0)."""
+
+    during: NDArray[np.int64]
+    value_during: ComplexArray
+    after: NDArray[np.int64]
+    grown_after: ComplexArray
+    factor_after: ComplexArray
+
+
+def _pulse_response(s: ComplexArray, pulse_s: float, t: FloatArray) -> _PulseResponse:
+    """The pulse response (:class:`_PulseResponse`) of poles s (n_orders,) or (B, n_orders), the same
+    pulse for all, at times t (0 before the hit)."""
+    started = np.flatnonzero(t >= 0.0)
+    during = started[t[started] < pulse_s] if pulse_s > 0.0 else started[:0]
+    after = started[during.size :]
+    grown = _exp_on_grid(s, t[after])  # e^{s t}
     if pulse_s <= 0.0:
-        out[..., after, :] = grown
-        return out
+        ones = np.ones(s.shape, dtype=np.complex128)
+        return _PulseResponse(during, grown[..., :0, :], after, grown, ones)
     p = math.pi / pulse_s
     sv = s[..., np.newaxis, :]
     # ∫ over the pulse so far: e^{−s·end}(−s sin(p·end) − p cos(p·end)) + p with end = min(t, τ),
     # one value per order once the pulse is over
-    during = tt < pulse_s
-    end = np.where(during, tt, pulse_s)[:, np.newaxis]
-    inner = np.empty_like(grown)
-    inner[..., ~during, :] = (
-        np.exp(-s * pulse_s) * (-s * math.sin(p * pulse_s) - p * math.cos(p * pulse_s)) + p
-    )[..., np.newaxis, :]
-    e_d = end[during]
-    inner[..., during, :] = np.exp(-sv * e_d) * (-sv * np.sin(p * e_d) - p * np.cos(p * e_d)) + p
-    out[..., after, :] = grown * inner * ((p / 2.0) / (sv**2 + p**2))
-    return out
+    scale = (p / 2.0) / (s**2 + p**2)
+    whole = np.exp(-s * pulse_s) * (-s * math.sin(p * pulse_s) - p * math.cos(p * pulse_s)) + p
+    e_d = t[during][:, np.newaxis]
+    so_far = np.exp(-sv * e_d) * (-sv * np.sin(p * e_d) - p * np.cos(p * e_d)) + p
+    value_during = _exp_on_grid(s, t[during]) * so_far * scale[..., np.newaxis, :]
+    return _PulseResponse(during, value_during, after, grown, whole * scale)
 
 
 def _ring_response(
@@ -229,8 +236,15 @@ def _ring_response(
     resp = _pulse_response(s, pulse_s, t)
     orders, weights = order_weights(n_elements)
     shape = (weights * np.cos(2.0 * np.pi * np.outer(distances, orders) / n_elements) / n_elements).T
+    out = np.zeros((*s.shape[:-1], t.size, distances.size), dtype=np.float64)
     c = np.asarray(coef, dtype=np.complex128)[..., :, np.newaxis]
-    return np.asarray(resp.real @ (c.imag * shape) + resp.imag @ (c.real * shape), dtype=np.float64)
+    i = resp.value_during
+    out[..., resp.during, :] = i.real @ (c.imag * shape) + i.imag @ (c.real * shape)
+    # after the pulse I = e^{st} · (its integral): that factor joins c, once per order
+    ca = c * resp.factor_after[..., :, np.newaxis]
+    g = resp.grown_after
+    out[..., resp.after, :] = g.real @ (ca.imag * shape) + g.imag @ (ca.real * shape)
+    return out
 
 
 def _kernel_arrivals(
