@@ -1,4 +1,4 @@
-"""Issue 24, item 4: how long one identification of a 0.5 s four-sensor hammer file takes, in-process and
+r"""Issue 24, item 4: how long one identification of a 0.5 s four-sensor hammer file takes, in-process and
 from the command, and the batch form's throughput (``tyre-ring identify --records ... --each``).
 
 The files are issue 13's family (``identify_records_cases.py``: drawn radial 72-rings, a half-sine hit,
@@ -9,13 +9,23 @@ runs on two versions of the code can be compared value by value; then one ``tyre
 subprocess (start-up and imports included) and one ``--each`` over all the files.
 
     python benches/identify_speed.py [--files 8] [--seed 0] [--json OUT.json] [--no-command]
+        [--reference DIR]
 
-The machine's load moves the wall times; the values must not move beyond their standard errors.
+The machine's load moves the wall times; the values must not move beyond their standard errors. For a
+speed figure that the load moves less, ``--reference DIR`` times another version of the package in the
+same process, file by file and alternating, by CPU time, and prints the ratio: DIR holds that version
+as a package ``tyre_ring_ref`` (its absolute imports renamed), e.g. from main::
+
+    git archive main python/tyre_ring | tar x -C DIR && mv DIR/python/tyre_ring DIR/tyre_ring_ref
+    cp python/tyre_ring/_core.abi3.so DIR/tyre_ring_ref/
+    grep -rl tyre_ring DIR/tyre_ring_ref --include=*.py \
+        | xargs sed -i -E 's/(from|import) tyre_ring([. ])/\1 tyre_ring_ref\2/g'
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import os
 import subprocess
@@ -76,12 +86,35 @@ def summary(fit: object) -> dict[str, object]:
     return {"model": "in-plane", "critical_speed_kmh": fit.critical_speed_kmh}  # type: ignore[attr-defined]
 
 
+def against_reference(files: list[tuple[Path, float]], folder: Path) -> dict[str, float]:
+    """CPU seconds of the reference package's ``identify_records`` and this one's, alternating file by
+    file, per model: the medians and the ratio of the sums."""
+    sys.path.insert(0, str(folder))
+    ref = importlib.import_module("tyre_ring_ref")
+    out: dict[str, float] = {}
+    for model in ("radial", "auto"):
+        times: dict[str, list[float]] = {"reference": [], "this": []}
+        for path, diameter in files:
+            for name, lib in (("reference", ref), ("this", tr)):
+                start = time.process_time()
+                lib.identify_records(path, diameter=diameter, model=model)
+                times[name].append(time.process_time() - start)
+        a, b = np.array(times["reference"]), np.array(times["this"])
+        print(
+            f"CPU, {model}: reference median {np.median(a):.2f} s, this {np.median(b):.2f} s, "
+            f"ratio of the sums {b.sum() / a.sum():.3f}"
+        )
+        out[f"{model}_reference_cpu_s"], out[f"{model}_cpu_s"] = float(np.median(a)), float(np.median(b))
+    return out
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--files", type=int, default=8)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", type=Path, default=None, help="write every value and time here")
     p.add_argument("--no-command", action="store_true", help="only the in-process timings")
+    p.add_argument("--reference", type=Path, default=None, help="a folder with a package tyre_ring_ref")
     args = p.parse_args()
     report: dict[str, object] = {"files": []}
     with tempfile.TemporaryDirectory() as tmp:
@@ -108,6 +141,8 @@ def main() -> int:
             times = np.array([float(r[f"{model}_s"]) for r in rows])  # type: ignore[arg-type]
             print(f"in-process {model}: median {np.median(times):.2f} s, max {times.max():.2f} s")
             report[f"{model}_median_s"] = float(np.median(times))
+        if args.reference is not None:
+            report["cpu"] = against_reference(files, args.reference)
         if not args.no_command:
             env = {**os.environ, "PYTHONWARNINGS": "ignore"}
             path, diameter = files[0]
