@@ -195,9 +195,18 @@ class _Model:
             .transpose(0, 2, 1, 3)
             .reshape(3 * n_orders, len(_FIELDS) * n_ch)
         )
+        self._last: (
+            tuple[bytes, tuple[ComplexArray, ComplexArray, FloatArray, ComplexArray, ComplexArray]] | None
+        ) = None
 
-    def evaluate(self, p: FloatArray, jacobian: bool) -> tuple[ComplexArray, ComplexArray | None]:
-        """H (n_f, n_ch) and ∂H/∂p (n_f, n_ch, 9) at the physical vector p."""
+    def _value(
+        self, p: FloatArray
+    ) -> tuple[ComplexArray, ComplexArray, FloatArray, ComplexArray, ComplexArray]:
+        """H and the pieces its derivatives reuse, (h, ww, x, 1/det, g), at p; the last p's are kept
+        (the optimiser asks for the Jacobian at the point whose residual it has just taken)."""
+        key = p.tobytes()
+        if self._last is not None and self._last[0] == key:
+            return self._last[1]
         stiff = p[:_N_STIFF] @ self.unit[:, :_N_STIFF]  # (3, n_orders)
         damp = p[_N_STIFF:8] @ self.unit[:, _N_STIFF:]
         w = self.w[:, None]
@@ -209,8 +218,15 @@ class _Model:
         g = p[8] * self.gain[:, None]
         # real and imaginary parts apart: a complex-by-real product would upcast to a zgemm (threaded)
         h = g * (ww.real @ self.shape + 1j * (ww.imag @ self.shape))
+        self._last = (key, (h, ww, x, inv_det, g))
+        return self._last[1]
+
+    def evaluate(self, p: FloatArray, jacobian: bool) -> tuple[ComplexArray, ComplexArray | None]:
+        """H (n_f, n_ch) and ∂H/∂p (n_f, n_ch, 9) at the physical vector p."""
+        h, ww, x, inv_det, g = self._value(p)
         if not jacobian:
             return h, None
+        w = self.w[:, None]
         # ∂ww/∂(a, d, x), side by side, then summed over the orders with the unit rings' entries
         partial = np.concatenate([-(ww**2), -((x * inv_det) ** 2), 2.0 * x * ww * inv_det], axis=1)
         dh = _by_row_blocks(partial.real, self.unit_shape) + 1j * _by_row_blocks(
