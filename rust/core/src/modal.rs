@@ -3,7 +3,9 @@
 
 use crate::ring::{Ring, Uniform};
 use nalgebra::{Complex, DMatrix, SymmetricEigen};
+use std::collections::HashMap;
 use std::f64::consts::PI;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// One Fourier order of a uniform ring as a single damped oscillator: m q̈ + c q̇ + s q = g.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,11 +53,43 @@ pub fn uniform_order_at(u: &Uniform, order: usize, s2: f64) -> OrderOscillator {
     }
 }
 
+/// sin²(πn/N) of every order 0..=N/2 of N elements ([`order_sin2`]'s values), made once per N: every
+/// ring of N elements shares them, and a batch of a thousand rings would otherwise evaluate
+/// N/2 + 1 sines per ring for its stability limits alone.
+pub fn order_sin2_table(n_elements: usize) -> Arc<[f64]> {
+    static TABLES: OnceLock<Mutex<HashMap<usize, Arc<[f64]>>>> = OnceLock::new();
+    /// Enough for the ring sizes of a session; beyond it the tables start again.
+    const KEEP: usize = 64;
+    // a poisoned lock only means another caller panicked while inserting: the map is still whole
+    let mut tables = TABLES
+        .get_or_init(Mutex::default)
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    if let Some(table) = tables.get(&n_elements) {
+        return Arc::clone(table);
+    }
+    let table: Arc<[f64]> = (0..=n_elements / 2)
+        .map(|k| order_sin2(n_elements, k))
+        .collect();
+    if tables.len() >= KEEP {
+        tables.clear();
+    }
+    tables.insert(n_elements, Arc::clone(&table));
+    table
+}
+
+/// Every distinct order 0..=N/2 of a uniform ring, without building a vector.
+pub fn each_uniform_order(
+    u: &Uniform,
+    n_elements: usize,
+) -> impl Iterator<Item = OrderOscillator> + '_ {
+    let table = order_sin2_table(n_elements);
+    (0..table.len()).map(move |k| uniform_order_at(u, k, table[k]))
+}
+
 /// Every distinct order 0..=N/2 of a uniform ring.
 pub fn uniform_orders(u: &Uniform, n_elements: usize) -> Vec<OrderOscillator> {
-    (0..=n_elements / 2)
-        .map(|k| uniform_order(u, n_elements, k))
-        .collect()
+    each_uniform_order(u, n_elements).collect()
 }
 
 /// The orthonormal real Fourier basis of N points: column 0 the constant, then cos and sin of each order
@@ -182,8 +216,7 @@ pub fn damped_eigenvalues(ring: &Ring) -> Vec<Complex<f64>> {
 /// The highest undamped circular frequency of the ring, rad/s.
 pub fn max_omega(ring: &Ring) -> f64 {
     match ring.as_uniform() {
-        Some(u) => uniform_orders(&u, ring.n())
-            .iter()
+        Some(u) => each_uniform_order(&u, ring.n())
             .map(|o| o.omega)
             .fold(0.0, f64::max),
         None => undamped_modes(ring).omega.into_iter().fold(0.0, f64::max),
@@ -193,6 +226,23 @@ pub fn max_omega(ring: &Ring) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_shared_sine_table_holds_each_orders_own_value() {
+        // the same bits as order_sin2 for every order, and one table per N, handed out again
+        for n in [3, 12, 72, 73] {
+            let table = order_sin2_table(n);
+            assert_eq!(table.len(), n / 2 + 1);
+            for (k, &s2) in table.iter().enumerate() {
+                assert_eq!(
+                    s2.to_bits(),
+                    order_sin2(n, k).to_bits(),
+                    "N = {n}, order {k}"
+                );
+            }
+            assert!(Arc::ptr_eq(&table, &order_sin2_table(n)));
+        }
+    }
 
     #[test]
     fn fourier_basis_is_orthonormal() {

@@ -3,7 +3,7 @@
 use crate::error::{Error, Result};
 use crate::excitation::Excitation;
 use crate::integrator::Integrator;
-use crate::modal::{max_omega, state_matrix, uniform_orders, OrderOscillator};
+use crate::modal::{each_uniform_order, max_omega, state_matrix, OrderOscillator};
 use crate::ring::Ring;
 use crate::rolling::Contact;
 use nalgebra::DMatrix;
@@ -45,9 +45,8 @@ pub fn stability_limit(ring: &Ring, integrator: Integrator) -> f64 {
                 _ => symplectic_limit,
             };
             match ring.as_uniform() {
-                Some(u) => uniform_orders(&u, ring.n())
-                    .iter()
-                    .map(per_mode)
+                Some(u) => each_uniform_order(&u, ring.n())
+                    .map(|o| per_mode(&o))
                     .fold(f64::INFINITY, f64::min),
                 None => remembered(ring, integrator, || match integrator {
                     Integrator::Euler => general_euler_limit(ring),

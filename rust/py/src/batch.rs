@@ -383,13 +383,14 @@ pub(crate) fn simulate_batch<'py>(
     let excitations: Vec<core::Excitation> = excitations.iter().map(|e| e.inner.clone()).collect();
     let control = core::Control::new();
     // check first so that the total for progress is known
-    let (plan, _) = py
-        .detach(|| core::simulate::prepare(rings, &excitations, &cfg))
+    let prepared = py
+        .detach(|| core::simulate::PreparedBatch::new(rings, &excitations, &cfg))
         .map_err(to_py)?;
+    let plan = prepared.plan();
     let total = plan.n_steps * rings.len() as u64;
-    let short = core::simulate::work(&plan, rings, cfg.integrator) <= SHORT_WORK;
+    let short = core::simulate::work(plan, rings, cfg.integrator) <= SHORT_WORK;
     let out = run_watched(py, &control, (total, short), progress, || {
-        core::simulate_batch(rings, &excitations, &cfg, threads, &control)
+        prepared.run(threads, &control)
     })?;
     BatchOutput::new(py, out, &cfg)
 }

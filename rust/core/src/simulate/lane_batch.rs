@@ -12,6 +12,8 @@ use crate::ring::{Ring, Uniform};
 /// What the lane groups of a batch share (the lane kernel's and the modal kernel's).
 pub(crate) struct LaneBatch<'r> {
     pub rings: &'r [Ring],
+    /// Each ring's [`Ring::as_uniform`], found once for the batch.
+    pub uniforms: &'r [Option<Uniform>],
     pub excitations: &'r [Excitation],
     pub cfg: &'r RunConfig,
     pub plan: &'r Plan,
@@ -26,9 +28,7 @@ impl LaneBatch<'_> {
         let m = members.len();
         let index: [usize; LANES] = std::array::from_fn(|l| members[l.min(m - 1)].0);
         let uniform = std::array::from_fn(|l| {
-            self.rings[index[l]]
-                .as_uniform()
-                .expect("lane groups hold uniform rings")
+            self.uniforms[index[l]].expect("lane groups hold uniform rings")
         });
         (index, uniform)
     }

@@ -46,9 +46,68 @@ pub fn simulate_batch(
     threads: Option<usize>,
     control: &Control,
 ) -> Result<BatchOutput> {
-    let (plan, limits) = prepare(rings, excitations, cfg)?;
+    PreparedBatch::new(rings, excitations, cfg)?.run(threads, control)
+}
+
+/// A batch checked and planned ([`prepare`]) and not yet run: a caller that needs the plan before
+/// the run (the binding, for the progress total) asks for it here, and the checks and stability
+/// limits are not found a second time when the batch runs.
+pub struct PreparedBatch<'a> {
+    rings: &'a [Ring],
+    excitations: &'a [Excitation],
+    cfg: &'a RunConfig,
+    plan: Plan,
+    limits: Vec<f64>,
+}
+
+impl<'a> PreparedBatch<'a> {
+    /// Check and plan the batch: the errors [`simulate_batch`] gives before it steps.
+    pub fn new(
+        rings: &'a [Ring],
+        excitations: &'a [Excitation],
+        cfg: &'a RunConfig,
+    ) -> Result<PreparedBatch<'a>> {
+        let (plan, limits) = prepare(rings, excitations, cfg)?;
+        Ok(PreparedBatch {
+            rings,
+            excitations,
+            cfg,
+            plan,
+            limits,
+        })
+    }
+
+    /// The run's plan.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// Run the batch ([`simulate_batch`]).
+    pub fn run(self, threads: Option<usize>, control: &Control) -> Result<BatchOutput> {
+        let PreparedBatch {
+            rings,
+            excitations,
+            cfg,
+            plan,
+            limits,
+        } = self;
+        run_prepared(rings, excitations, cfg, plan, limits, threads, control)
+    }
+}
+
+fn run_prepared(
+    rings: &[Ring],
+    excitations: &[Excitation],
+    cfg: &RunConfig,
+    plan: Plan,
+    limits: Vec<f64>,
+    threads: Option<usize>,
+    control: &Control,
+) -> Result<BatchOutput> {
     let batch = rings.len();
-    let uniform = rings.iter().all(|r| r.as_uniform().is_some());
+    // each ring's uniformity, found once (a comparison of every element's parameters)
+    let uniforms: Vec<_> = rings.iter().map(Ring::as_uniform).collect();
+    let uniform = uniforms.iter().all(Option::is_some);
     check_fits(estimate_bytes(
         &plan,
         batch,
@@ -65,11 +124,11 @@ pub fn simulate_batch(
         Kernel::Lanes => applies,
         Kernel::Auto => batch >= LANES / 2 && applies,
     };
-    let lane_loop = lanes_apply(rings, excitations, cfg);
+    let lane_loop = lanes_apply(uniform, excitations, cfg);
     let lanes = wanted(lane_loop.is_some());
     // `exact` on uniform rings: the modal kernel for any batch size (continuous front detection
     // needs it)
-    let modal = cfg.kernel != Kernel::Scalar && modal_applies(rings, excitations, cfg);
+    let modal = cfg.kernel != Kernel::Scalar && modal_applies(uniform, excitations, cfg);
     let scalar = |(k, mut out): (usize, RingOut<'_>)| {
         let e = excitation_of(excitations, k);
         run_ring(&rings[k], e, cfg, &plan, limits[k], &mut out, control)
@@ -77,6 +136,7 @@ pub fn simulate_batch(
     let jobs: Vec<_> = outs.into_iter().enumerate().collect();
     let context = LaneBatch {
         rings,
+        uniforms: &uniforms,
         excitations,
         cfg,
         plan: &plan,

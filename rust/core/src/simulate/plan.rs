@@ -71,7 +71,12 @@ pub(super) fn plan(rings: &[Ring], excitations: &[Excitation], cfg: &RunConfig) 
         return invalid("snapshot_every must be at least 1 (or None for no snapshots)");
     }
     if cfg.front_detection == FrontDetection::Continuous
-        && !(cfg.kernel != Kernel::Scalar && modal_applies(rings, excitations, cfg))
+        && !(cfg.kernel != Kernel::Scalar
+            && modal_applies(
+                rings.iter().all(|r| r.as_uniform().is_some()),
+                excitations,
+                cfg,
+            ))
     {
         return invalid(
             "front_detection = 'continuous' locates crossings from the closed form of the modes: it \
@@ -211,17 +216,18 @@ pub fn prepare(
     Ok((plan, limits))
 }
 
-/// Which lane loop can run this batch (explicit integrators, uniform rings): the hammer's when
-/// no excitation is a moving load, the moving load's when every one is a footprint or a patch.
+/// Which lane loop can run this batch (explicit integrators, uniform rings: `all_uniform`): the
+/// hammer's when no excitation is a moving load, the moving load's when every one is a footprint or
+/// a patch.
 pub(super) fn lanes_apply(
-    rings: &[Ring],
+    all_uniform: bool,
     excitations: &[Excitation],
     cfg: &RunConfig,
 ) -> Option<LaneLoop> {
     let explicit = matches!(
         cfg.integrator,
         Integrator::Euler | Integrator::SymplecticEuler
-    ) && rings.iter().all(|r| r.as_uniform().is_some());
+    ) && all_uniform;
     if !explicit {
         None
     } else if excitations.iter().all(|e| e.moving_load().is_none()) {
@@ -242,10 +248,15 @@ pub(super) enum LaneLoop {
     MovingLoad,
 }
 
-/// Whether the modal lane kernel can run a batch: `exact`, uniform rings, no moving load.
-pub(super) fn modal_applies(rings: &[Ring], excitations: &[Excitation], cfg: &RunConfig) -> bool {
+/// Whether the modal lane kernel can run a batch: `exact`, uniform rings (`all_uniform`), no
+/// moving load.
+pub(super) fn modal_applies(
+    all_uniform: bool,
+    excitations: &[Excitation],
+    cfg: &RunConfig,
+) -> bool {
     cfg.integrator == Integrator::Exact
-        && rings.iter().all(|r| r.as_uniform().is_some())
+        && all_uniform
         && excitations.iter().all(|e| e.moving_load().is_none())
 }
 
