@@ -262,17 +262,35 @@ impl LaneState {
     }
 
     /// Per lane: (largest |x|, whether every x and v is finite).
-    pub fn health(&self) -> ([f64; LANES], [bool; LANES]) {
+    pub fn health(&self, isa: Isa) -> ([f64; LANES], [bool; LANES]) {
         let mut big = [0.0f64; LANES];
-        let mut finite = [true; LANES];
+        let mut spoilt = [0.0f64; LANES];
         let rows = 2..self.n + 2;
-        for (xr, vr) in self.x[rows.clone()].iter().zip(&self.v[rows]) {
+        scan_health(
+            isa,
+            &self.x[rows.clone()],
+            &self.v[rows],
+            &mut big,
+            &mut spoilt,
+        );
+        (big, spoilt.map(|s| s == 0.0))
+    }
+}
+
+isa_variants! {
+    /// The health scan's rows, in the registers of the instruction set: the largest |x| of each
+    /// lane into `big`, and into `spoilt` the sum of every 0·x and 0·v, which is ±0 while each is
+    /// finite and NaN from the first that is not (0·∞ and 0·NaN are NaN). Plain comparisons
+    /// and adds vectorise where `f64::max` and `is_finite` into booleans did not (a tenth of the
+    /// work around the fused loop); a NaN x is not taken into `big`, but `spoilt` reports it.
+    fn scan_health(isa: Isa, x: &[Row], v: &[Row], big: &mut Row, spoilt: &mut Row) {
+        for (xr, vr) in x.iter().zip(v) {
             for l in 0..LANES {
-                big[l] = big[l].max(xr[l].abs());
-                finite[l] &= xr[l].is_finite() & vr[l].is_finite();
+                let a = xr[l].abs();
+                big[l] = if a > big[l] { a } else { big[l] };
+                spoilt[l] += xr[l] * 0.0 + vr[l] * 0.0;
             }
         }
-        (big, finite)
     }
 }
 
@@ -696,6 +714,40 @@ mod tests {
         }
         s.wrap();
         (xs, vs)
+    }
+
+    #[test]
+    fn the_health_scan_finds_each_lanes_largest_x_and_anything_not_finite() {
+        // on each instruction set: the largest |x| of each lane, and a NaN or an infinity in x or
+        // in v (in the first row, the last, or between) spoils exactly its own lane
+        let n = 13;
+        for isa in isas() {
+            let mut s = LaneState::new(n);
+            let (xs, _) = start(n, &mut s);
+            let (big, finite) = s.health(isa);
+            for l in 0..LANES {
+                let want = xs[l].iter().fold(0.0f64, |a, b| a.max(b.abs()));
+                assert_eq!(big[l].to_bits(), want.to_bits(), "{isa:?} lane {l}");
+            }
+            assert_eq!(finite, [true; LANES], "{isa:?}");
+            let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+            for (l, (i, x_not_v)) in [(0, true), (n - 1, false), (5, true), (7, false)]
+                .into_iter()
+                .enumerate()
+            {
+                let value = bad[l % bad.len()];
+                let (mut x, mut v) = (xs[l].clone(), vec![0.0; n]);
+                if x_not_v {
+                    x[i] = value;
+                } else {
+                    v[i] = value;
+                }
+                s.set_lane(l, &x, &v);
+            }
+            let (_, finite) = s.health(isa);
+            let want: [bool; LANES] = std::array::from_fn(|l| l >= 4);
+            assert_eq!(finite, want, "{isa:?}");
+        }
     }
 
     #[test]

@@ -109,7 +109,7 @@ impl LaneBatch<'_> {
             return false;
         }
         let check_growth = !self.cfg.allow_unstable;
-        let (big, finite) = state.health();
+        let (big, finite) = state.health(self.isa);
         (0..m).any(|l| !finite[l] || (check_growth && big[l] > bound[l]))
     }
 
