@@ -150,7 +150,8 @@ impl Excitation {
         }
     }
 
-    /// The hammer's force at time t on the one element it acts on: (element, N), if any.
+    /// The hammer's force at time t on the one element it acts on: (element, N), if any. Once None
+    /// at some t ≥ 0 it is None at every later t (the lane loop stops asking).
     pub fn hammer_force(&self, t: f64) -> Option<(usize, f64)> {
         match self {
             Excitation::Hammer {

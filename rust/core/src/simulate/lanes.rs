@@ -62,10 +62,18 @@ impl LaneBatch<'_> {
         let mut force = vec![vec![0.0; n]; LANES];
         let (mut rec, mut snap) = (0usize, 0usize);
         let mut since_control = 0u64;
+        // a hammer's force is over for good once it is over (t only grows): from the first step
+        // without force on any lane the forces are no longer asked for
+        let mut pulse_on = true;
 
         for k in 0..=plan.n_steps {
             let t = k as f64 * dt;
-            let hammer = self.hammer_forces(&index, t);
+            let hammer = if pulse_on {
+                self.hammer_forces(&index, t)
+            } else {
+                [None; LANES]
+            };
+            pulse_on = hammer.iter().any(Option::is_some);
             let recording = records.due();
             // a step without force and without a recorded acceleration is one fused pass
             let fused = hammer.iter().all(Option::is_none) && !(recording && record.acceleration);
