@@ -548,7 +548,12 @@ def _ring_arrivals(
     cov = 0.5 * (fit.covariance + fit.covariance.T)
     nan = np.full(distances.size, np.nan)
     try:
-        draws = rng.multivariate_normal(q, cov, size=_N_DRAWS, method="eigh")
+        eigenvalues = np.linalg.eigvalsh(cov)
+        # rounding leaves a near-singular covariance a few ulp below zero; numpy's own check uses an
+        # absolute tolerance that depends on the parameters' units, so the check is ours, relative
+        if not np.all(np.isfinite(eigenvalues)) or eigenvalues.min() < -1e-9 * max(eigenvalues.max(), 0.0):
+            return best, nan, nan
+        draws = rng.multivariate_normal(q, cov, size=_N_DRAWS, method="eigh", check_valid="ignore")
     except (np.linalg.LinAlgError, ValueError):
         return best, nan, nan
     lower = np.array([1e2, 1e4, 0.0, 0.0, 0.0, 1e-5])
