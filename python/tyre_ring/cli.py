@@ -116,9 +116,7 @@ def _rotating_modes_data(
         "tyre": tyre.name,
         "speed_kmh": speed_kmh,
         "centrifugal_tension_share": rt.centrifugal_share,
-        "belt_mass_fraction": None
-        if centrifugal_share is not None
-        else rt.centrifugal_share / rt.static_centrifugal_share,
+        "belt_mass_fraction": rt.effective_belt_mass_fraction,
         "static_centrifugal_share": rt.static_centrifugal_share,
         "orders": [int(n) for n in m.order],
         "forward_hz": [float(f) for f in m.forward_hz[:, 0]],

@@ -217,10 +217,20 @@ class RotatingTyre:
     def centrifugal_share(self) -> float:
         """The effective share α of the centrifugal hoop tension the belt carries: the
         ``centrifugal_tension_share`` if set, else ``belt_mass_fraction`` (default 0.2) × α_static."""
-        if self.centrifugal_tension_share is not None:
+        fraction = self.effective_belt_mass_fraction
+        if fraction is None:
+            assert self.centrifugal_tension_share is not None
             return self.centrifugal_tension_share
-        fraction = DEFAULT_BELT_MASS_FRACTION if self.belt_mass_fraction is None else self.belt_mass_fraction
         return fraction * self.static_centrifugal_share
+
+    @property
+    def effective_belt_mass_fraction(self) -> float | None:
+        """The belt mass fraction the share comes from (``belt_mass_fraction``, or
+        :data:`DEFAULT_BELT_MASS_FRACTION` when neither knob is set); None when
+        ``centrifugal_tension_share`` sets the share directly."""
+        if self.centrifugal_tension_share is not None:
+            return None
+        return DEFAULT_BELT_MASS_FRACTION if self.belt_mass_fraction is None else self.belt_mass_fraction
 
     def spin(self, speed: float) -> float:
         """Ω = V/R, rad/s, for a rolling speed V in m/s."""
@@ -468,8 +478,10 @@ class RotatingTyre:
         # order 1 is the hub's translation under the load, not a wave
         resolved = k >= 2
         dominant = int(k[resolved][np.argmax(amp[resolved])]) if resolved.any() else 1
-        standing_speeds = np.array([self.standing_speed(int(n)) if resolved[n] else math.inf for n in k])
+        # every order's standing speed once: the standing test takes n ≥ 2, the critical speed n ≥ 1
+        standing_speeds = np.array([self.standing_speed(int(n)) if n >= 1 else math.inf for n in k])
         standing = bool(np.any(resolved & (v > standing_speeds) & (amp >= MIN_RELATIVE_AMPLITUDE * d)))
+        critical = float(np.min(standing_speeds[1:]))  # = self.critical_speed(), without solving again
         return RotatingSteadyWave(
             speed=v,
             alpha=alpha,
@@ -480,7 +492,7 @@ class RotatingTyre:
             standing_wave=standing,
             load=force,
             depth=d,
-            critical_speed=self.critical_speed(),
+            critical_speed=critical,
         )
 
     def rolling(

@@ -87,6 +87,18 @@ def plot_rotating_comparison(
     return fig
 
 
+def rolling_comparison_rings(ring: RotatingTyre) -> list[RotatingTyre]:
+    """The rings :func:`plot_rotating_rolling` compares: ``ring`` at its own share, then at the shares
+    whose critical speeds (orders 1..9) are :data:`ROLLING_CRITICAL_KMH`."""
+    return [
+        ring,
+        *(
+            ring.replace(centrifugal_tension_share=ring.share_for_critical_speed(v / 3.6))
+            for v in ROLLING_CRITICAL_KMH
+        ),
+    ]
+
+
 def plot_rotating_rolling(
     tyre: Tyre | None = None,
     *,
@@ -110,13 +122,10 @@ def plot_rotating_rolling(
         1
     """
     tyre = Tyre.preset(DEFAULT_PRESET) if tyre is None else tyre
-    ring = RotatingTyre.from_tyre(tyre)
-    shares = [ring.centrifugal_share, *(ring.share_for_critical_speed(v / 3.6) for v in ROLLING_CRITICAL_KMH)]
     if rolled is None:
-        rolled = [
-            [ring.replace(centrifugal_tension_share=a).rolling(v / 3.6) for a in shares] for v in speeds_kmh
-        ]
-    if len(rolled) != len(speeds_kmh) or any(len(r) != len(shares) for r in rolled):
+        rings = rolling_comparison_rings(RotatingTyre.from_tyre(tyre))
+        rolled = [[r.rolling(v / 3.6) for r in rings] for v in speeds_kmh]
+    if len(rolled) != len(speeds_kmh) or any(len(r) != 1 + len(ROLLING_CRITICAL_KMH) for r in rolled):
         raise InvalidParameterError("rolled needs one run per share (default, 250, 300 km/h) for each speed")
     fig = Figure(figsize=(11, 3.6 * len(speeds_kmh))) if fig is None else fig
     axes = np.atleast_1d(fig.subplots(len(speeds_kmh), 1, squeeze=False)[:, 0])

@@ -11,7 +11,7 @@ from .page import _Builder, _figure, _p, _section, _table
 
 with needs("plot", "tyre_ring.report (tyre-ring report, demo)"):
     from .. import plot
-    from ..plot.rotating import ROLLING_CRITICAL_KMH
+    from ..plot.rotating import ROLLING_CRITICAL_KMH, rolling_comparison_rings
 
 #: Rolling speeds of the section's figure, km/h: above the default ring's critical speed.
 ROTATING_KMH = (250.0, 300.0)
@@ -20,8 +20,7 @@ ROTATING_KMH = (250.0, 300.0)
 def _rotating_section(b: _Builder, tyre: Tyre) -> None:
     b.step("rolling for real: the rotating ring at 250 and 300 km/h")
     ring = RotatingTyre.from_tyre(tyre)
-    rings = [ring, *(ring.replace(centrifugal_tension_share=ring.share_for_critical_speed(v / 3.6))
-                     for v in ROLLING_CRITICAL_KMH)]  # fmt: skip
+    rings = rolling_comparison_rings(ring)
     duration = b.settings.rotating_duration_s
     rolled = [[r.rolling(v / 3.6, duration=duration) for r in rings] for v in ROTATING_KMH]
     fig = b.figure(
@@ -32,7 +31,7 @@ def _rotating_section(b: _Builder, tyre: Tyre) -> None:
     default_kmh = 3.6 * ring.critical_speed()
     still_kmh = 3.6 * still.critical_speed()
     b.numbers["rotating"] = {
-        "belt_mass_fraction": ring.centrifugal_share / ring.static_centrifugal_share,
+        "belt_mass_fraction": ring.effective_belt_mass_fraction,
         "centrifugal_tension_share": ring.centrifugal_share,
         "critical_speed_kmh": default_kmh,
         "paper_critical_speed_kmh": 3.6 * ring.paper_critical_speed(),
@@ -63,7 +62,7 @@ def _rotating_section(b: _Builder, tyre: Tyre) -> None:
                 "frame turning at V/R, under a road footprint fixed in the ground. The centrifugal load "
                 "loads the belt with a hoop tension that stiffens it; how much of it the belt carries is "
                 f"a tyre's property, the share α = f<sub>b</sub>·α<sub>static</sub>: the belt mass "
-                f"fraction f<sub>b</sub> = {ring.centrifugal_share / ring.static_centrifugal_share:.1f} "
+                f"fraction f<sub>b</sub> = {ring.effective_belt_mass_fraction:.1f} "
                 "(side walls and shoulders hang on radial cords) times "
                 f"{ring.static_centrifugal_share:.4f}, so α = {ring.centrifugal_share:.3f}."
             ),
