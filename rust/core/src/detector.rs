@@ -113,6 +113,11 @@ impl FrontDetector {
         self.pending == 0
     }
 
+    /// The elements [`FrontDetector::update`] reads: the hit element, then the tracked ones.
+    pub fn watched(&self) -> impl Iterator<Item = usize> + '_ {
+        std::iter::once(self.hit).chain(self.tracked.iter().copied())
+    }
+
     pub fn finish(&self, ring: &Ring) -> FrontSummary {
         summarize(
             ring,
@@ -196,6 +201,11 @@ impl LaneFrontDetector {
     /// Whether every tracked element of every lane has arrived.
     pub fn done(&self) -> bool {
         self.pending == 0
+    }
+
+    /// The elements [`LaneFrontDetector::update`] reads: the hit element, then the tracked ones.
+    pub fn watched(&self) -> impl Iterator<Item = usize> + '_ {
+        std::iter::once(self.hit).chain(self.tracked.iter().copied())
     }
 
     /// The summary of lane l.

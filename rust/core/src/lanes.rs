@@ -80,16 +80,19 @@ macro_rules! isa_variants {
         $vis fn $name($isa: $crate::lanes::Isa $(, $arg: $ty)*) {
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx512f")]
+            #[allow(clippy::too_many_arguments)]
             fn avx512($($arg: $ty),*) {
                 $(#[allow(dead_code)] type $v = $crate::lanes::x86::Avx512; $(type $p = $crate::lanes::x86::Avx512;)?)?
                 $body
             }
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx2")]
+            #[allow(clippy::too_many_arguments)]
             fn avx2($($arg: $ty),*) {
                 $(#[allow(dead_code)] type $v = $crate::lanes::x86::Avx2; $(type $p = $crate::lanes::x86::Avx2Part;)?)?
                 $body
             }
+            #[allow(clippy::too_many_arguments)]
             fn baseline($($arg: $ty),*) {
                 $(#[allow(dead_code)] type $v = $crate::lanes::Baseline; $(type $p = $crate::lanes::BaselinePart;)?)?
                 $body
@@ -146,6 +149,28 @@ impl LaneCoefficients {
             mass: std::array::from_fn(|l| rings[l].mass),
             bending,
         }
+    }
+}
+
+/// The rows [`LaneState::advance_steps`] keeps after each step: x of the elements `x`, then v of
+/// the elements `v`.
+#[derive(Debug, Clone, Copy)]
+pub struct Taps<'e> {
+    pub x: &'e [usize],
+    pub v: &'e [usize],
+}
+
+impl Taps<'_> {
+    /// No rows kept.
+    pub const NONE: Taps<'static> = Taps { x: &[], v: &[] };
+
+    /// Rows kept per step.
+    pub fn len(&self) -> usize {
+        self.x.len() + self.v.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
     }
 }
 
@@ -238,8 +263,41 @@ impl LaneState {
     /// fused): the same bits as [`LaneState::evaluate`] then [`LaneState::step`] with no force, but
     /// the accelerations are not kept ([`LaneState::a`] is stale afterwards).
     pub fn advance(&mut self, c: &LaneCoefficients, symplectic: bool, dt: f64, isa: Isa) {
-        // (wraps the ghost rows too, compiled with the step)
-        advance(isa, c, symplectic, dt, &mut self.x, &mut self.v);
+        self.advance_steps(c, symplectic, dt, isa, 1, Taps::NONE, &mut []);
+    }
+
+    /// [`LaneState::advance`] `steps` times in one call, keeping after each step the rows `taps`
+    /// names: after step j (from 0), `kept[j * taps.len()..]` holds the x of `taps.x`, then the v
+    /// of `taps.v`. What a loop reads between steps (its sensors, its front detector) comes from
+    /// `kept`, so the steps run back to back, each with the same operations as a single one.
+    #[allow(clippy::too_many_arguments)] // the step's own arguments, then the block's
+    pub fn advance_steps(
+        &mut self,
+        c: &LaneCoefficients,
+        symplectic: bool,
+        dt: f64,
+        isa: Isa,
+        steps: usize,
+        taps: Taps<'_>,
+        kept: &mut [Row],
+    ) {
+        assert!(
+            kept.len() >= steps * taps.len(),
+            "room for every step's rows"
+        );
+        assert!(taps.x.iter().chain(taps.v).all(|&e| e < self.n));
+        // (the ghost rows are wrapped after each step, compiled with it)
+        advance(
+            isa,
+            c,
+            symplectic,
+            dt,
+            &mut self.x,
+            &mut self.v,
+            steps,
+            taps,
+            kept,
+        );
     }
 
     /// Add `rows[i]` to the accelerations of element i (the contact forces' f/m of a moving load;
@@ -645,19 +703,49 @@ isa_variants! {
     }
 }
 
+/// `steps` fused steps back to back, the ghost rows wrapped after each and the rows of `taps` kept
+/// (see [`LaneState::advance_steps`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn advance_steps_body<V: Vector, const BENDING: bool, const SYMPLECTIC: bool>(
+    c: &LaneCoefficients,
+    dt: f64,
+    x: &mut [Row],
+    v: &mut [Row],
+    steps: usize,
+    taps: Taps<'_>,
+    kept: &mut [Row],
+) {
+    let n = x.len() - 4;
+    let width = taps.len();
+    for step in 0..steps {
+        advance_body::<V, BENDING, SYMPLECTIC>(c, dt, x, v);
+        wrap(n, x);
+        wrap(n, v);
+        if width > 0 {
+            let kept = &mut kept[step * width..(step + 1) * width];
+            let (kept_x, kept_v) = kept.split_at_mut(taps.x.len());
+            for (k, &e) in kept_x.iter_mut().zip(taps.x) {
+                *k = x[e + 2];
+            }
+            for (k, &e) in kept_v.iter_mut().zip(taps.v) {
+                *k = v[e + 2];
+            }
+        }
+    }
+}
+
 isa_variants! {
-    fn advance<V, P>(isa: Isa, c: &LaneCoefficients, symplectic: bool, dt: f64, x: &mut [Row], v: &mut [Row]) {
+    #[allow(clippy::too_many_arguments)]
+    fn advance<V, P>(isa: Isa, c: &LaneCoefficients, symplectic: bool, dt: f64, x: &mut [Row], v: &mut [Row], steps: usize, taps: Taps<'_>, kept: &mut [Row]) {
         // one register per value: the window and the coefficients stay in registers (two AVX2
         // registers per row would not fit in sixteen)
         match (c.bending, symplectic) {
-            (false, true) => advance_body::<P, false, true>(c, dt, x, v),
-            (true, true) => advance_body::<P, true, true>(c, dt, x, v),
-            (false, false) => advance_body::<P, false, false>(c, dt, x, v),
-            (true, false) => advance_body::<P, true, false>(c, dt, x, v),
+            (false, true) => advance_steps_body::<P, false, true>(c, dt, x, v, steps, taps, kept),
+            (true, true) => advance_steps_body::<P, true, true>(c, dt, x, v, steps, taps, kept),
+            (false, false) => advance_steps_body::<P, false, false>(c, dt, x, v, steps, taps, kept),
+            (true, false) => advance_steps_body::<P, true, false>(c, dt, x, v, steps, taps, kept),
         }
-        let n = x.len() - 4;
-        wrap(n, x);
-        wrap(n, v);
     }
 }
 
@@ -799,6 +887,49 @@ mod tests {
                             assert_eq!(s.x(i)[l].to_bits(), xs[l][i].to_bits(), "{what}");
                             assert_eq!(s.v(i)[l].to_bits(), vs[l][i].to_bits(), "{what}");
                         }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn steps_in_one_call_are_the_single_steps_and_keep_each_steps_rows() {
+        // advance_steps over blocks of 1, 2, 5 and 13 steps against that many advance calls, on
+        // each instruction set, with and without bending, both integrators: the same state, and
+        // after each step the x rows of elements 0, n - 1, 3 (twice) and the v rows of 1, n - 2
+        let n = 14;
+        let (tap_x, tap_v) = ([0, n - 1, 3, 3], [1, n - 2]);
+        let taps = Taps {
+            x: &tap_x,
+            v: &tap_v,
+        };
+        for (bending, symplectic) in [(false, true), (true, true), (false, false), (true, false)] {
+            let c = LaneCoefficients::new(&rings(bending));
+            for isa in isas() {
+                let (mut blocked, mut single) = (LaneState::new(n), LaneState::new(n));
+                start(n, &mut blocked);
+                start(n, &mut single);
+                for steps in [1, 2, 5, 13] {
+                    let mut kept = vec![[f64::NAN; LANES]; steps * taps.len()];
+                    blocked.advance_steps(&c, symplectic, 2e-5, isa, steps, taps, &mut kept);
+                    for rows in kept.chunks_exact(taps.len()) {
+                        single.advance(&c, symplectic, 2e-5, isa);
+                        let want = tap_x.iter().map(|&e| single.x(e));
+                        let want = want.chain(tap_v.iter().map(|&e| single.v(e)));
+                        for (got, want) in rows.iter().zip(want) {
+                            assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "{isa:?}");
+                        }
+                    }
+                    for i in 0..n {
+                        assert_eq!(
+                            blocked.x(i).map(f64::to_bits),
+                            single.x(i).map(f64::to_bits)
+                        );
+                        assert_eq!(
+                            blocked.v(i).map(f64::to_bits),
+                            single.v(i).map(f64::to_bits)
+                        );
                     }
                 }
             }

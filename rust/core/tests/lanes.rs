@@ -20,6 +20,20 @@ fn cfg(integrator: Integrator, dt: f64, kernel: Kernel) -> RunConfig {
     }
 }
 
+/// x and v without the acceleration, every third step: once no force acts the lane loop steps in
+/// blocks (up to the next health check or snapshot), and a block's records come from the rows the
+/// pass keeps; blocks of 64, 37 and less end between two records.
+fn in_blocks(c: RunConfig) -> RunConfig {
+    RunConfig {
+        record: Record {
+            acceleration: false,
+            ..Record::default()
+        },
+        record_every: 3,
+        ..c
+    }
+}
+
 #[test]
 fn lanes_give_the_bits_of_the_scalar_path() {
     eprintln!("lanes test: instruction set {}", Isa::detect().name());
@@ -35,29 +49,35 @@ fn lanes_give_the_bits_of_the_scalar_path() {
         for (batch, n) in [(1, 12), (7, 12), (8, 6), (21, 72), (10, 6)] {
             let rings = rings(batch, n);
             let exc = [hammer.clone()];
-            let scalar = simulate_batch(
-                &rings,
-                &exc,
-                &cfg(integrator, dt, Kernel::Scalar),
-                Some(1),
-                &Control::new(),
-            )
-            .unwrap();
-            for threads in [1, 2] {
-                let lanes = simulate_batch(
-                    &rings,
-                    &exc,
-                    &cfg(integrator, dt, Kernel::Lanes),
-                    Some(threads),
-                    &Control::new(),
-                )
-                .unwrap();
-                // Debug prints every float in its shortest round-trip form: equal text, equal bits
-                assert_eq!(
-                    format!("{scalar:?}"),
-                    format!("{lanes:?}"),
-                    "{integrator:?} batch {batch} N {n} threads {threads}"
-                );
+            for blocks in [false, true] {
+                let cfg = |kernel| {
+                    let c = cfg(integrator, dt, kernel);
+                    if blocks {
+                        in_blocks(c)
+                    } else {
+                        c
+                    }
+                };
+                let scalar =
+                    simulate_batch(&rings, &exc, &cfg(Kernel::Scalar), Some(1), &Control::new())
+                        .unwrap();
+                for threads in [1, 2] {
+                    let lanes = simulate_batch(
+                        &rings,
+                        &exc,
+                        &cfg(Kernel::Lanes),
+                        Some(threads),
+                        &Control::new(),
+                    )
+                    .unwrap();
+                    // Debug prints every float in its shortest round-trip form: equal text, equal
+                    // bits
+                    assert_eq!(
+                        format!("{scalar:?}"),
+                        format!("{lanes:?}"),
+                        "{integrator:?} batch {batch} N {n} threads {threads} blocks {blocks}"
+                    );
+                }
             }
         }
     }
@@ -122,24 +142,87 @@ fn a_blow_up_in_a_lane_is_reported_like_the_scalar_path() {
         impulse: 1e-2,
         duration: 0.0,
     }];
-    let errors: Vec<String> = [Kernel::Lanes, Kernel::Scalar]
-        .into_iter()
-        .map(|kernel| {
-            let c = RunConfig {
-                duration: 1.0,
-                dt: Some(3e-4),
-                integrator: Integrator::Euler,
-                allow_unstable: true,
-                kernel,
-                ..RunConfig::default()
-            };
-            simulate_batch(&rings, &exc, &c, Some(2), &Control::new())
-                .unwrap_err()
-                .to_string()
+    // with the acceleration recorded every step is stepped alone; without it the steps run in
+    // blocks between the group's health checks, and the state stops being finite inside one
+    // (Euler at 15 times its limit: at step 1608, which the group sees at its check of 1664 and
+    // the ring rerun alone names)
+    for record in [
+        Record::default(),
+        Record {
+            acceleration: false,
+            ..Record::default()
+        },
+    ] {
+        let errors: Vec<String> = [Kernel::Lanes, Kernel::Scalar]
+            .into_iter()
+            .map(|kernel| {
+                let c = RunConfig {
+                    duration: 1.0,
+                    dt: Some(3e-4),
+                    integrator: Integrator::Euler,
+                    allow_unstable: true,
+                    record,
+                    kernel,
+                    ..RunConfig::default()
+                };
+                simulate_batch(&rings, &exc, &c, Some(2), &Control::new())
+                    .unwrap_err()
+                    .to_string()
+            })
+            .collect();
+        assert_eq!(errors[0], errors[1], "{record:?}");
+        // the step the scalar path names lies inside a block (between two of the group's checks)
+        let step: u64 = errors[0]
+            .split("at step ")
+            .nth(1)
+            .and_then(|rest| rest.split(' ').next())
+            .and_then(|k| k.parse().ok())
+            .expect("the error names the step");
+        assert_ne!(step % 64, 0, "{}", errors[0]);
+        assert!(errors[0].contains("tyre 0 of the batch"), "{}", errors[0]);
+    }
+}
+
+#[test]
+fn blocks_start_once_the_last_pulse_is_over_and_keep_the_bits() {
+    // per-ring hammers whose pulses end at different steps (one mid-way through the first block
+    // of 64, one after it, one an ideal impulse), so the force of some lanes still acts while
+    // others would already be free; the displacement every fifth step, 211 steps (the last block
+    // short), snapshots every 50
+    let dt = 2e-5;
+    let rings = rings(11, 24);
+    let exc: Vec<Excitation> = (0..11)
+        .map(|k| Excitation::Hammer {
+            element: k % 5,
+            impulse: 1e-2,
+            duration: [0.0, 3.3 * dt, 40.5 * dt, 70.5 * dt][k % 4],
         })
         .collect();
-    assert_eq!(errors[0], errors[1]);
-    assert!(errors[0].contains("tyre 0 of the batch"), "{}", errors[0]);
+    let run = |kernel, threads| {
+        let c = RunConfig {
+            duration: 211.0 * dt,
+            dt: Some(dt),
+            integrator: Integrator::SymplecticEuler,
+            sensors: Some(vec![3, 0, 17]),
+            record: Record {
+                displacement: true,
+                velocity: false,
+                acceleration: false,
+            },
+            record_every: 5,
+            snapshot_every: Some(50),
+            kernel,
+            ..RunConfig::default()
+        };
+        format!(
+            "{:?}",
+            simulate_batch(&rings, &exc, &c, Some(threads), &Control::new()).unwrap()
+        )
+    };
+    let scalar = run(Kernel::Scalar, 1);
+    for threads in [1, 2] {
+        assert_eq!(scalar, run(Kernel::Lanes, threads), "threads {threads}");
+    }
 }
 
 /// The lane kernel picks one instruction set per process (the best, or `TYRE_RING_ISA`): run the

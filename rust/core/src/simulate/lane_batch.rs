@@ -6,7 +6,7 @@ use super::output::RingOut;
 use super::plan::{excitation_of, Plan};
 use crate::control::Control;
 use crate::excitation::Excitation;
-use crate::lanes::{Isa, LaneState, LANES};
+use crate::lanes::{Isa, LaneState, Row, LANES};
 use crate::ring::{Ring, Uniform};
 
 /// What the lane groups of a batch share (the lane kernel's and the modal kernel's).
@@ -77,6 +77,29 @@ impl LaneBatch<'_> {
                 for (s, &e) in self.plan.sensors.iter().enumerate() {
                     out.acceleration[row + s] = acceleration(l, e);
                 }
+            }
+        }
+    }
+
+    /// Record `rec` of each member from rows a pass kept: `x[s]` and `v[s]` are the rows of
+    /// sensor s (empty for a quantity not recorded; the steps that keep rows record no
+    /// acceleration). Each row is spread over the members, as [`LaneBatch::record_sensors`] does.
+    pub fn record_kept(
+        &self,
+        members: &mut [(usize, RingOut<'_>)],
+        rec: usize,
+        x: &[Row],
+        v: &[Row],
+    ) {
+        let row = rec * self.plan.sensors.len();
+        for (s, x) in x.iter().enumerate() {
+            for (l, (_, out)) in members.iter_mut().enumerate() {
+                out.displacement[row + s] = x[l];
+            }
+        }
+        for (s, v) in v.iter().enumerate() {
+            for (l, (_, out)) in members.iter_mut().enumerate() {
+                out.velocity[row + s] = v[l];
             }
         }
     }

@@ -1,12 +1,12 @@
 //! The lane loop: [`LANES`] uniform rings stepped together by an explicit integrator.
 
-use super::health::growth_bound;
+use super::health::{growth_bound, GROUP_HEALTH_EVERY};
 use super::lane_batch::{GroupStop, LaneBatch};
 use super::output::{Cadence, RingOut};
 use super::plan::excitation_of;
 use crate::detector::{FrontDetector, FrontSummary, LaneFrontDetector};
 use crate::integrator::Integrator;
-use crate::lanes::{LaneCoefficients, LaneState, LANES};
+use crate::lanes::{LaneCoefficients, LaneState, Taps, LANES};
 
 impl LaneBatch<'_> {
     /// Step up to [`LANES`] rings together, doing for each what [`run_ring`] does for one (same
@@ -66,7 +66,13 @@ impl LaneBatch<'_> {
         // without force on any lane the forces are no longer asked for
         let mut pulse_on = true;
 
-        for k in 0..=plan.n_steps {
+        // what a block of fused steps keeps of each step (the sensors' rows, the detectors' while
+        // they wait) and the kept rows
+        let (mut tap_x, mut tap_v) = (Vec::new(), Vec::new());
+        let mut kept = Vec::new();
+
+        let mut k = 0;
+        loop {
             let t = k as f64 * dt;
             let hammer = if pulse_on {
                 self.hammer_forces(&index, t)
@@ -108,6 +114,84 @@ impl LaneBatch<'_> {
             if k == plan.n_steps {
                 break;
             }
+            // the force is over for good and no acceleration is recorded: the steps up to the
+            // next health check, snapshot or the end run back to back, what is read between them
+            // kept by the pass (the states between are not checked and have no snapshot)
+            let block = if pulse_on || record.acceleration {
+                1
+            } else {
+                let to_check = GROUP_HEALTH_EVERY - k % GROUP_HEALTH_EVERY;
+                let to_snapshot = snapshots
+                    .as_ref()
+                    .map_or(u64::MAX, |c| c.quiet_steps() as u64 + 1);
+                to_check.min(to_snapshot).min(plan.n_steps - k)
+            };
+            if block > 1 {
+                let steps = block as usize;
+                tap_x.clear();
+                tap_v.clear();
+                if record.displacement {
+                    tap_x.extend_from_slice(&plan.sensors);
+                }
+                if record.velocity {
+                    tap_v.extend_from_slice(&plan.sensors);
+                }
+                let n_recorded = tap_x.len();
+                if let Some(d) = shared_front.as_ref().filter(|d| !d.done()) {
+                    tap_x.extend(d.watched());
+                }
+                for d in detectors.iter().flatten().filter(|d| !d.done()) {
+                    tap_x.extend(d.watched());
+                }
+                let taps = Taps {
+                    x: &tap_x,
+                    v: &tap_v,
+                };
+                kept.resize(steps * taps.len(), [0.0; LANES]);
+                state.advance_steps(
+                    &coefficients,
+                    symplectic,
+                    dt,
+                    self.isa,
+                    steps,
+                    taps,
+                    &mut kept,
+                );
+                // the states k + 1..k + block - 1 (k + block is the state itself, seen above next)
+                if let Some(c) = snapshots.as_mut() {
+                    c.pass_quiet(steps - 1);
+                }
+                let width = taps.len();
+                let at = |j: u64| &kept[(j as usize - 1) * width..j as usize * width];
+                for j in (1..block).filter(|_| records.due()) {
+                    let kept = at(j);
+                    let x = &kept[..n_recorded];
+                    let v = &kept[tap_x.len()..];
+                    self.record_kept(members, rec, x, v);
+                    rec += 1;
+                }
+                // where element i's kept row is, among the detectors' (only asked while they wait)
+                let watched = |i: usize| {
+                    let tap = tap_x[n_recorded..].iter().position(|&e| e == i);
+                    n_recorded + tap.expect("a waiting detector's elements are kept")
+                };
+                for j in 1..block {
+                    let (t, row) = ((k + j) as f64 * dt, at(j));
+                    if let Some(d) = shared_front.as_mut() {
+                        d.update(t, dt, |i| &row[watched(i)]);
+                    }
+                    for (l, d) in detectors.iter_mut().enumerate() {
+                        if let Some(d) = d {
+                            d.update(t, dt, |i| row[watched(i)][l]);
+                        }
+                    }
+                }
+                for _ in 0..block {
+                    self.progress(&mut since_control, m)?;
+                }
+                k += block;
+                continue;
+            }
             if fused {
                 state.advance(&coefficients, symplectic, dt, self.isa);
             } else {
@@ -126,6 +210,7 @@ impl LaneBatch<'_> {
                 }
             }
             self.progress(&mut since_control, m)?;
+            k += 1;
         }
         self.control.add_steps(since_control * m as u64);
         if let Some(d) = shared_front {

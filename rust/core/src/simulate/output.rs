@@ -147,6 +147,17 @@ impl Cadence {
         self.left -= 1;
         due
     }
+
+    /// How many of the steps after the one last asked about are certainly not due.
+    pub(super) fn quiet_steps(&self) -> usize {
+        self.left
+    }
+
+    /// Move on over `steps` steps that are not due (at most [`Cadence::quiet_steps`]).
+    pub(super) fn pass_quiet(&mut self, steps: usize) {
+        assert!(steps <= self.left, "a quiet stretch has no due step");
+        self.left -= steps;
+    }
 }
 
 /// The slices of the batch output that belong to one ring.
