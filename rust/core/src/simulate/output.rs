@@ -116,14 +116,27 @@ series_accessors! {
     contact_force => ContactForce,
 }
 
+/// `len` zeros, or [`Error::TooLarge`] when they cannot be had. Asked of the allocator as zeroed
+/// memory, which for a large batch is fresh pages that are zero already: nothing is written until
+/// the loops write their records (filling 0.0 first was a pass over the whole output, about 2 % of
+/// a hammer batch's time).
 fn try_zeros(len: usize) -> Result<Vec<f64>> {
-    let mut v = Vec::new();
-    v.try_reserve_exact(len).map_err(|_| Error::TooLarge {
+    let too_large = || Error::TooLarge {
         bytes: 8 * len as u128,
         available: crate::memory::available_bytes().unwrap_or(0),
-    })?;
-    v.resize(len, 0.0);
-    Ok(v)
+    };
+    if len == 0 {
+        return Ok(Vec::new());
+    }
+    let layout = std::alloc::Layout::array::<f64>(len).map_err(|_| too_large())?;
+    // SAFETY: the layout's size is not zero (len > 0)
+    let zeros = unsafe { std::alloc::alloc_zeroed(layout) }.cast::<f64>();
+    if zeros.is_null() {
+        return Err(too_large());
+    }
+    // SAFETY: allocated by the global allocator with the layout of `len` f64 (its size and
+    // alignment), all of it initialised (all-zero bits are 0.0), owned by nothing else
+    Ok(unsafe { Vec::from_raw_parts(zeros, len, len) })
 }
 
 /// When a record (or a snapshot) falls due: at step 0 and every `every` steps after. Asked once
