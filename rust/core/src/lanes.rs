@@ -638,7 +638,9 @@ fn advance_body<V: Vector, const BENDING: bool, const SYMPLECTIC: bool>(
     x: &mut [Row],
     v: &mut [Row],
 ) {
-    let n = x.len() - 4;
+    // (checked, not wrapped: then i < n proves every row index below in range, and the sweep
+    // has no bounds check left)
+    let n = x.len().checked_sub(4).expect("two ghost rows at each end");
     assert!(v.len() == n + 4);
     let dt = V::splat(dt);
     for first in (0..LANES).step_by(V::WIDTH) {
