@@ -230,17 +230,25 @@ def test_an_interrupted_sweep_resumes_to_the_uninterrupted_result(tmp_path: Path
 def test_dask_local_cluster_gives_the_bits_of_the_local_run(tmp_path: Path) -> None:
     from dask.distributed import Client, LocalCluster
 
-    spec = sweep.parse_config(HAMMER)
-    sweep.run_sweep(spec, tmp_path / "local.zarr", progress=False)
+    rolling = {
+        "sweep": {"analysis": "rolling", "chunk_size": 2},
+        "grid": {"pressure_mpa": [0.18, 0.2, 0.22], "speed_kmh": [150, 230]},
+        "options": {"duration_s": 0.2},
+    }
+    specs = {"hammer": (sweep.parse_config(HAMMER), 8), "rolling": (sweep.parse_config(rolling), 3)}
+    for name, (spec, _) in specs.items():
+        sweep.run_sweep(spec, tmp_path / f"local-{name}.zarr", progress=False)
     with (
         LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None) as cluster,
         Client(cluster) as client,
     ):
-        report = sweep.run_sweep(spec, tmp_path / "dask.zarr", client=client, progress=False)
-    assert report.computed == 8
-    local, remote = values(tmp_path / "local.zarr"), values(tmp_path / "dask.zarr")
-    for name in local:
-        np.testing.assert_array_equal(local[name], remote[name])
+        for name, (spec, chunks) in specs.items():
+            report = sweep.run_sweep(spec, tmp_path / f"dask-{name}.zarr", client=client, progress=False)
+            assert report.computed == chunks
+    for name in specs:
+        local, remote = values(tmp_path / f"local-{name}.zarr"), values(tmp_path / f"dask-{name}.zarr")
+        for var in local:
+            np.testing.assert_array_equal(local[var], remote[var])
 
 
 @pytest.mark.parametrize(
@@ -266,7 +274,36 @@ def test_dask_local_cluster_gives_the_bits_of_the_local_run(tmp_path: Path) -> N
             "must be a",
         ),
         ({"sweep": {"analysis": "steady_wave"}, "grid": {"s_n": [1e5]}}, "needs grid.speed_kmh"),
-        ({"sweep": {"analysis": "hammer"}, "grid": {"speed_kmh": [100.0]}}, "steady_wave"),
+        ({"sweep": {"analysis": "hammer"}, "grid": {"speed_kmh": [100.0]}}, "steady_wave' or 'rolling"),
+        ({"sweep": {"analysis": "rolling"}, "grid": {"s_n": [1e5]}}, "'rolling' needs grid.speed_kmh"),
+        (
+            {"sweep": {"analysis": "rolling"}, "grid": {"speed_kmh": [100.0]}, "options": {"mode": "x"}},
+            "option mode = 'x': choose one of",
+        ),
+        (
+            {
+                "sweep": {"analysis": "rolling"},
+                "grid": {"speed_kmh": [100.0]},
+                "options": {"integrator": "rk4"},
+            },
+            "option integrator = 'rk4'",
+        ),
+        (
+            {
+                "sweep": {"analysis": "rolling"},
+                "grid": {"speed_kmh": [100.0]},
+                "options": {"duration_s": 0.1},
+            },
+            "no room to settle",
+        ),
+        (
+            {"sweep": {"analysis": "rolling"}, "grid": {"speed_kmh": [100.0]}, "options": {"dt_s": -1e-5}},
+            "dt_s = -1e-05 must be positive",
+        ),
+        (
+            {"sweep": {"analysis": "rolling"}, "grid": {"n_elements": [36, 72], "speed_kmh": [100.0]}},
+            "a rolling sweep runs one element count",
+        ),
         (
             {"sweep": {"analysis": "hammer"}, "grid": {"s_n": [1e5]}, "tyre": {"preset": "x"}},
             "unknown preset",

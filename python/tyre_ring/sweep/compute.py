@@ -36,6 +36,13 @@ def run_chunk(spec: SweepSpec, chunk: int, threads: int | None = None) -> dict[s
         half_delay, front_speed = _hammer(batch, opts, threads, spec.omega_max())
         out["half_delay_ms"] = 1e3 * half_delay.reshape(region)
         out["front_speed_kmh"] = 3.6 * front_speed.reshape(region)
+    elif spec.analysis == "rolling":
+        from .rolling import run_rolling
+
+        shape = (*region, spec.grid["speed_kmh"].size)
+        out = {
+            name: values.reshape(shape) for name, values in run_rolling(spec, start, stop, threads).items()
+        }
     elif spec.analysis in ("critical_speed", "modes"):
         closed = _closed_form_parameters(spec, columns, int(np.prod(region)))
         if spec.analysis == "critical_speed":

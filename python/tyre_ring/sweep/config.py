@@ -55,7 +55,36 @@ ANALYSES: dict[str, dict[str, Any]] = {
             "critical_speed_kmh": ("km/h", ()),
         },
     },
+    # time-stepped: each run one tyre under a moving load at one speed, a chunk one simulate_batch
+    # call (the lane kernel), measured in the load's frame (sweep/rolling.py)
+    "rolling": {
+        "options": {
+            "duration_s": 0.5,
+            "dt_s": None,
+            "integrator": "symplectic_euler",
+            "mode": "force",
+            "depth_m": 0.005,
+            "load_ramp_s": 0.01,
+            "speed_ramp_s": 0.05,
+            "settle_window_s": 0.05,
+            "settle_tolerance": 0.02,
+        },
+        "outputs": {
+            "peak_deflection_m": ("m", ()),
+            "amplitude_behind_m": ("m", ()),
+            "amplitude_m": ("m", ()),
+            "ringing_order": ("1", ()),
+            "standing_wave": ("1", ()),
+            "settle_change": ("1", ()),
+            "settled": ("1", ()),
+        },
+    },
 }
+#: The outputs stored as booleans and as integers (every other one is a float64).
+BOOLEAN_OUTPUTS = frozenset({"standing_wave", "settled"})
+INTEGER_OUTPUTS = frozenset({"dominant_order", "ringing_order"})
+#: The analyses that sweep grid.speed_kmh (each tyre's innermost dimension).
+SPEED_ANALYSES = ("steady_wave", "rolling")
 
 
 def _values(name: str, spec: object) -> FloatArray:
@@ -290,18 +319,18 @@ def parse_config(config: Mapping[str, Any], base_dir: Path | None = None) -> Swe
         if name not in UNITS:
             raise InvalidParameterError(f"unknown grid variable {name!r}; known: {', '.join(UNITS)}")
         grid[name] = _values(name, spec)
-    if "speed_kmh" in grid and analysis != "steady_wave":
-        raise InvalidParameterError("grid.speed_kmh needs sweep.analysis = 'steady_wave'")
-    if analysis == "steady_wave" and "speed_kmh" not in grid:
-        raise InvalidParameterError("sweep.analysis = 'steady_wave' needs grid.speed_kmh")
+    if "speed_kmh" in grid and analysis not in SPEED_ANALYSES:
+        raise InvalidParameterError("grid.speed_kmh needs sweep.analysis = 'steady_wave' or 'rolling'")
+    if analysis in SPEED_ANALYSES and "speed_kmh" not in grid:
+        raise InvalidParameterError(f"sweep.analysis = {analysis!r} needs grid.speed_kmh")
     if {"s_f", "s_f_per_mass"} <= set(grid) or {"s_n", "s_n_per_mass"} <= set(grid):
         raise InvalidParameterError("sweep a stiffness or its ratio to the mass, not both")
     if "n_elements" in grid:
         n = grid["n_elements"]
         if np.any(n != np.round(n)) or np.any(n < 3):
             raise InvalidParameterError("grid.n_elements must be integers >= 3")
-        if analysis == "hammer" and n.size > 1:
-            raise InvalidParameterError("a hammer sweep runs one element count (batches share N)")
+        if analysis in ("hammer", "rolling") and n.size > 1:
+            raise InvalidParameterError(f"a {analysis} sweep runs one element count (batches share N)")
     if "speed_kmh" in grid and np.any(grid["speed_kmh"] <= 0):
         raise InvalidParameterError("grid.speed_kmh must be positive")
     if "speed_kmh" in grid and list(grid).index("speed_kmh") != len(grid) - 1:
@@ -322,6 +351,8 @@ def parse_config(config: Mapping[str, Any], base_dir: Path | None = None) -> Swe
         elif default is not None and not isinstance(value, type(default)):
             raise InvalidParameterError(f"option {key} must be a {type(default).__name__}, got {value!r}")
         options[key] = value
+    if analysis == "rolling":
+        _check_rolling(options)
     spec = SweepSpec(
         base=base,
         grid=grid,
@@ -338,6 +369,34 @@ def parse_config(config: Mapping[str, Any], base_dir: Path | None = None) -> Swe
     # build the first tyre now, so that a grid value that makes no tyre fails before any work
     next(spec.tyres(0, 1))
     return spec
+
+
+def _check_rolling(options: Mapping[str, Any]) -> None:
+    """The rolling analysis's options: known names, positive times, room to settle."""
+    from ..simulate import CONTACT_MODES, INTEGRATORS
+
+    if options["integrator"] not in INTEGRATORS:
+        raise InvalidParameterError(
+            f"option integrator = {options['integrator']!r}: choose one of {', '.join(INTEGRATORS)}"
+        )
+    if options["mode"] not in CONTACT_MODES:
+        raise InvalidParameterError(
+            f"option mode = {options['mode']!r}: choose one of {', '.join(CONTACT_MODES)}"
+        )
+    for key in ("duration_s", "depth_m", "settle_window_s", "settle_tolerance"):
+        if not float(options[key]) > 0:
+            raise InvalidParameterError(f"option {key} = {options[key]} must be positive")
+    for key in ("load_ramp_s", "speed_ramp_s"):
+        if not float(options[key]) >= 0:
+            raise InvalidParameterError(f"option {key} = {options[key]} must not be negative")
+    if options["dt_s"] is not None and not real_number(options["dt_s"], "option dt_s") > 0:
+        raise InvalidParameterError(f"option dt_s = {options['dt_s']} must be positive")
+    ramps = max(float(options["load_ramp_s"]), float(options["speed_ramp_s"]))
+    if float(options["duration_s"]) < ramps + 2 * float(options["settle_window_s"]):
+        raise InvalidParameterError(
+            f"option duration_s = {options['duration_s']} s leaves no room to settle: give at least the "
+            f"ramps ({ramps} s) and two settle windows (2 x {options['settle_window_s']} s)"
+        )
 
 
 def load_config(path: str | Path) -> SweepSpec:

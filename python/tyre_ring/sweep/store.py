@@ -16,7 +16,7 @@ import numpy as np
 
 from .._extras import require
 from ..errors import InvalidParameterError
-from .config import ANALYSES, UNITS, SweepSpec
+from .config import ANALYSES, BOOLEAN_OUTPUTS, INTEGER_OUTPUTS, UNITS, SweepSpec
 
 #: The store's per-chunk checksums: (chunk, output) int64, 0 where none is recorded.
 CHECKSUM = "chunk_checksum"
@@ -24,7 +24,7 @@ CHECKSUM = "chunk_checksum"
 
 def _dtype(name: str) -> Any:
     """The stored type of an output variable."""
-    return bool if name == "standing_wave" else (np.int64 if name == "dominant_order" else np.float64)
+    return bool if name in BOOLEAN_OUTPUTS else (np.int64 if name in INTEGER_OUTPUTS else np.float64)
 
 
 def _checksum(values: Any, name: str) -> int:

@@ -1,0 +1,108 @@
+"""The time-stepped rolling sweep: moving loads stepped in the lanes, measured in the load's frame,
+against the frequency domain's steady waves of the same grid; its store resumes and heals like the
+others."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import tyre_ring as tr
+from tyre_ring import sweep
+
+GRID = {"pressure_mpa": [0.18, 0.22], "speed_kmh": [100, 150, 180, 200, 215, 230, 260, 300]}
+ROLLING = {"sweep": {"analysis": "rolling", "chunk_size": 8}, "grid": GRID}
+DEPTH = 0.005  # m, the default of both analyses
+
+
+def values(path: Path) -> dict[str, np.ndarray]:
+    ds = sweep.open_results(path)
+    assert ds.attrs["complete"]
+    return {name: ds[name].values for name in ds.data_vars if name not in ("chunk_done", sweep.CHECKSUM)}
+
+
+@pytest.fixture(scope="module")
+def rolling_map(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, np.ndarray]]:
+    out = tmp_path_factory.mktemp("rolling") / "rolling.zarr"
+    report = sweep.run_sweep(sweep.parse_config(ROLLING), out, progress=False)
+    assert report.computed == 2  # one pressure a chunk
+    return out, values(out)
+
+
+def test_the_rolling_sweep_settles_on_the_frequency_domain_steady_wave(
+    tmp_path: Path, rolling_map: tuple[Path, dict[str, np.ndarray]]
+) -> None:
+    out, rolled = rolling_map
+    ds = sweep.open_results(out)
+    assert ds["amplitude_behind_m"].dims == ("pressure_mpa", "speed_kmh")
+    units = {name: ds[name].attrs["units"] for name in sweep.ANALYSES["rolling"]["outputs"]}
+    assert units["peak_deflection_m"] == units["amplitude_behind_m"] == units["amplitude_m"] == "m"
+    assert ds["settled"].dtype == bool and ds["ringing_order"].dtype == np.int64
+    steady_spec = sweep.parse_config({"sweep": {"analysis": "steady_wave"}, "grid": GRID})
+    sweep.run_sweep(steady_spec, tmp_path / "steady.zarr", progress=False)
+    steady = values(tmp_path / "steady.zarr")
+    assert rolled["settled"].all() and np.all(rolled["settle_change"] < 0.02)
+    # the same standing waves, the same order, the same amplitude (to 2 % of the depth where small)
+    np.testing.assert_array_equal(rolled["standing_wave"], steady["standing_wave"])
+    np.testing.assert_array_equal(rolled["ringing_order"], steady["dominant_order"])
+    np.testing.assert_allclose(rolled["amplitude_m"], steady["amplitude_m"], rtol=0.01, atol=0.002 * DEPTH)
+    assert steady["standing_wave"].any() and not steady["standing_wave"].all()  # both kinds are here
+    # the wave behind the contact (ground frame) and the deepest point of the patch, from the closed form
+    tyres = list(steady_spec.tyres(0, 2))
+    for i, tyre in enumerate(tyres):
+        waves = tr.speed_sweep(tyre, np.array(GRID["speed_kmh"]) / 3.6, depth=DEPTH)
+        half = tr.MovingLoad(speed=1.0, depth=DEPTH).patch_half_angle(tyre.radius)
+        patch = np.linspace(-half, half, 65)
+        peak = [-float(w.evaluate(patch).min()) for w in waves.waves]
+        np.testing.assert_allclose(
+            rolled["amplitude_behind_m"][i], waves.amplitude_behind, rtol=0.01, atol=0.002 * DEPTH
+        )
+        np.testing.assert_allclose(rolled["peak_deflection_m"][i], peak, rtol=0.01, atol=0.002 * DEPTH)
+
+
+def test_the_onset_near_the_critical_speed_is_the_frequency_domain_one() -> None:
+    grid = {"pressure_mpa": [0.2], "speed_kmh": {"start": 180, "stop": 230, "step": 2.5}}
+    spec = sweep.parse_config({"sweep": {"analysis": "rolling"}, "grid": grid})
+    rolled = sweep.run_chunk(spec, 0)
+    speeds = spec.grid["speed_kmh"]
+    tyre = next(spec.tyres(0, 1))
+    steady = tr.speed_sweep(tyre, speeds / 3.6)
+    critical = 3.6 * tr.critical_speed(tyre)
+    onset = speeds[rolled["standing_wave"][0]].min()
+    assert onset == pytest.approx(3.6 * steady.onset_speed) and onset > critical
+    assert not rolled["standing_wave"][0][speeds < critical].any()
+    np.testing.assert_array_equal(rolled["standing_wave"][0], steady.standing_wave)
+    np.testing.assert_array_equal(rolled["ringing_order"][0], steady.dominant_order)
+
+
+def test_a_short_run_is_not_settled() -> None:
+    # 0.1 s (0.05 s of ramp, then one window of 0.02 s and another): the start transient still rings
+    config = {**ROLLING, "grid": {"pressure_mpa": [0.2], "speed_kmh": [230]}}
+    config["options"] = {"duration_s": 0.1, "settle_window_s": 0.02}
+    short = sweep.run_chunk(sweep.parse_config(config), 0)
+    assert not short["settled"].any() and np.all(short["settle_change"] > 0.02)
+
+
+def test_the_chunking_and_a_resume_leave_the_bits(
+    tmp_path: Path, rolling_map: tuple[Path, dict[str, np.ndarray]]
+) -> None:
+    reference, expected = rolling_map
+    whole = {**ROLLING, "sweep": {"analysis": "rolling", "chunk_size": 16}}  # both pressures at once
+    sweep.run_sweep(sweep.parse_config(whole), tmp_path / "whole.zarr", progress=False)
+    for name, ref in expected.items():
+        np.testing.assert_array_equal(values(tmp_path / "whole.zarr")[name], ref)
+    out = tmp_path / "rolling.zarr"
+    shutil.copytree(reference, out)
+    report = sweep.run_sweep(sweep.parse_config(ROLLING), out, progress=False)
+    assert (report.computed, report.skipped) == (0, 2)
+    (chunk,) = [p for p in (out / "settled").iterdir() if p.name.split(".")[0] == "1"]
+    chunk.write_bytes(chunk.read_bytes()[: len(chunk.read_bytes()) // 2])
+    check = sweep.verify_results(out)
+    assert set(check.damaged) == {1} and "settled" in check.damaged[1]
+    report = sweep.run_sweep(sweep.parse_config(ROLLING), out, progress=False)
+    assert report.healed == (1,)
+    for name, ref in expected.items():
+        np.testing.assert_array_equal(values(out)[name], ref)
