@@ -212,13 +212,20 @@ def _static_decay_angle(tyre: Tyre) -> float:
     return min(math.pi / 8, math.sqrt(c["tension"] / c["foundation_stiffness"]) / tyre.radius)
 
 
+def _away_angles(tyre: Tyre, load: MovingLoad) -> FloatArray:
+    """The angles ahead of the contact (rad; behind: their negatives) at which the waves away from
+    the patch are measured: from three decay lengths of the quasi-static bowl beyond the patch's
+    edge to half way round."""
+    start = load.patch_half_angle(tyre.radius) + 3 * _static_decay_angle(tyre)
+    return np.linspace(start, math.pi, 256)
+
+
 def _away_amplitudes(
     tyre: Tyre, load: MovingLoad, coeff: npt.NDArray[np.complex128], k: npt.NDArray[np.int64], top: int
 ) -> tuple[FloatArray, FloatArray]:
     """Largest |x| of the tapered resolved profile behind and ahead of the patch, beyond three decay
     lengths of the quasi-static bowl and up to half way round."""
-    start = load.patch_half_angle(tyre.radius) + 3 * _static_decay_angle(tyre)
-    ahead = np.linspace(start, math.pi, 256)
+    ahead = _away_angles(tyre, load)
     tapered = coeff * _taper(k, top)
     xa = np.real(tapered @ np.exp(1j * np.multiply.outer(ahead, k)).T)
     xb = np.real(tapered @ np.exp(-1j * np.multiply.outer(ahead, k)).T)

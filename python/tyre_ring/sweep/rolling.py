@@ -37,7 +37,7 @@ from ..dispersion import footprint_coefficients, order_weights
 from ..errors import InvalidParameterError
 from ..modal import resolved_orders
 from ..model import Tyre
-from ..rolling import MIN_RELATIVE_AMPLITUDE, _away_amplitudes, _taper
+from ..rolling import MIN_RELATIVE_AMPLITUDE, _away_angles, _taper
 from ..simulate import MovingLoad, TyreBatch, simulate_batch
 from .config import SweepSpec
 
@@ -107,11 +107,11 @@ def load_frame_orders(run: Any, snapshot: int) -> np.ndarray:
     return np.asarray(w / n * np.fft.rfft(x, axis=-1) * np.exp(1j * np.multiply.outer(phi, k)))
 
 
-def _patch_peak(coeff: np.ndarray, k: np.ndarray, half: FloatArray) -> FloatArray:
-    """The largest inward displacement over each run's patch |α| ≤ half (m, positive inward)."""
-    alpha = np.linspace(-1.0, 1.0, PATCH_POINTS)[None, :] * half[:, None]
-    x = np.real(np.einsum("rk,rak->ra", coeff, np.exp(1j * alpha[..., None] * k)))
-    return np.asarray(-x.min(axis=1))
+def _profiles(coeff: np.ndarray, k: np.ndarray, alpha: FloatArray) -> FloatArray:
+    """x(α) = Re Σ_k C_k e^{ikα} of each row of ``coeff`` at the angles ``alpha``, (rows, angles).
+    (An einsum, not a matrix product: a threaded BLAS on a loaded machine takes ten times longer
+    for products this small.)"""
+    return np.asarray(np.real(np.einsum("rk,ak->ra", coeff, np.exp(1j * np.multiply.outer(alpha, k)))))
 
 
 def run_rolling(spec: SweepSpec, start: int, stop: int, threads: int | None) -> dict[str, np.ndarray]:
@@ -167,24 +167,28 @@ def run_rolling(spec: SweepSpec, start: int, stop: int, threads: int | None) -> 
     depth = float(opts["depth_m"])
     behind = np.empty(len(loads))
     half = np.empty(len(loads))
+    peak = np.empty(len(loads))
+    taper = _taper(k, top)
     for i, tyre in enumerate(each):
         first = i * speeds.size
         runs = slice(first, first + speeds.size)
-        behind[runs], _ = _away_amplitudes(tyre, loads[first], end[runs], k, top)
         half[runs] = loads[first].patch_half_angle(tyre.radius)
+        patch = np.linspace(-1.0, 1.0, PATCH_POINTS) * half[first]
+        peak[runs] = -_profiles(end[runs], k, patch).min(axis=1)
+        behind_angles = -_away_angles(tyre, loads[first])
+        behind[runs] = np.abs(_profiles(end[runs] * taper, k, behind_angles)).max(axis=1)
     resolved = (k >= 2) & (k <= top)
     mag = np.abs(end)
     ringing = k[resolved][np.argmax(mag[:, resolved], axis=1)]
     shape = np.stack([footprint_coefficients(n, h, k) for h in half])
     supercritical = resolved[None, :] & (np.real(end * shape) < 0)
     standing = np.any(supercritical & (mag >= MIN_RELATIVE_AMPLITUDE * depth), axis=1)
-    taper = _taper(k, top)
     change = np.linalg.norm((end - before) * taper, axis=1)
     scale = np.linalg.norm(end * taper, axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
         settle_change = np.where(scale > 0, change / scale, math.inf)
     return {
-        "peak_deflection_m": _patch_peak(end, k, half),
+        "peak_deflection_m": peak,
         "amplitude_behind_m": behind,
         "amplitude_m": mag[np.arange(len(loads)), ringing],
         "ringing_order": ringing.astype(np.int64),
