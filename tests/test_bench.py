@@ -29,6 +29,7 @@ RATIOS = (
     "moving_load_vs_rust_scalar",
     "moving_load_vs_hammer_batch",
     "footprint_vs_hammer_batch",
+    "rolling_sweep_vs_hammer_batch",
 )
 
 

@@ -54,6 +54,7 @@ from .figures import (
     figure_moving_load,
     figure_peers,
     figure_ring,
+    figure_rolling_sweep,
     figure_sweep,
 )
 from .references import CHECKOUT_REFERENCES, REFERENCES_HOW, References, find_references
@@ -138,6 +139,7 @@ def run_bench(quick: bool = False, references: Path | None = None) -> dict[str, 
     by_isa = {isa: fig for isa, fig in peers.items() if isa != "what" and "omitted" not in fig}
     hammer = figure_hammer(tyre, SIZES["hammer"][pick])
     sweep = figure_sweep(SIZES["sweep"][pick])
+    rolling_sweep = figure_rolling_sweep(SIZES["rolling_sweep"][pick])
     exact = figures["exact"]
 
     def vs(fig: dict[str, Any], ref: str, rate: float | None = None) -> float | None:
@@ -169,6 +171,7 @@ def run_bench(quick: bool = False, references: Path | None = None) -> dict[str, 
     ratios["footprint_vs_hammer_batch"] = float(moving["footprint"]["cpu_rate"] / hammer_rate)
     ratios["hammer_less_work"] = float(hammer["less_work_than_fine_symplectic"])
     ratios["sweep_end_to_end_vs_kernel"] = float(sweep["end_to_end_vs_kernel"])
+    ratios["rolling_sweep_vs_hammer_batch"] = float(rolling_sweep["vs_hammer_batch"])
     for isa, fig in by_isa.items():
         for peer in PEERS:
             if f"kernel_vs_{peer}" in fig:
@@ -195,6 +198,10 @@ def run_bench(quick: bool = False, references: Path | None = None) -> dict[str, 
         "sweep_end_to_end_vs_kernel": _target(0.8, ratios["sweep_end_to_end_vs_kernel"]),
         "moving_load_vs_hammer_batch": _target(
             TARGETS["moving_load_vs_hammer_batch"], ratios["moving_load_vs_hammer_batch"]
+        ),
+        # issue 24: speed x pressure rolling sweeps at the moving load's pace, end to end
+        "rolling_sweep_vs_hammer_batch": _target(
+            TARGETS["moving_load_vs_hammer_batch"], ratios["rolling_sweep_vs_hammer_batch"]
         ),
     }
     for isa in by_isa:
@@ -237,6 +244,7 @@ def run_bench(quick: bool = False, references: Path | None = None) -> dict[str, 
         "peers": peers,
         "hammer_analysis": hammer,
         "sweep": sweep,
+        "rolling_sweep": rolling_sweep,
         "ratios": ratios,
         "targets": targets,
     }
@@ -275,7 +283,7 @@ def _peer_lines(peers: dict[str, Any]) -> list[str]:
 
 def _analysis_lines(result: dict[str, Any]) -> list[str]:
     e = result["figures"]["exact"]
-    h, sw = result["hammer_analysis"], result["sweep"]
+    h, sw, rs = result["hammer_analysis"], result["sweep"], result["rolling_sweep"]
     diff = h["max_rel_diff_vs_fine_exact"]
     return [
         f"exact (batched modal kernel) {_g(e['cpu_rate']).strip()} G/s cpu against symplectic Euler "
@@ -288,6 +296,8 @@ def _analysis_lines(result: dict[str, Any]) -> list[str]:
         f"sweep chunk end to end {sw['end_to_end']['runs_per_s']:.0f} runs/s against the kernel's "
         f"{sw['kernel']['runs_per_s']:.0f}: {sw['end_to_end_vs_kernel']:.2f}; peak RSS grew "
         f"{sw['peak_rss_growth_bytes'] / 1e6:.1f} MB",
+        f"rolling sweep end to end (store included) {_g(rs['cpu_rate']).strip()} G/s cpu against a hammer "
+        f"on its tyres {_g(rs['hammer_same_batch']['cpu_rate']).strip()}: {rs['vs_hammer_batch']:.2f}x",
     ]
 
 

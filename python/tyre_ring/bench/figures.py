@@ -42,6 +42,7 @@ __all__ = [
     "figure_moving_load",
     "figure_peers",
     "figure_ring",
+    "figure_rolling_sweep",
     "figure_sweep",
 ]
 
@@ -83,6 +84,11 @@ SIZES: dict[str, tuple[Size, Size]] = {
     ),
     "hammer": (Size(grid=(16, 16), repeats=3), Size(grid=(2, 4), repeats=1)),
     "sweep": (Size(grid=(40, 50), repeats=3), Size(grid=(2, 4), repeats=1)),
+    # (pressures, speeds) of a rolling sweep, its steps at the sweep's step (1e-5 s on this grid)
+    "rolling_sweep": (
+        Size(grid=(8, 16), steps=50_000, repeats=2),
+        Size(grid=(2, 4), steps=2_000, repeats=1),
+    ),
     "moving_load": (
         Size(tyres=64, steps=5_000, numpy_steps=500, scalar_steps=500, repeats=3),
         Size(tyres=4, steps=100, numpy_steps=10, scalar_steps=20, repeats=1),
@@ -496,6 +502,73 @@ def figure_sweep(s: Size) -> dict[str, Any]:
         # CPU time: a shared machine distorts it least (both sides run on one thread)
         "end_to_end_vs_kernel": kernel.cpu / end.cpu,
         "peak_rss_growth_bytes": max(0, rss1 - rss0),
+    }
+
+
+def figure_rolling_sweep(s: Size) -> dict[str, Any]:
+    """A time-stepped rolling sweep (pressure x speed, the footprint, the sweep's own step and
+    defaults) end to end through :func:`tyre_ring.sweep.run_sweep` (the checks, every chunk's kernel
+    call, the load frame's figures, the Zarr store written with its checksums), one thread, against a
+    hammer on the same tyres, steps and records just after (``hammer_same_batch``).
+
+    Example:
+        >>> from tyre_ring.bench import SIZES
+        >>> fig = figure_rolling_sweep(SIZES["rolling_sweep"][1])
+        >>> fig["runs"], fig["element_steps"] == 8 * 72 * 2_000, fig["vs_hammer_batch"] > 0
+        (8, True, True)
+    """
+    from ..simulate import simulate_batch
+    from ..sweep import parse_config, run_sweep
+    from ..sweep.rolling import rolling_step
+
+    rows, cols = s.grid
+    # the defaults (settle window, ramps) on a full run; a quick run's short ones leave room to settle
+    quick = s.steps < 50_000
+    options: dict[str, Any] = (
+        {"settle_window_s": 0.002, "load_ramp_s": 0.002, "speed_ramp_s": 0.005} if quick else {}
+    )
+    grid = {
+        "pressure_mpa": {"start": 0.15, "stop": 0.25, "num": rows},
+        "speed_kmh": {"start": 100, "stop": 300, "num": cols},
+    }
+    sweep = {"analysis": "rolling"}  # the default chunk size: the grid in one chunk
+    dt = rolling_step(parse_config({"sweep": sweep, "grid": grid, "options": options}))
+    spec = parse_config({"sweep": sweep, "grid": grid, "options": {**options, "duration_s": s.steps * dt}})
+    n, runs = spec.base.n_elements, spec.n_runs
+    with tempfile.TemporaryDirectory() as folder:
+        stores = iter(range(max(1, s.repeats)))
+        end, report = _time(
+            lambda: run_sweep(spec, Path(folder) / f"rolling-{next(stores)}.zarr", threads=1, progress=False),
+            s.repeats,
+        )
+    tyres = TyreBatch.from_tyres([t for t in spec.tyres(0, spec.shape[0]) for _ in range(cols)])
+    hammer, _ = _time(
+        lambda: simulate_batch(
+            tyres,
+            Hammer(),
+            duration=s.steps * dt,
+            dt=dt,
+            sensors=[0],
+            record_every=10**9,
+            record=["displacement"],
+            threads=1,
+        ),
+        s.repeats,
+    )
+    work = runs * n * s.steps
+    return {
+        "what": (
+            f"sweep.run_sweep: a rolling sweep of {runs} runs ({rows} pressures 0.15-0.25 MPa x {cols} "
+            f"speeds 100-300 km/h), the footprint, symplectic_euler at dt = {dt:.3g} s, {s.steps} steps, "
+            f"{spec.n_chunks} chunks, 1 thread, end to end (store writes included); hammer_same_batch: a "
+            "hammer on the same tyres, steps and records, just after"
+        ),
+        "runs": runs,
+        "chunks": int(getattr(report, "computed", 0)),
+        **_rate(work, end),
+        "hammer_same_batch": _rate(work, hammer),
+        # CPU time: a shared machine distorts it least (both sides run on one thread)
+        "vs_hammer_batch": float(hammer.cpu / max(end.cpu, 1e-9)),
     }
 
 
