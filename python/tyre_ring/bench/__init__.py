@@ -296,8 +296,9 @@ def _analysis_lines(result: dict[str, Any]) -> list[str]:
         f"sweep chunk end to end {sw['end_to_end']['runs_per_s']:.0f} runs/s against the kernel's "
         f"{sw['kernel']['runs_per_s']:.0f}: {sw['end_to_end_vs_kernel']:.2f}; peak RSS grew "
         f"{sw['peak_rss_growth_bytes'] / 1e6:.1f} MB",
-        f"rolling sweep end to end (store included) {_g(rs['cpu_rate']).strip()} G/s cpu against a hammer "
-        f"on its tyres {_g(rs['hammer_same_batch']['cpu_rate']).strip()}: {rs['vs_hammer_batch']:.2f}x",
+        f"rolling sweep end to end (store included) {_g(rs['cpu_rate']).strip()} G/s cpu: "
+        f"{rs['vs_kernel_call_alone']:.2f}x its kernel call alone, {rs['vs_hammer_batch']:.2f}x a hammer "
+        f"on its tyres ({_g(rs['hammer_same_batch']['cpu_rate']).strip()} G/s)",
     ]
 
 

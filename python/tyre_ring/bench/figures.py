@@ -519,7 +519,7 @@ def figure_rolling_sweep(s: Size) -> dict[str, Any]:
     """
     from ..simulate import simulate_batch
     from ..sweep import parse_config, run_sweep
-    from ..sweep.rolling import rolling_step
+    from ..sweep.rolling import rolling_load, rolling_step
 
     rows, cols = s.grid
     # the defaults (settle window, ramps) on a full run; a quick run's short ones leave room to settle
@@ -542,33 +542,44 @@ def figure_rolling_sweep(s: Size) -> dict[str, Any]:
             s.repeats,
         )
     tyres = TyreBatch.from_tyres([t for t in spec.tyres(0, spec.shape[0]) for _ in range(cols)])
-    hammer, _ = _time(
-        lambda: simulate_batch(
-            tyres,
-            Hammer(),
-            duration=s.steps * dt,
-            dt=dt,
-            sensors=[0],
-            record_every=10**9,
-            record=["displacement"],
-            threads=1,
-        ),
-        s.repeats,
-    )
+    loads = [rolling_load(spec.options, float(v) / 3.6) for _ in range(rows) for v in spec.grid["speed_kmh"]]
+
+    def alone(excitation: Any, snapshot_every: int | None) -> Timing:
+        def once() -> object:
+            return simulate_batch(
+                tyres,
+                excitation,
+                duration=s.steps * dt,
+                dt=dt,
+                sensors=[0],
+                record_every=10**9,
+                snapshot_every=snapshot_every,
+                record=["displacement"],
+                threads=1,
+            )
+
+        return _time(once, s.repeats)[0]
+
+    # the sweep's own kernel call (its snapshots one settle window apart), then a hammer
+    kernel = alone(loads, max(1, round(float(spec.options["settle_window_s"]) / dt)))
+    hammer = alone(Hammer(), None)
     work = runs * n * s.steps
     return {
         "what": (
             f"sweep.run_sweep: a rolling sweep of {runs} runs ({rows} pressures 0.15-0.25 MPa x {cols} "
             f"speeds 100-300 km/h), the footprint, symplectic_euler at dt = {dt:.3g} s, {s.steps} steps, "
-            f"{spec.n_chunks} chunks, 1 thread, end to end (store writes included); hammer_same_batch: a "
-            "hammer on the same tyres, steps and records, just after"
+            f"{spec.n_chunks} chunk(s), 1 thread, end to end (store writes included); kernel_call_alone: "
+            "its simulate_batch call alone; hammer_same_batch: a hammer on the same tyres, steps and "
+            "records, just after"
         ),
         "runs": runs,
         "chunks": int(getattr(report, "computed", 0)),
         **_rate(work, end),
+        "kernel_call_alone": _rate(work, kernel),
         "hammer_same_batch": _rate(work, hammer),
-        # CPU time: a shared machine distorts it least (both sides run on one thread)
+        # CPU time: a shared machine distorts it least (every side runs on one thread)
         "vs_hammer_batch": float(hammer.cpu / max(end.cpu, 1e-9)),
+        "vs_kernel_call_alone": float(kernel.cpu / max(end.cpu, 1e-9)),
     }
 
 
