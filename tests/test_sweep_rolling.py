@@ -106,3 +106,37 @@ def test_the_chunking_and_a_resume_leave_the_bits(
     assert report.healed == (1,)
     for name, ref in expected.items():
         np.testing.assert_array_equal(values(out)[name], ref)
+
+
+def test_a_non_uniform_tyre_rolls_near_its_mean_and_is_not_stationary(tmp_path: Path) -> None:
+    # the closed form takes no non-uniform tyre; the time-stepped run does, given the force
+    base = tr.Tyre.preset("pirelli-175-70-r13")
+    theta = 2 * np.pi * np.arange(base.n_elements) / base.n_elements
+    base.replace(s_n=base.s_n * (1 + 0.03 * np.cos(theta))).save(tmp_path / "uneven.toml")
+    force = tr.MovingLoad(speed=1.0, depth=DEPTH, mode="force").force_for(base)
+    grid = {"speed_kmh": [150, 230]}
+    uneven = sweep.run_chunk(
+        sweep.parse_config(
+            {
+                "sweep": {"analysis": "rolling"},
+                "tyre": {"file": str(tmp_path / "uneven.toml")},
+                "grid": grid,
+                "options": {"load_n": force},
+            }
+        ),
+        0,
+    )
+    even = sweep.run_chunk(sweep.parse_config({"sweep": {"analysis": "rolling"}, "grid": grid}), 0)
+    np.testing.assert_array_equal(uneven["standing_wave"], even["standing_wave"])
+    np.testing.assert_array_equal(uneven["ringing_order"], even["ringing_order"])
+    np.testing.assert_allclose(uneven["amplitude_m"], even["amplitude_m"], rtol=0.05)
+    # in the load's frame its response turns with the ring, so it does not settle as the even one does
+    assert even["settled"].all() and uneven["settle_change"][0, 1] > 3 * even["settle_change"][0, 1]
+
+
+def test_the_example_writes_out_the_defaults() -> None:
+    example = Path(__file__).resolve().parents[1] / "examples" / "rolling-pressure-speed.toml"
+    spec = sweep.load_config(example)
+    assert spec.analysis == "rolling" and spec.dims == ("pressure_mpa",) and spec.n_runs == 11 * 41
+    assert spec.options == sweep.ANALYSES["rolling"]["options"]
+    assert spec.block == 5 and spec.n_chunks == 3

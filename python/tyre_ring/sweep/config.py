@@ -64,6 +64,7 @@ ANALYSES: dict[str, dict[str, Any]] = {
             "integrator": "symplectic_euler",
             "mode": "force",
             "depth_m": 0.005,
+            "load_n": None,
             "load_ramp_s": 0.01,
             "speed_ramp_s": 0.05,
             "settle_window_s": 0.05,
@@ -389,8 +390,9 @@ def _check_rolling(options: Mapping[str, Any]) -> None:
     for key in ("load_ramp_s", "speed_ramp_s"):
         if not float(options[key]) >= 0:
             raise InvalidParameterError(f"option {key} = {options[key]} must not be negative")
-    if options["dt_s"] is not None and not real_number(options["dt_s"], "option dt_s") > 0:
-        raise InvalidParameterError(f"option dt_s = {options['dt_s']} must be positive")
+    for key in ("dt_s", "load_n"):
+        if options[key] is not None and not real_number(options[key], f"option {key}") > 0:
+            raise InvalidParameterError(f"option {key} = {options[key]} must be positive")
     ramps = max(float(options["load_ramp_s"]), float(options["speed_ramp_s"]))
     if float(options["duration_s"]) < ramps + 2 * float(options["settle_window_s"]):
         raise InvalidParameterError(

@@ -20,6 +20,11 @@ ring's DFT times e^{ikφ}, φ the contact angle of the snapshot. From them, with
 - ``settle_change``: |C(end) − C(end − window)| / |C(end)| over the resolved orders; ``settled`` is
   a change of at most ``settle_tolerance``.
 
+The load: ``mode`` (the footprint, "force", by default; or the patch), ``depth_m``, and for the
+footprint ``load_n`` (N; None: the force whose static deflection is the depth, uniform tyres). A
+non-uniform tyre's response turns with the ring, so it never settles in the load's frame:
+``settle_change`` says how far it is from stationary.
+
 The step: ``dt_s``, or the smallest default step (``Ring.default_dt``) of any tyre of the grid at its
 highest speed, so that no run's result depends on the chunk that computes it.
 """
@@ -60,6 +65,7 @@ def rolling_load(opts: Mapping[str, Any], speed: float) -> MovingLoad:
         speed=speed,
         depth=float(opts["depth_m"]),
         mode=opts["mode"],
+        load=None if opts["load_n"] is None else float(opts["load_n"]),
         load_ramp=float(opts["load_ramp_s"]),
         speed_ramp=float(opts["speed_ramp_s"]),
     )
@@ -105,6 +111,15 @@ def load_frame_orders(run: Any, snapshot: int) -> np.ndarray:
     n = x.shape[-1]
     k, w = order_weights(n)
     return np.asarray(w / n * np.fft.rfft(x, axis=-1) * np.exp(1j * np.multiply.outer(phi, k)))
+
+
+def _mean_tyre(tyre: Tyre) -> Tyre:
+    """The uniform tyre of ``tyre``'s mean parameters (the tyre itself if uniform): where a length
+    scale of the ring (the static bowl's decay) is wanted of a non-uniform one."""
+    if tyre.is_uniform:
+        return tyre
+    varied = {name: float(np.mean(getattr(tyre, name))) for name in ("mass", "s_f", "d_f", "s_n", "d_n")}
+    return tyre.replace(**varied)
 
 
 def _profiles(coeff: np.ndarray, k: np.ndarray, alpha: FloatArray) -> FloatArray:
@@ -175,7 +190,7 @@ def run_rolling(spec: SweepSpec, start: int, stop: int, threads: int | None) -> 
         half[runs] = loads[first].patch_half_angle(tyre.radius)
         patch = np.linspace(-1.0, 1.0, PATCH_POINTS) * half[first]
         peak[runs] = -_profiles(end[runs], k, patch).min(axis=1)
-        behind_angles = -_away_angles(tyre, loads[first])
+        behind_angles = -_away_angles(_mean_tyre(tyre), loads[first])
         behind[runs] = np.abs(_profiles(end[runs] * taper, k, behind_angles)).max(axis=1)
     resolved = (k >= 2) & (k <= top)
     mag = np.abs(end)
