@@ -4,7 +4,7 @@ analysis, run in chunks, each chunk one batched kernel call, written to Zarr as 
 A sweep is described by a plain mapping (usually a TOML file, see ``examples/pressure-speed-map.toml``)::
 
     [sweep]
-    analysis = "steady_wave"    # "modes", "critical_speed", "hammer" or "steady_wave"
+    analysis = "steady_wave"    # "modes", "critical_speed", "hammer", "steady_wave" or "rolling"
     chunk_size = 2000           # runs per chunk (rounded to whole rows of the first variable)
     [tyre]                      # without it: the paper's tyre, tyre_ring.paper.DEFAULT_PRESET
     preset = "<a name from tr.presets()>"   # or: file = "my-tyre.toml"
@@ -15,7 +15,8 @@ A sweep is described by a plain mapping (usually a TOML file, see ``examples/pre
 
 Variables: the Tyre fields ``mass``, ``s_f``, ``d_f``, ``s_n``, ``d_n``, ``s_b``, ``diameter``; the
 ratios ``s_f_per_mass`` and ``s_n_per_mass`` (1/s², at the base tyre's mass); ``pressure_mpa`` (through
-:meth:`Tyre.at_pressure`); ``n_elements``; and ``speed_kmh`` (the analysis ``steady_wave`` only). A value
+:meth:`Tyre.at_pressure`); ``n_elements``; and ``speed_kmh`` (the analyses ``steady_wave`` and
+``rolling``, the time-stepped one: :mod:`tyre_ring.sweep.rolling`). A value
 list is given as a list, ``{start, stop, step}`` (stop included), or ``{start, stop, num}`` with an
 optional ``scale = "log"``.
 
