@@ -84,9 +84,10 @@ SIZES: dict[str, tuple[Size, Size]] = {
     ),
     "hammer": (Size(grid=(16, 16), repeats=3), Size(grid=(2, 4), repeats=1)),
     "sweep": (Size(grid=(40, 50), repeats=3), Size(grid=(2, 4), repeats=1)),
-    # (pressures, speeds) of a rolling sweep, its steps at the sweep's step (1e-5 s on this grid)
+    # (pressures, speeds) of a rolling sweep, its steps at the sweep's step (1e-5 s on this grid;
+    # 50,000: the default 0.5 s)
     "rolling_sweep": (
-        Size(grid=(8, 16), steps=50_000, repeats=2),
+        Size(grid=(8, 16), steps=50_000, repeats=5),
         Size(grid=(2, 4), steps=2_000, repeats=1),
     ),
     "moving_load": (
@@ -508,8 +509,9 @@ def figure_sweep(s: Size) -> dict[str, Any]:
 def figure_rolling_sweep(s: Size) -> dict[str, Any]:
     """A time-stepped rolling sweep (pressure x speed, the footprint, the sweep's own step and
     defaults) end to end through :func:`tyre_ring.sweep.run_sweep` (the checks, every chunk's kernel
-    call, the load frame's figures, the Zarr store written with its checksums), one thread, against a
-    hammer on the same tyres, steps and records just after (``hammer_same_batch``).
+    call, the load frame's figures, the Zarr store written with its checksums), one thread, against the
+    sweep's kernel call alone (``kernel_call_alone``) and a hammer on the same tyres, steps and records
+    (``hammer_same_batch``), the three interleaved, best of each.
 
     Example:
         >>> from tyre_ring.bench import SIZES
@@ -535,34 +537,41 @@ def figure_rolling_sweep(s: Size) -> dict[str, Any]:
     dt = rolling_step(parse_config({"sweep": sweep, "grid": grid, "options": options}))
     spec = parse_config({"sweep": sweep, "grid": grid, "options": {**options, "duration_s": s.steps * dt}})
     n, runs = spec.base.n_elements, spec.n_runs
-    with tempfile.TemporaryDirectory() as folder:
-        stores = iter(range(max(1, s.repeats)))
-        end, report = _time(
-            lambda: run_sweep(spec, Path(folder) / f"rolling-{next(stores)}.zarr", threads=1, progress=False),
-            s.repeats,
-        )
     tyres = TyreBatch.from_tyres([t for t in spec.tyres(0, spec.shape[0]) for _ in range(cols)])
     loads = [rolling_load(spec.options, float(v) / 3.6) for _ in range(rows) for v in spec.grid["speed_kmh"]]
+    every = max(1, round(float(spec.options["settle_window_s"]) / dt))  # the sweep's snapshots
 
-    def alone(excitation: Any, snapshot_every: int | None) -> Timing:
-        def once() -> object:
-            return simulate_batch(
-                tyres,
-                excitation,
-                duration=s.steps * dt,
-                dt=dt,
-                sensors=[0],
-                record_every=10**9,
-                snapshot_every=snapshot_every,
-                record=["displacement"],
-                threads=1,
-            )
+    def alone(excitation: Any, snapshot_every: int | None) -> Callable[[], object]:
+        return lambda: simulate_batch(
+            tyres,
+            excitation,
+            duration=s.steps * dt,
+            dt=dt,
+            sensors=[0],
+            record_every=10**9,
+            snapshot_every=snapshot_every,
+            record=["displacement"],
+            threads=1,
+        )
 
-        return _time(once, s.repeats)[0]
-
-    # the sweep's own kernel call (its snapshots one settle window apart), then a hammer
-    kernel = alone(loads, max(1, round(float(spec.options["settle_window_s"]) / dt)))
-    hammer = alone(Hammer(), None)
+    # the three interleaved, best of each: on a shared machine the load drifts between repeats
+    with tempfile.TemporaryDirectory() as folder:
+        stores = iter(range(max(1, s.repeats)))
+        sides = {
+            "end": lambda: run_sweep(
+                spec, Path(folder) / f"rolling-{next(stores)}.zarr", threads=1, progress=False
+            ),
+            "kernel": alone(loads, every),
+            "hammer": alone(Hammer(), None),
+        }
+        times: dict[str, list[Timing]] = {name: [] for name in sides}
+        for _ in range(max(1, s.repeats)):
+            for name, side in sides.items():
+                times[name].append(_time(side, 1)[0])
+    end, kernel, hammer = (
+        Timing(min(t.wall for t in times[name]), min(t.cpu for t in times[name]))
+        for name in ("end", "kernel", "hammer")
+    )
     work = runs * n * s.steps
     return {
         "what": (
@@ -570,10 +579,10 @@ def figure_rolling_sweep(s: Size) -> dict[str, Any]:
             f"speeds 100-300 km/h), the footprint, symplectic_euler at dt = {dt:.3g} s, {s.steps} steps, "
             f"{spec.n_chunks} chunk(s), 1 thread, end to end (store writes included); kernel_call_alone: "
             "its simulate_batch call alone; hammer_same_batch: a hammer on the same tyres, steps and "
-            "records, just after"
+            "records; the three interleaved, best of each"
         ),
         "runs": runs,
-        "chunks": int(getattr(report, "computed", 0)),
+        "chunks": spec.n_chunks,
         **_rate(work, end),
         "kernel_call_alone": _rate(work, kernel),
         "hammer_same_batch": _rate(work, hammer),
