@@ -140,3 +140,23 @@ def test_the_example_writes_out_the_defaults() -> None:
     assert spec.analysis == "rolling" and spec.dims == ("pressure_mpa",) and spec.n_runs == 11 * 41
     assert spec.options == sweep.ANALYSES["rolling"]["options"]
     assert spec.block == 5 and spec.n_chunks == 3
+
+
+def test_the_command_runs_and_verifies_a_rolling_sweep(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import json
+
+    import tomli_w
+
+    from tyre_ring.cli import main
+
+    config = {**ROLLING, "grid": {"pressure_mpa": [0.2], "speed_kmh": [150, 230]}}
+    (tmp_path / "rolling.toml").write_text(tomli_w.dumps(config))
+    out = tmp_path / "rolling.zarr"
+    assert main(["sweep", "--config", str(tmp_path / "rolling.toml"), "--out", str(out), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert (report["analysis"], report["n_runs"], report["complete"]) == ("rolling", 2, True)
+    assert main(["sweep", "--verify", str(out)]) == 0
+    ds = sweep.open_results(out)
+    assert ds["standing_wave"].values.tolist() == [[False, True]]  # 150 and 230 km/h: the paper's

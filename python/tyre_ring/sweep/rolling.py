@@ -52,8 +52,9 @@ PATCH_POINTS = 65
 _STEPS: dict[str, float] = {}
 
 
-def rolling_load(opts: Mapping[str, Any], speed: float) -> MovingLoad:
-    """The moving load of a rolling run at ``speed`` (m/s) with the analysis's options.
+def rolling_load(opts: Mapping[str, Any], speed: float, force: float | None = None) -> MovingLoad:
+    """The moving load of a rolling run at ``speed`` (m/s) with the analysis's options; ``force``
+    (N), where known, is the footprint's (else ``load_n``, or the one for the depth).
 
     Example:
         >>> from tyre_ring.sweep import ANALYSES
@@ -65,7 +66,7 @@ def rolling_load(opts: Mapping[str, Any], speed: float) -> MovingLoad:
         speed=speed,
         depth=float(opts["depth_m"]),
         mode=opts["mode"],
-        load=None if opts["load_n"] is None else float(opts["load_n"]),
+        load=force if force is not None or opts["load_n"] is None else float(opts["load_n"]),
         load_ramp=float(opts["load_ramp_s"]),
         speed_ramp=float(opts["speed_ramp_s"]),
     )
@@ -158,7 +159,9 @@ def run_rolling(spec: SweepSpec, start: int, stop: int, threads: int | None) -> 
         each = list(spec.tyres(start, stop))
         per_run = TyreBatch.from_tyres([t for t in each for _ in speeds])
     n = each[0].n_elements
-    loads = [rolling_load(opts, float(v)) for _ in each for v in speeds]
+    # the footprint's force for the depth once a tyre (the same number at every speed)
+    forces = [rolling_load(opts, 1.0).force_for(t) if opts["mode"] == "force" else None for t in each]
+    loads = [rolling_load(opts, float(v), f) for f in forces for v in speeds]
     run = simulate_batch(
         per_run,
         loads,
