@@ -42,8 +42,7 @@ def test_the_rolling_sweep_settles_on_the_frequency_domain_steady_wave(
     assert units["peak_deflection_m"] == units["amplitude_behind_m"] == units["amplitude_m"] == "m"
     assert ds["settled"].dtype == bool and ds["ringing_order"].dtype == np.int64
     steady_spec = sweep.parse_config({"sweep": {"analysis": "steady_wave"}, "grid": GRID})
-    sweep.run_sweep(steady_spec, tmp_path / "steady.zarr", progress=False)
-    steady = values(tmp_path / "steady.zarr")
+    steady = sweep.run_chunk(steady_spec, 0)  # the frequency domain's analysis of the same grid
     assert rolled["settled"].all() and np.all(rolled["settle_change"] < 0.02)
     # the same standing waves, the same order, the same amplitude (to 2 % of the depth where small)
     np.testing.assert_array_equal(rolled["standing_wave"], steady["standing_wave"])
@@ -91,9 +90,9 @@ def test_the_chunking_and_a_resume_leave_the_bits(
 ) -> None:
     reference, expected = rolling_map
     whole = {**ROLLING, "sweep": {"analysis": "rolling", "chunk_size": 16}}  # both pressures at once
-    sweep.run_sweep(sweep.parse_config(whole), tmp_path / "whole.zarr", progress=False)
+    in_one = sweep.run_chunk(sweep.parse_config(whole), 0)
     for name, ref in expected.items():
-        np.testing.assert_array_equal(values(tmp_path / "whole.zarr")[name], ref)
+        np.testing.assert_array_equal(in_one[name], ref)
     out = tmp_path / "rolling.zarr"
     shutil.copytree(reference, out)
     report = sweep.run_sweep(sweep.parse_config(ROLLING), out, progress=False)
