@@ -16,7 +16,9 @@ ring's DFT times e^{ikφ}, φ the contact angle of the snapshot. From them, with
 - ``standing_wave``: a resolved order k ≥ 2 driven above its own wave speed and answering with at
   least 2 % of the depth. Above its wave speed an order answers out of phase with the load
   (Re H_k < 0), so the run tells it from its own phase, Re(C_k P_k) < 0 for the footprint's P_k,
-  without the closed form; on a uniform tyre this is :func:`~tyre_ring.steady_wave`'s criterion;
+  without the closed form; on a uniform tyre this is :func:`~tyre_ring.steady_wave`'s criterion
+  (under a patch, ``mode`` "prescribed" or "penalty", the footprint of the same patch stands for
+  the shape of its contact forces);
 - ``settle_change``: |C(end) − C(end − window)| / |C(end)| over the resolved orders; ``settled`` is
   a change of at most ``settle_tolerance``.
 
