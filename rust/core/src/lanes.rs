@@ -242,6 +242,21 @@ impl LaneState {
         advance(isa, c, symplectic, dt, &mut self.x, &mut self.v);
     }
 
+    /// [`LaneState::advance`] with `rows[i]` added to the acceleration of element i (a moving
+    /// load's f/m, −0.0 where a lane is not forced): the same bits as [`LaneState::evaluate`],
+    /// [`LaneState::add_accelerations`] then [`LaneState::step`] with no force, in one pass.
+    pub fn advance_adding(
+        &mut self,
+        c: &LaneCoefficients,
+        symplectic: bool,
+        dt: f64,
+        isa: Isa,
+        rows: &[Row],
+    ) {
+        assert_eq!(rows.len(), self.n);
+        advance_adding(isa, c, symplectic, dt, &mut self.x, &mut self.v, rows);
+    }
+
     /// Add `rows[i]` to the accelerations of element i (the contact forces' f/m of a moving load;
     /// −0.0 where a lane is not forced, which leaves it exactly as it was).
     pub fn add_accelerations(&mut self, rows: &[Row], isa: Isa) {
@@ -574,11 +589,12 @@ fn accelerations_body<V: Vector, const BENDING: bool>(
 /// operations as [`accelerations_body`] then `update`, so the same bits; the ghost rows are stale
 /// afterwards (the caller wraps).
 #[inline(always)]
-fn advance_body<V: Vector, const BENDING: bool, const SYMPLECTIC: bool>(
+fn advance_body<V: Vector, const BENDING: bool, const SYMPLECTIC: bool, const ADDING: bool>(
     c: &LaneCoefficients,
     dt: f64,
     x: &mut [Row],
     v: &mut [Row],
+    added: &[Row],
 ) {
     let n = x.len() - 4;
     assert!(v.len() == n + 4);
@@ -593,7 +609,11 @@ fn advance_body<V: Vector, const BENDING: bool, const SYMPLECTIC: bool>(
             // row i + 4 is still old: only rows up to i + 1 were written
             xs[4] = at(&x[i + 4]);
             let next_v = at(&v[i + 4]);
-            let a = terms.acceleration::<BENDING>(xs, vs);
+            let mut a = terms.acceleration::<BENDING>(xs, vs);
+            if ADDING {
+                // (`added` holds n rows: checked by the caller)
+                a = a.add(at(&added[i]));
+            }
             let (xn, vn) = integrate::<V, SYMPLECTIC>(dt, xs[2], vs[1], a);
             xn.store_part(&mut x[i + 2], first);
             vn.store_part(&mut v[i + 2], first);
@@ -649,16 +669,35 @@ isa_variants! {
     fn advance<V, P>(isa: Isa, c: &LaneCoefficients, symplectic: bool, dt: f64, x: &mut [Row], v: &mut [Row]) {
         // one register per value: the window and the coefficients stay in registers (two AVX2
         // registers per row would not fit in sixteen)
-        match (c.bending, symplectic) {
-            (false, true) => advance_body::<P, false, true>(c, dt, x, v),
-            (true, true) => advance_body::<P, true, true>(c, dt, x, v),
-            (false, false) => advance_body::<P, false, false>(c, dt, x, v),
-            (true, false) => advance_body::<P, true, false>(c, dt, x, v),
-        }
-        let n = x.len() - 4;
-        wrap(n, x);
-        wrap(n, v);
+        advance_rows::<P, false>(c, symplectic, dt, x, v, &[]);
     }
+}
+
+isa_variants! {
+    fn advance_adding<V, P>(isa: Isa, c: &LaneCoefficients, symplectic: bool, dt: f64, x: &mut [Row], v: &mut [Row], added: &[Row]) {
+        advance_rows::<P, true>(c, symplectic, dt, x, v, added);
+    }
+}
+
+/// The body of [`advance`] and [`advance_adding`]: the fused pass, then the ghost rows wrapped.
+#[inline(always)]
+fn advance_rows<P: Vector, const ADDING: bool>(
+    c: &LaneCoefficients,
+    symplectic: bool,
+    dt: f64,
+    x: &mut [Row],
+    v: &mut [Row],
+    added: &[Row],
+) {
+    match (c.bending, symplectic) {
+        (false, true) => advance_body::<P, false, true, ADDING>(c, dt, x, v, added),
+        (true, true) => advance_body::<P, true, true, ADDING>(c, dt, x, v, added),
+        (false, false) => advance_body::<P, false, false, ADDING>(c, dt, x, v, added),
+        (true, false) => advance_body::<P, true, false, ADDING>(c, dt, x, v, added),
+    }
+    let n = x.len() - 4;
+    wrap(n, x);
+    wrap(n, v);
 }
 
 isa_variants! {
@@ -800,6 +839,47 @@ mod tests {
                             assert_eq!(s.v(i)[l].to_bits(), vs[l][i].to_bits(), "{what}");
                         }
                     }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_fused_pass_adding_rows_equals_evaluate_add_step() {
+        // rows of f/m with −0.0 (adds nothing) and +0.0 (turns a −0.0 into +0.0) among them
+        for (n, bending, symplectic) in [(11, false, true), (7, true, true), (9, true, false)] {
+            let c = LaneCoefficients::new(&rings(bending));
+            let rows: Vec<Row> = (0..n)
+                .map(|i| {
+                    std::array::from_fn(|l| match (i + l) % 3 {
+                        0 => -0.0,
+                        1 => 0.0,
+                        _ => ((i * 5 + l) as f64 * 0.3).sin() * 40.0,
+                    })
+                })
+                .collect();
+            for isa in isas() {
+                let mut fused = LaneState::new(n);
+                start(n, &mut fused);
+                let mut apart = fused.clone();
+                for _ in 0..12 {
+                    fused.advance_adding(&c, symplectic, 2e-5, isa, &rows);
+                    apart.evaluate(&c, isa);
+                    apart.add_accelerations(&rows, isa);
+                    apart.step(&c, symplectic, 2e-5, isa, &[None; LANES]);
+                }
+                for i in 0..n + 4 {
+                    let what = format!("{isa:?} n={n} bending={bending} row {i}");
+                    assert_eq!(
+                        fused.x[i].map(f64::to_bits),
+                        apart.x[i].map(f64::to_bits),
+                        "{what}"
+                    );
+                    assert_eq!(
+                        fused.v[i].map(f64::to_bits),
+                        apart.v[i].map(f64::to_bits),
+                        "{what}"
+                    );
                 }
             }
         }

@@ -66,11 +66,12 @@ fn ramp<const RAMPING: bool>(u: f64) -> (f64, f64, f64) {
 }
 
 /// The road at time t of a load of `speed` (m/s) on a ring of `radius` (m): [`MovingLoad::road`]
-/// from plain numbers (the lane kernel's lanes call it too). `RAMPING` false (the same values
-/// with less work) only where t ≥ both ramps' durations.
+/// from plain numbers (the lane kernel's lanes call it too). `SPEED_RAMPING` false (the same values
+/// with less work) only where t ≥ the speed ramp's duration, `LOAD_RAMPING` false only where t ≥ the
+/// load ramp's: each ramp's sine is left out on its own once that ramp is over.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn road_at<const RAMPING: bool>(
+pub(crate) fn road_at<const SPEED_RAMPING: bool, const LOAD_RAMPING: bool>(
     speed: f64,
     radius: f64,
     start_angle: f64,
@@ -80,7 +81,7 @@ pub(crate) fn road_at<const RAMPING: bool>(
     t: f64,
 ) -> RoadState {
     let omega_final = speed / radius;
-    let (r_speed, _, integral) = ramp::<RAMPING>(t / speed_ramp);
+    let (r_speed, _, integral) = ramp::<SPEED_RAMPING>(t / speed_ramp);
     let (angle, omega) = if speed_ramp > 0.0 {
         (
             start_angle + omega_final * speed_ramp * integral,
@@ -89,7 +90,7 @@ pub(crate) fn road_at<const RAMPING: bool>(
     } else {
         (start_angle + omega_final * t, omega_final)
     };
-    let (r_depth, dr_depth, _) = ramp::<RAMPING>(t / load_ramp);
+    let (r_depth, dr_depth, _) = ramp::<LOAD_RAMPING>(t / load_ramp);
     let (depth, depth_rate) = if load_ramp > 0.0 {
         (depth * r_depth, depth * dr_depth / load_ramp)
     } else {
@@ -209,11 +210,12 @@ impl MovingLoad {
 
     /// The road at time t.
     pub fn road(&self, ring: &Ring, t: f64) -> RoadState {
-        // once both ramps are over the same values without the ramps' sines
-        let road = if t < self.speed_ramp || t < self.load_ramp {
-            road_at::<true>
-        } else {
-            road_at::<false>
+        // once a ramp is over the same values without its sine
+        let road = match (t < self.speed_ramp, t < self.load_ramp) {
+            (true, true) => road_at::<true, true>,
+            (true, false) => road_at::<true, false>,
+            (false, true) => road_at::<false, true>,
+            (false, false) => road_at::<false, false>,
         };
         road(
             self.speed,

@@ -38,7 +38,10 @@ struct Loads {
     footprint: [(f64, f64); LANES],
     is_footprint: [bool; LANES],
     is_patch: [bool; LANES],
-    /// sin θ_i, cos θ_i and θ_i of every element (the scalar path's values).
+    /// Elements of the ring.
+    n: usize,
+    /// sin θ_i, cos θ_i and θ_i of every element (the scalar path's values), then again those of
+    /// the first `width` elements: a window starting at any element reads on without wrapping.
     sin_theta: Vec<f64>,
     cos_theta: Vec<f64>,
     theta: Vec<f64>,
@@ -49,33 +52,61 @@ struct Loads {
     reach: [f64; LANES],
 }
 
-/// The roads of the lanes at one instant, as rows, and where each lane's window starts.
+/// The roads of the lanes at one instant: the fields of [`RoadState`] as rows, and where each
+/// lane's window starts.
 #[derive(Default)]
 struct Roads {
-    road: [RoadState; LANES],
+    angle: Row,
+    omega: Row,
+    depth: Row,
+    depth_rate: Row,
+    sin_angle: Row,
+    cos_angle: Row,
     start: [usize; LANES],
+}
+
+impl Roads {
+    /// Lane l's road.
+    #[inline(always)]
+    fn road(&self, l: usize) -> RoadState {
+        RoadState {
+            angle: self.angle[l],
+            omega: self.omega[l],
+            depth: self.depth[l],
+            depth_rate: self.depth_rate[l],
+            sin_angle: self.sin_angle[l],
+            cos_angle: self.cos_angle[l],
+        }
+    }
 }
 
 isa_variants! {
     /// The roads of every lane at t ([`road_at`] lane by lane, vectorised) and their windows.
     fn roads_at(isa: Isa, g: &Loads, t: f64, out: &mut Roads) {
-        // every ramp over: the same values without the ramps' sines
-        if (0..LANES).any(|l| t < g.speed_ramp[l] || t < g.load_ramp[l]) {
-            roads_of::<true>(g, t, out)
-        } else {
-            roads_of::<false>(g, t, out)
+        // a ramp over on every lane: the same values without its sines
+        let speed = (0..LANES).any(|l| t < g.speed_ramp[l]);
+        let load = (0..LANES).any(|l| t < g.load_ramp[l]);
+        match (speed, load) {
+            (true, true) => roads_of::<true, true>(g, t, out),
+            (true, false) => roads_of::<true, false>(g, t, out),
+            (false, true) => roads_of::<false, true>(g, t, out),
+            (false, false) => roads_of::<false, false>(g, t, out),
         }
     }
 }
 
 /// The body of [`roads_at`].
 #[inline(always)]
-fn roads_of<const RAMPING: bool>(g: &Loads, t: f64, out: &mut Roads) {
-    let n = g.theta.len();
+fn roads_of<const SPEED_RAMPING: bool, const LOAD_RAMPING: bool>(
+    g: &Loads,
+    t: f64,
+    out: &mut Roads,
+) {
+    let n = g.n;
     let spacing = 2.0 * PI / n as f64;
     let mut centre = [0.0; LANES];
     for (l, centre) in centre.iter_mut().enumerate() {
-        out.road[l] = road_at::<RAMPING>(
+        let road = road_at::<SPEED_RAMPING, LOAD_RAMPING>(
             g.speed[l],
             g.radius[l],
             g.start_angle[l],
@@ -84,7 +115,13 @@ fn roads_of<const RAMPING: bool>(g: &Loads, t: f64, out: &mut Roads) {
             g.load_ramp[l],
             t,
         );
-        *centre = (reduce(out.road[l].angle) / spacing).floor() - g.reach[l];
+        out.angle[l] = road.angle;
+        out.omega[l] = road.omega;
+        out.depth[l] = road.depth;
+        out.depth_rate[l] = road.depth_rate;
+        out.sin_angle[l] = road.sin_angle;
+        out.cos_angle[l] = road.cos_angle;
+        *centre = (reduce(road.angle) / spacing).floor() - g.reach[l];
     }
     for (start, &centre) in out.start.iter_mut().zip(&centre) {
         *start = if g.width >= n {
@@ -95,52 +132,53 @@ fn roads_of<const RAMPING: bool>(g: &Loads, t: f64, out: &mut Roads) {
     }
 }
 
-/// What the window's elements get: per position, each lane's element and value(s).
+/// What the window's elements get: per position, each lane's value(s). Position j of lane l is
+/// element `start[l] + j` (less n past the ring's end).
 struct Window {
-    element: Vec<[usize; LANES]>,
     /// f/m of a footprint, or x of a patch.
     first: Vec<Row>,
     /// v of a patch.
     second: Vec<Row>,
-    inside: Vec<[bool; LANES]>,
+    /// A patch lane's element inside its patch (held).
+    held: Vec<[bool; LANES]>,
 }
 
 impl Window {
     fn new(width: usize) -> Window {
         Window {
-            element: vec![[0; LANES]; width],
             first: vec![[0.0; LANES]; width],
             second: vec![[0.0; LANES]; width],
-            inside: vec![[false; LANES]; width],
+            held: vec![[false; LANES]; width],
         }
     }
+}
 
-    /// Each lane's element at each position of its window.
-    fn place(&mut self, n: usize, start: &[usize; LANES]) {
-        for (j, e) in self.element.iter_mut().enumerate() {
-            for l in 0..LANES {
-                let i = start[l] + j;
-                e[l] = if i >= n { i - n } else { i };
-            }
-        }
+/// Element `start + j` of a ring of n elements (start < n, j < n).
+#[inline(always)]
+fn element(n: usize, start: usize, j: usize) -> usize {
+    let i = start + j;
+    if i >= n {
+        i - n
+    } else {
+        i
     }
 }
 
 isa_variants! {
     /// The footprint's f/m in every lane's window ([`footprint_at`], vectorised over lanes).
     fn footprints(isa: Isa, g: &Loads, roads: &Roads, mass: &Row, w: &mut Window) {
-        let dtheta = 2.0 * PI / g.theta.len() as f64;
+        let dtheta = 2.0 * PI / g.n as f64;
         let scale: Row = std::array::from_fn(|l| {
             if g.depth[l] > 0.0 {
-                roads.road[l].depth / g.depth[l]
+                roads.depth[l] / g.depth[l]
             } else {
                 1.0
             }
         });
-        for (e, fm) in w.element.iter().zip(w.first.iter_mut()) {
-            let theta: Row = std::array::from_fn(|l| g.theta[e[l]]);
+        for (j, fm) in w.first.iter_mut().enumerate() {
+            let theta: Row = std::array::from_fn(|l| g.theta[roads.start[l] + j]);
             for l in 0..LANES {
-                let f = footprint_at(theta[l], roads.road[l].angle, g.footprint[l], scale[l], dtheta);
+                let f = footprint_at(theta[l], roads.angle[l], g.footprint[l], scale[l], dtheta);
                 fm[l] = f / mass[l];
             }
         }
@@ -148,29 +186,32 @@ isa_variants! {
 }
 
 isa_variants! {
-    /// The patch's (x, v) in every lane's window ([`patch_at`], vectorised over lanes).
+    /// The patch's (x, v) in every lane's window ([`patch_at`], vectorised over lanes), and
+    /// which of its elements are held.
     fn patches(isa: Isa, g: &Loads, roads: &Roads, w: &mut Window) {
-        let width = w.element.len();
-        for j in 0..width {
-            let e = w.element[j];
-            let sin_theta: Row = std::array::from_fn(|l| g.sin_theta[e[l]]);
-            let cos_theta: Row = std::array::from_fn(|l| g.cos_theta[e[l]]);
+        for j in 0..w.first.len() {
+            let sin_theta: Row = std::array::from_fn(|l| g.sin_theta[roads.start[l] + j]);
+            let cos_theta: Row = std::array::from_fn(|l| g.cos_theta[roads.start[l] + j]);
+            let (first, second, held) = (&mut w.first[j], &mut w.second[j], &mut w.held[j]);
             for l in 0..LANES {
-                let offset = offset_of((sin_theta[l], cos_theta[l]), &roads.road[l]);
-                let (x, v, inside) = patch_at(g.radius[l], &roads.road[l], offset);
-                w.first[j][l] = x;
-                w.second[j][l] = v;
-                w.inside[j][l] = inside;
+                let road = roads.road(l);
+                let offset = offset_of((sin_theta[l], cos_theta[l]), &road);
+                let (x, v, inside) = patch_at(g.radius[l], &road, offset);
+                first[l] = x;
+                second[l] = v;
+                held[l] = inside & g.is_patch[l];
             }
         }
     }
 }
 
 /// Hold each patch lane's elements inside its patch.
-fn hold(state: &mut LaneState, g: &Loads, w: &Window) {
-    for j in 0..w.element.len() {
-        for l in (0..LANES).filter(|&l| g.is_patch[l] && w.inside[j][l]) {
-            state.set_element(l, w.element[j][l], w.first[j][l], w.second[j][l]);
+fn hold(state: &mut LaneState, roads: &Roads, w: &Window) {
+    let n = state.n();
+    for (j, held) in w.held.iter().enumerate() {
+        for l in (0..LANES).filter(|&l| held[l]) {
+            let i = element(n, roads.start[l], j);
+            state.set_element(l, i, w.first[j][l], w.second[j][l]);
         }
     }
     state.wrap();
@@ -182,22 +223,23 @@ struct ForceRows {
     /// Each lane's value away from its footprint: +0.0 when forced (the scalar path adds f_i/m_i = 0
     /// to every element), −0.0 when not.
     zero: Row,
-    /// Where each lane's last footprint was written.
-    last: Vec<[usize; LANES]>,
+    /// Where each lane's last footprint was written (its window's start).
+    last: [usize; LANES],
 }
 
 impl ForceRows {
-    fn new(n: usize, width: usize) -> ForceRows {
+    fn new(n: usize) -> ForceRows {
         ForceRows {
             rows: vec![[-0.0; LANES]; n],
             zero: [-0.0; LANES],
-            last: vec![[0; LANES]; width],
+            last: [0; LANES],
         }
     }
 
     /// Clear the last footprints, write these (a lane is forced when any force is not zero, as
     /// in the scalar path; a force of −0.0 stays −0.0).
-    fn set(&mut self, g: &Loads, w: &Window) {
+    fn set(&mut self, g: &Loads, roads: &Roads, w: &Window) {
+        let n = self.rows.len();
         for l in (0..LANES).filter(|&l| g.is_footprint[l]) {
             let forced = w.first.iter().any(|fm| fm[l] != 0.0);
             let zero: f64 = if forced { 0.0 } else { -0.0 };
@@ -205,15 +247,17 @@ impl ForceRows {
                 self.zero[l] = zero;
                 self.rows.iter_mut().for_each(|r| r[l] = zero);
             } else {
-                self.last.iter().for_each(|e| self.rows[e[l]][l] = zero);
+                for j in 0..w.first.len() {
+                    self.rows[element(n, self.last[l], j)][l] = zero;
+                }
             }
             if forced {
-                for (e, fm) in w.element.iter().zip(&w.first) {
-                    self.rows[e[l]][l] = fm[l];
+                for (j, fm) in w.first.iter().enumerate() {
+                    self.rows[element(n, roads.start[l], j)][l] = fm[l];
                 }
             }
         }
-        self.last.clone_from(&w.element);
+        self.last = roads.start;
     }
 }
 
@@ -255,7 +299,7 @@ impl LaneBatch<'_> {
         let mut records = Cadence::new(cfg.record_every);
         let mut snapshots = cfg.snapshot_every.map(Cadence::new);
         let mut window = Window::new(g.width);
-        let mut force_rows = ForceRows::new(n, g.width);
+        let mut force_rows = ForceRows::new(n);
         let (mut rec, mut snap) = (0usize, 0usize);
         let mut since_control = 0u64;
         let isa = self.isa;
@@ -263,19 +307,24 @@ impl LaneBatch<'_> {
         let mut roads = Roads::default();
         roads_at(isa, &g, 0.0, &mut roads);
         if patch {
-            window.place(n, &roads.start);
             patches(isa, &g, &roads, &mut window);
-            hold(&mut state, &g, &window);
+            hold(&mut state, &roads, &window);
         }
         for k in 0..=plan.n_steps {
             let recording = records.due();
-            if k < plan.n_steps || (recording && record.acceleration) {
-                state.evaluate(&coefficients, isa);
+            // a step without a recorded acceleration is one fused pass (the footprints' f/m
+            // added in it); the accelerations are kept only where they are recorded
+            let fused = !(recording && record.acceleration);
+            if k < plan.n_steps || !fused {
                 if footprint {
-                    window.place(n, &roads.start);
                     footprints(isa, &g, &roads, &coefficients.mass, &mut window);
-                    force_rows.set(&g, &window);
-                    state.add_accelerations(&force_rows.rows, isa);
+                    force_rows.set(&g, &roads, &window);
+                }
+                if !fused {
+                    state.evaluate(&coefficients, isa);
+                    if footprint {
+                        state.add_accelerations(&force_rows.rows, isa);
+                    }
                 }
             }
             if recording {
@@ -283,7 +332,7 @@ impl LaneBatch<'_> {
                 self.record_sensors(members, rec, &state, |l, e| state.a(e)[l] + 0.0);
                 for (l, (_, out)) in members.iter_mut().enumerate() {
                     if let Some(angle) = out.load_angle.get_mut(rec) {
-                        *angle = roads.road[l].angle;
+                        *angle = roads.angle[l];
                     }
                     if let Some(force) = out.contact_force.get_mut(rec) {
                         *force = f64::NAN;
@@ -292,7 +341,7 @@ impl LaneBatch<'_> {
                 rec += 1;
             }
             if snapshots.as_mut().is_some_and(Cadence::due) {
-                self.record_snapshot(members, snap, &state, |l| roads.road[l].angle);
+                self.record_snapshot(members, snap, &state, |l| roads.angle[l]);
                 snap += 1;
             }
             if self.diverged(k, &state, m, &bound) {
@@ -301,13 +350,18 @@ impl LaneBatch<'_> {
             if k == plan.n_steps {
                 break;
             }
-            state.step(&coefficients, symplectic, dt, isa, &[None; LANES]);
+            match (fused, footprint) {
+                (true, true) => {
+                    state.advance_adding(&coefficients, symplectic, dt, isa, &force_rows.rows)
+                }
+                (true, false) => state.advance(&coefficients, symplectic, dt, isa),
+                (false, _) => state.step(&coefficients, symplectic, dt, isa, &[None; LANES]),
+            }
             // the road at t_{k+1}: the patch held after the step, the next step's footprint
             roads_at(isa, &g, (k + 1) as f64 * dt, &mut roads);
             if patch {
-                window.place(n, &roads.start);
                 patches(isa, &g, &roads, &mut window);
-                hold(&mut state, &g, &window);
+                hold(&mut state, &roads, &window);
             }
             self.progress(&mut since_control, m)?;
         }
@@ -333,9 +387,11 @@ fn loads(load: &[MovingLoad; LANES], ring: &[&Ring; LANES]) -> Loads {
         };
         reach[l] = (half / spacing + 1e-6).floor();
     }
-    let width = reach.iter().fold(0.0f64, |w, &r| w.max(2.0 * r + 2.0)) as usize;
-    let (sin_theta, cos_theta): (Vec<f64>, Vec<f64>) =
-        (0..n).map(|i| element_sin_cos(ring[0], i)).unzip();
+    let width = (reach.iter().fold(0.0f64, |w, &r| w.max(2.0 * r + 2.0)) as usize).min(n);
+    // the tables run on past the ring's end by a window
+    let (sin_theta, cos_theta): (Vec<f64>, Vec<f64>) = (0..n + width)
+        .map(|i| element_sin_cos(ring[0], i % n))
+        .unzip();
     Loads {
         speed: row(&|l| load[l].speed),
         radius: row(&|l| ring[l].radius()),
@@ -349,10 +405,11 @@ fn loads(load: &[MovingLoad; LANES], ring: &[&Ring; LANES]) -> Loads {
         }),
         is_footprint: std::array::from_fn(|l| matches!(load[l].contact, Contact::Force { .. })),
         is_patch: std::array::from_fn(|l| load[l].contact == Contact::Prescribed),
+        n,
         sin_theta,
         cos_theta,
-        theta: (0..n).map(|i| ring[0].angle(i)).collect(),
-        width: width.min(n),
+        theta: (0..n + width).map(|i| ring[0].angle(i % n)).collect(),
+        width,
         reach,
     }
 }
