@@ -117,7 +117,8 @@ pub(crate) fn patch_at(radius: f64, road: &RoadState, (c, s): (f64, f64)) -> (f6
     let x = (r - road.depth) * inv_c - r;
     // d/dt of (R − δ)/cos ψ with dψ/dt = −Ω
     let v = -road.depth_rate * inv_c - (r - road.depth) * s * inv_c * inv_c * road.omega;
-    let outside = road.depth <= 0.0 || c <= 0.0 || x >= 0.0;
+    // (no short circuit: the lanes evaluate it as masks)
+    let outside = (road.depth <= 0.0) | (c <= 0.0) | (x >= 0.0);
     (x, v, !outside)
 }
 

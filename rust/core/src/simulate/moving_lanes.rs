@@ -26,6 +26,8 @@ use crate::rolling::{
 use crate::trig::reduce;
 use std::f64::consts::PI;
 
+const _: () = assert!(LANES <= 8, "a window's held lanes are the bits of a u8");
+
 /// Each lane's load as rows, what the contact needs of its ring, and its window of elements.
 struct Loads {
     speed: Row,
@@ -139,8 +141,8 @@ struct Window {
     first: Vec<Row>,
     /// v of a patch.
     second: Vec<Row>,
-    /// A patch lane's element inside its patch (held).
-    held: Vec<[bool; LANES]>,
+    /// The patch lanes whose element is inside its patch (held): bit l for lane l.
+    held: Vec<u8>,
 }
 
 impl Window {
@@ -148,7 +150,7 @@ impl Window {
         Window {
             first: vec![[0.0; LANES]; width],
             second: vec![[0.0; LANES]; width],
-            held: vec![[false; LANES]; width],
+            held: vec![0; width],
         }
     }
 }
@@ -192,15 +194,18 @@ isa_variants! {
         for j in 0..w.first.len() {
             let sin_theta: Row = std::array::from_fn(|l| g.sin_theta[roads.start[l] + j]);
             let cos_theta: Row = std::array::from_fn(|l| g.cos_theta[roads.start[l] + j]);
-            let (first, second, held) = (&mut w.first[j], &mut w.second[j], &mut w.held[j]);
+            // in rows first, a row at a time after: the lanes' arithmetic stays in vectors
+            let (mut x, mut v, mut held) = ([0.0; LANES], [0.0; LANES], [false; LANES]);
             for l in 0..LANES {
                 let road = roads.road(l);
                 let offset = offset_of((sin_theta[l], cos_theta[l]), &road);
-                let (x, v, inside) = patch_at(g.radius[l], &road, offset);
-                first[l] = x;
-                second[l] = v;
+                let inside;
+                (x[l], v[l], inside) = patch_at(g.radius[l], &road, offset);
                 held[l] = inside & g.is_patch[l];
             }
+            w.first[j] = x;
+            w.second[j] = v;
+            w.held[j] = (0..LANES).fold(0, |mask, l| mask | (u8::from(held[l]) << l));
         }
     }
 }
@@ -208,8 +213,11 @@ isa_variants! {
 /// Hold each patch lane's elements inside its patch.
 fn hold(state: &mut LaneState, roads: &Roads, w: &Window) {
     let n = state.n();
-    for (j, held) in w.held.iter().enumerate() {
-        for l in (0..LANES).filter(|&l| held[l]) {
+    for (j, &held) in w.held.iter().enumerate() {
+        let mut lanes = held;
+        while lanes != 0 {
+            let l = lanes.trailing_zeros() as usize;
+            lanes &= lanes - 1;
             let i = element(n, roads.start[l], j);
             state.set_element(l, i, w.first[j][l], w.second[j][l]);
         }
