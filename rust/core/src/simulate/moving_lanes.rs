@@ -18,7 +18,7 @@ use super::output::{Cadence, RingOut};
 use super::plan::excitation_of;
 use crate::detector::FrontSummary;
 use crate::integrator::Integrator;
-use crate::lanes::{isa_variants, LaneCoefficients, LaneState, Row, LANES};
+use crate::lanes::{isa_variants, Isa, LaneCoefficients, LaneState, Row, LANES};
 use crate::ring::Ring;
 use crate::rolling::{
     element_sin_cos, footprint_at, offset_of, patch_at, road_at, Contact, MovingLoad, RoadState,
@@ -83,16 +83,20 @@ impl Roads {
 }
 
 isa_variants! {
-    /// The roads of every lane at t ([`road_at`] lane by lane, vectorised) and their windows.
-    fn roads_at(isa: Isa, g: &Loads, t: f64, out: &mut Roads) {
-        // a ramp over on every lane: the same values without its sines
-        let speed = (0..LANES).any(|l| t < g.speed_ramp[l]);
-        let load = (0..LANES).any(|l| t < g.load_ramp[l]);
-        match (speed, load) {
-            (true, true) => roads_of::<true, true>(g, t, out),
-            (true, false) => roads_of::<true, false>(g, t, out),
-            (false, true) => roads_of::<false, true>(g, t, out),
-            (false, false) => roads_of::<false, false>(g, t, out),
+    /// The roads of every lane at t_k = k·dt for k = first, first + 1, … ([`road_at`] lane by
+    /// lane, vectorised), one per element of `out`, and their windows.
+    fn roads_at(isa: Isa, g: &Loads, first: u64, dt: f64, out: &mut [Roads]) {
+        for (k, out) in (first..).zip(out.iter_mut()) {
+            let t = k as f64 * dt;
+            // a ramp over on every lane: the same values without its sines
+            let speed = (0..LANES).any(|l| t < g.speed_ramp[l]);
+            let load = (0..LANES).any(|l| t < g.load_ramp[l]);
+            match (speed, load) {
+                (true, true) => roads_of::<true, true>(g, t, out),
+                (true, false) => roads_of::<true, false>(g, t, out),
+                (false, true) => roads_of::<false, true>(g, t, out),
+                (false, false) => roads_of::<false, false>(g, t, out),
+            }
         }
     }
 }
@@ -137,10 +141,11 @@ fn roads_of<const SPEED_RAMPING: bool, const LOAD_RAMPING: bool>(
 /// What the window's elements get: per position, each lane's value(s). Position j of lane l is
 /// element `start[l] + j` (less n past the ring's end).
 struct Window {
-    /// f/m of a footprint, or x of a patch.
-    first: Vec<Row>,
-    /// v of a patch.
-    second: Vec<Row>,
+    /// f/m of a footprint.
+    force: Vec<Row>,
+    /// x and v of a patch.
+    x: Vec<Row>,
+    v: Vec<Row>,
     /// The patch lanes whose element is inside its patch (held): bit l for lane l.
     held: Vec<u8>,
 }
@@ -148,10 +153,53 @@ struct Window {
 impl Window {
     fn new(width: usize) -> Window {
         Window {
-            first: vec![[0.0; LANES]; width],
-            second: vec![[0.0; LANES]; width],
+            force: vec![[0.0; LANES]; width],
+            x: vec![[0.0; LANES]; width],
+            v: vec![[0.0; LANES]; width],
             held: vec![0; width],
         }
+    }
+}
+
+/// Steps whose roads and windows are computed together: none depends on the ring's state, and
+/// in a block the instants' sines and divisions overlap instead of waiting on one another.
+const BLOCK: usize = 16;
+
+/// The roads and windows of the instants t_k, …, t_{k+len−1}.
+struct Block {
+    first: u64,
+    len: usize,
+    roads: Vec<Roads>,
+    windows: Vec<Window>,
+}
+
+impl Block {
+    fn new(width: usize) -> Block {
+        Block {
+            first: 0,
+            len: 0,
+            roads: (0..BLOCK).map(|_| Roads::default()).collect(),
+            windows: (0..BLOCK).map(|_| Window::new(width)).collect(),
+        }
+    }
+
+    /// Where instant k is in the block, after computing the block from k (to instant `last` at
+    /// most) when k is not in it.
+    #[allow(clippy::too_many_arguments)]
+    fn at(&mut self, isa: Isa, g: &Loads, k: u64, last: u64, dt: f64, mass: &Row) -> usize {
+        if !(self.first..self.first + self.len as u64).contains(&k) {
+            self.first = k;
+            self.len = (last - k + 1).min(BLOCK as u64) as usize;
+            let (roads, windows) = (&mut self.roads[..self.len], &mut self.windows[..self.len]);
+            roads_at(isa, g, k, dt, roads);
+            if g.is_footprint.iter().any(|&f| f) {
+                footprints(isa, g, roads, mass, windows);
+            }
+            if g.is_patch.iter().any(|&p| p) {
+                patches(isa, g, roads, windows);
+            }
+        }
+        (k - self.first) as usize
     }
 }
 
@@ -167,21 +215,25 @@ fn element(n: usize, start: usize, j: usize) -> usize {
 }
 
 isa_variants! {
-    /// The footprint's f/m in every lane's window ([`footprint_at`], vectorised over lanes).
-    fn footprints(isa: Isa, g: &Loads, roads: &Roads, mass: &Row, w: &mut Window) {
+    /// The footprint's f/m in every lane's window ([`footprint_at`], vectorised over lanes), for
+    /// each instant's roads.
+    fn footprints(isa: Isa, g: &Loads, roads: &[Roads], mass: &Row, windows: &mut [Window]) {
         let dtheta = 2.0 * PI / g.n as f64;
-        let scale: Row = std::array::from_fn(|l| {
-            if g.depth[l] > 0.0 {
-                roads.depth[l] / g.depth[l]
-            } else {
-                1.0
-            }
-        });
-        for (j, fm) in w.first.iter_mut().enumerate() {
-            let theta: Row = std::array::from_fn(|l| g.theta[roads.start[l] + j]);
-            for l in 0..LANES {
-                let f = footprint_at(theta[l], roads.angle[l], g.footprint[l], scale[l], dtheta);
-                fm[l] = f / mass[l];
+        for (roads, w) in roads.iter().zip(windows.iter_mut()) {
+            let scale: Row = std::array::from_fn(|l| {
+                if g.depth[l] > 0.0 {
+                    roads.depth[l] / g.depth[l]
+                } else {
+                    1.0
+                }
+            });
+            for (j, fm) in w.force.iter_mut().enumerate() {
+                let theta: Row = std::array::from_fn(|l| g.theta[roads.start[l] + j]);
+                for l in 0..LANES {
+                    let f =
+                        footprint_at(theta[l], roads.angle[l], g.footprint[l], scale[l], dtheta);
+                    fm[l] = f / mass[l];
+                }
             }
         }
     }
@@ -189,37 +241,43 @@ isa_variants! {
 
 isa_variants! {
     /// The patch's (x, v) in every lane's window ([`patch_at`], vectorised over lanes), and
-    /// which of its elements are held.
-    fn patches(isa: Isa, g: &Loads, roads: &Roads, w: &mut Window) {
-        for j in 0..w.first.len() {
-            let sin_theta: Row = std::array::from_fn(|l| g.sin_theta[roads.start[l] + j]);
-            let cos_theta: Row = std::array::from_fn(|l| g.cos_theta[roads.start[l] + j]);
-            // in rows first, a row at a time after: the lanes' arithmetic stays in vectors
-            let (mut x, mut v, mut held) = ([0.0; LANES], [0.0; LANES], [false; LANES]);
-            for l in 0..LANES {
-                let road = roads.road(l);
-                let offset = offset_of((sin_theta[l], cos_theta[l]), &road);
-                let inside;
-                (x[l], v[l], inside) = patch_at(g.radius[l], &road, offset);
-                held[l] = inside & g.is_patch[l];
+    /// which of its elements are held, for each instant's roads.
+    fn patches(isa: Isa, g: &Loads, roads: &[Roads], windows: &mut [Window]) {
+        for (roads, w) in roads.iter().zip(windows.iter_mut()) {
+            for j in 0..w.x.len() {
+                let sin_theta: Row = std::array::from_fn(|l| g.sin_theta[roads.start[l] + j]);
+                let cos_theta: Row = std::array::from_fn(|l| g.cos_theta[roads.start[l] + j]);
+                // in rows first, a row at a time after: the lanes' arithmetic stays in vectors
+                let (mut x, mut v, mut held) = ([0.0; LANES], [0.0; LANES], [false; LANES]);
+                for l in 0..LANES {
+                    let road = roads.road(l);
+                    let offset = offset_of((sin_theta[l], cos_theta[l]), &road);
+                    let inside;
+                    (x[l], v[l], inside) = patch_at(g.radius[l], &road, offset);
+                    held[l] = inside & g.is_patch[l];
+                }
+                w.x[j] = x;
+                w.v[j] = v;
+                w.held[j] = (0..LANES).fold(0, |mask, l| mask | (u8::from(held[l]) << l));
             }
-            w.first[j] = x;
-            w.second[j] = v;
-            w.held[j] = (0..LANES).fold(0, |mask, l| mask | (u8::from(held[l]) << l));
         }
     }
 }
 
-/// Hold each patch lane's elements inside its patch.
-fn hold(state: &mut LaneState, roads: &Roads, w: &Window) {
+/// Hold each patch lane's elements inside its patch: every patch lane's window, element by
+/// element, keeps its (x, v) or takes the patch's (a choice, not a branch on each element).
+fn hold(state: &mut LaneState, g: &Loads, roads: &Roads, w: &Window) {
     let n = state.n();
     for (j, &held) in w.held.iter().enumerate() {
-        let mut lanes = held;
-        while lanes != 0 {
-            let l = lanes.trailing_zeros() as usize;
-            lanes &= lanes - 1;
+        for l in (0..LANES).filter(|&l| g.is_patch[l]) {
             let i = element(n, roads.start[l], j);
-            state.set_element(l, i, w.first[j][l], w.second[j][l]);
+            let inside = (held >> l) & 1 == 1;
+            let (x, v) = if inside {
+                (w.x[j][l], w.v[j][l])
+            } else {
+                (state.x(i)[l], state.v(i)[l])
+            };
+            state.set_element(l, i, x, v);
         }
     }
     state.wrap();
@@ -249,18 +307,18 @@ impl ForceRows {
     fn set(&mut self, g: &Loads, roads: &Roads, w: &Window) {
         let n = self.rows.len();
         for l in (0..LANES).filter(|&l| g.is_footprint[l]) {
-            let forced = w.first.iter().any(|fm| fm[l] != 0.0);
+            let forced = w.force.iter().any(|fm| fm[l] != 0.0);
             let zero: f64 = if forced { 0.0 } else { -0.0 };
             if zero.to_bits() != self.zero[l].to_bits() {
                 self.zero[l] = zero;
                 self.rows.iter_mut().for_each(|r| r[l] = zero);
             } else {
-                for j in 0..w.first.len() {
+                for j in 0..w.force.len() {
                     self.rows[element(n, self.last[l], j)][l] = zero;
                 }
             }
             if forced {
-                for (j, fm) in w.first.iter().enumerate() {
+                for (j, fm) in w.force.iter().enumerate() {
                     self.rows[element(n, roads.start[l], j)][l] = fm[l];
                 }
             }
@@ -306,27 +364,28 @@ impl LaneBatch<'_> {
         let n_sens = plan.sensors.len();
         let mut records = Cadence::new(cfg.record_every);
         let mut snapshots = cfg.snapshot_every.map(Cadence::new);
-        let mut window = Window::new(g.width);
+        let mut block = Block::new(g.width);
         let mut force_rows = ForceRows::new(n);
         let (mut rec, mut snap) = (0usize, 0usize);
         let mut since_control = 0u64;
         let isa = self.isa;
+        let last = plan.n_steps;
+        let mass = coefficients.mass;
 
-        let mut roads = Roads::default();
-        roads_at(isa, &g, 0.0, &mut roads);
+        let b = block.at(isa, &g, 0, last, dt, &mass);
         if patch {
-            patches(isa, &g, &roads, &mut window);
-            hold(&mut state, &roads, &window);
+            hold(&mut state, &g, &block.roads[b], &block.windows[b]);
         }
         for k in 0..=plan.n_steps {
             let recording = records.due();
             // a step without a recorded acceleration is one fused pass (the footprints' f/m
             // added in it); the accelerations are kept only where they are recorded
             let fused = !(recording && record.acceleration);
+            let b = block.at(isa, &g, k, last, dt, &mass);
+            let roads = &block.roads[b];
             if k < plan.n_steps || !fused {
                 if footprint {
-                    footprints(isa, &g, &roads, &coefficients.mass, &mut window);
-                    force_rows.set(&g, &roads, &window);
+                    force_rows.set(&g, roads, &block.windows[b]);
                 }
                 if !fused {
                     state.evaluate(&coefficients, isa);
@@ -365,11 +424,10 @@ impl LaneBatch<'_> {
                 (true, false) => state.advance(&coefficients, symplectic, dt, isa),
                 (false, _) => state.step(&coefficients, symplectic, dt, isa, &[None; LANES]),
             }
-            // the road at t_{k+1}: the patch held after the step, the next step's footprint
-            roads_at(isa, &g, (k + 1) as f64 * dt, &mut roads);
+            // the patch at t_{k+1} held after the step
             if patch {
-                patches(isa, &g, &roads, &mut window);
-                hold(&mut state, &roads, &window);
+                let b = block.at(isa, &g, k + 1, last, dt, &mass);
+                hold(&mut state, &g, &block.roads[b], &block.windows[b]);
             }
             self.progress(&mut since_control, m)?;
         }
