@@ -195,9 +195,6 @@ impl Block {
             if g.is_footprint.iter().any(|&f| f) {
                 footprints(isa, g, roads, mass, windows);
             }
-            if g.is_patch.iter().any(|&p| p) {
-                patches(isa, g, roads, windows);
-            }
         }
         (k - self.first) as usize
     }
@@ -241,43 +238,37 @@ isa_variants! {
 
 isa_variants! {
     /// The patch's (x, v) in every lane's window ([`patch_at`], vectorised over lanes), and
-    /// which of its elements are held, for each instant's roads.
-    fn patches(isa: Isa, g: &Loads, roads: &[Roads], windows: &mut [Window]) {
-        for (roads, w) in roads.iter().zip(windows.iter_mut()) {
-            for j in 0..w.x.len() {
-                let sin_theta: Row = std::array::from_fn(|l| g.sin_theta[roads.start[l] + j]);
-                let cos_theta: Row = std::array::from_fn(|l| g.cos_theta[roads.start[l] + j]);
-                // in rows first, a row at a time after: the lanes' arithmetic stays in vectors
-                let (mut x, mut v, mut held) = ([0.0; LANES], [0.0; LANES], [false; LANES]);
-                for l in 0..LANES {
-                    let road = roads.road(l);
-                    let offset = offset_of((sin_theta[l], cos_theta[l]), &road);
-                    let inside;
-                    (x[l], v[l], inside) = patch_at(g.radius[l], &road, offset);
-                    held[l] = inside & g.is_patch[l];
-                }
-                w.x[j] = x;
-                w.v[j] = v;
-                w.held[j] = (0..LANES).fold(0, |mask, l| mask | (u8::from(held[l]) << l));
+    /// which of its elements are held.
+    fn patches(isa: Isa, g: &Loads, roads: &Roads, w: &mut Window) {
+        for j in 0..w.x.len() {
+            let sin_theta: Row = std::array::from_fn(|l| g.sin_theta[roads.start[l] + j]);
+            let cos_theta: Row = std::array::from_fn(|l| g.cos_theta[roads.start[l] + j]);
+            // in rows first, a row at a time after: the lanes' arithmetic stays in vectors
+            let (mut x, mut v, mut held) = ([0.0; LANES], [0.0; LANES], [false; LANES]);
+            for l in 0..LANES {
+                let road = roads.road(l);
+                let offset = offset_of((sin_theta[l], cos_theta[l]), &road);
+                let inside;
+                (x[l], v[l], inside) = patch_at(g.radius[l], &road, offset);
+                held[l] = inside & g.is_patch[l];
             }
+            w.x[j] = x;
+            w.v[j] = v;
+            w.held[j] = (0..LANES).fold(0, |mask, l| mask | (u8::from(held[l]) << l));
         }
     }
 }
 
-/// Hold each patch lane's elements inside its patch: every patch lane's window, element by
-/// element, keeps its (x, v) or takes the patch's (a choice, not a branch on each element).
-fn hold(state: &mut LaneState, g: &Loads, roads: &Roads, w: &Window) {
+/// Hold each patch lane's elements inside its patch.
+fn hold(state: &mut LaneState, roads: &Roads, w: &Window) {
     let n = state.n();
     for (j, &held) in w.held.iter().enumerate() {
-        for l in (0..LANES).filter(|&l| g.is_patch[l]) {
+        let mut lanes = held;
+        while lanes != 0 {
+            let l = lanes.trailing_zeros() as usize;
+            lanes &= lanes - 1;
             let i = element(n, roads.start[l], j);
-            let inside = (held >> l) & 1 == 1;
-            let (x, v) = if inside {
-                (w.x[j][l], w.v[j][l])
-            } else {
-                (state.x(i)[l], state.v(i)[l])
-            };
-            state.set_element(l, i, x, v);
+            state.set_element(l, i, w.x[j][l], w.v[j][l]);
         }
     }
     state.wrap();
@@ -372,9 +363,16 @@ impl LaneBatch<'_> {
         let last = plan.n_steps;
         let mass = coefficients.mass;
 
+        // the patches one instant at a time, just before they are held (in a block of instants
+        // they took twice as long)
+        let mut held = Window::new(g.width);
+        let mut hold_at = |state: &mut LaneState, roads: &Roads| {
+            patches(isa, &g, roads, &mut held);
+            hold(state, roads, &held);
+        };
         let b = block.at(isa, &g, 0, last, dt, &mass);
         if patch {
-            hold(&mut state, &g, &block.roads[b], &block.windows[b]);
+            hold_at(&mut state, &block.roads[b]);
         }
         for k in 0..=plan.n_steps {
             let recording = records.due();
@@ -427,7 +425,7 @@ impl LaneBatch<'_> {
             // the patch at t_{k+1} held after the step
             if patch {
                 let b = block.at(isa, &g, k + 1, last, dt, &mass);
-                hold(&mut state, &g, &block.roads[b], &block.windows[b]);
+                hold_at(&mut state, &block.roads[b]);
             }
             self.progress(&mut since_control, m)?;
         }
