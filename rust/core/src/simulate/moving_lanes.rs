@@ -303,7 +303,9 @@ impl ForceRows {
             if zero.to_bits() != self.zero[l].to_bits() {
                 self.zero[l] = zero;
                 self.rows.iter_mut().for_each(|r| r[l] = zero);
-            } else {
+            } else if forced && self.last[l] != roads.start[l] {
+                // (unforced twice, nothing was written; forced at the same start, the new values
+                // overwrite the last ones)
                 for j in 0..w.force.len() {
                     self.rows[element(n, self.last[l], j)][l] = zero;
                 }
