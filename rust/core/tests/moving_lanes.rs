@@ -1,6 +1,7 @@
 //! The moving-load lane loop against the straightforward path: the same bits for every output,
 //! every contact the lanes run (footprint, prescribed patch, both in one batch), ramps of depth and
-//! speed, any grouping and thread count.
+//! speed, any grouping and thread count, with and without recorded accelerations (steps in two
+//! passes or in the fused one).
 
 mod common;
 
@@ -92,6 +93,15 @@ fn moving_lanes_give_the_bits_of_the_scalar_path() {
                     .unwrap()
                 };
                 let scalar = run(Kernel::Scalar, 1);
+                // without accelerations every step is the fused pass (the bench's records)
+                let fused = |kernel| {
+                    let mut cfg = cfg(integrator, dt, kernel);
+                    cfg.record.acceleration = false;
+                    cfg.record_every = 1;
+                    let out = simulate_batch(&rings, &exc, &cfg, Some(2), &Control::new());
+                    format!("{:?}", out.unwrap())
+                };
+                assert_eq!(fused(Kernel::Scalar), fused(Kernel::Lanes), "{what} fused");
                 // the load reached the ring: the run is not trivially at rest
                 let x = scalar.series(Series::Displacement);
                 assert!(x.iter().any(|&v| v != 0.0), "{what}");

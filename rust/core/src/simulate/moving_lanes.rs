@@ -91,19 +91,25 @@ isa_variants! {
             // a ramp over on every lane: the same values without its sines
             let speed = (0..LANES).any(|l| t < g.speed_ramp[l]);
             let load = (0..LANES).any(|l| t < g.load_ramp[l]);
-            match (speed, load) {
-                (true, true) => roads_of::<true, true>(g, t, out),
-                (true, false) => roads_of::<true, false>(g, t, out),
-                (false, true) => roads_of::<false, true>(g, t, out),
-                (false, false) => roads_of::<false, false>(g, t, out),
+            match (speed, load, g.is_patch.iter().any(|&p| p)) {
+                (true, true, true) => roads_of::<true, true, true>(g, t, out),
+                (true, false, true) => roads_of::<true, false, true>(g, t, out),
+                (false, true, true) => roads_of::<false, true, true>(g, t, out),
+                (false, false, true) => roads_of::<false, false, true>(g, t, out),
+                (true, true, false) => roads_of::<true, true, false>(g, t, out),
+                (true, false, false) => roads_of::<true, false, false>(g, t, out),
+                (false, true, false) => roads_of::<false, true, false>(g, t, out),
+                (false, false, false) => roads_of::<false, false, false>(g, t, out),
             }
         }
     }
 }
 
-/// The body of [`roads_at`].
+/// The body of [`roads_at`]. Without a patch lane (`PATCH` false) only what a footprint reads is
+/// kept (the angle and the depth), and the compiler leaves out the rest of [`road_at`]'s work
+/// (the angle's sine and cosine, the speed ramp's sine).
 #[inline(always)]
-fn roads_of<const SPEED_RAMPING: bool, const LOAD_RAMPING: bool>(
+fn roads_of<const SPEED_RAMPING: bool, const LOAD_RAMPING: bool, const PATCH: bool>(
     g: &Loads,
     t: f64,
     out: &mut Roads,
@@ -122,11 +128,13 @@ fn roads_of<const SPEED_RAMPING: bool, const LOAD_RAMPING: bool>(
             t,
         );
         out.angle[l] = road.angle;
-        out.omega[l] = road.omega;
         out.depth[l] = road.depth;
-        out.depth_rate[l] = road.depth_rate;
-        out.sin_angle[l] = road.sin_angle;
-        out.cos_angle[l] = road.cos_angle;
+        if PATCH {
+            out.omega[l] = road.omega;
+            out.depth_rate[l] = road.depth_rate;
+            out.sin_angle[l] = road.sin_angle;
+            out.cos_angle[l] = road.cos_angle;
+        }
         *centre = (reduce(road.angle) / spacing).floor() - g.reach[l];
     }
     for (start, &centre) in out.start.iter_mut().zip(&centre) {
