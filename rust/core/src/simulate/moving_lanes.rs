@@ -1,13 +1,15 @@
 //! The moving-load lane loop: [`LANES`] uniform rings under moving loads (a force footprint or a
 //! prescribed patch, docs/physics.md §6) stepped together by an explicit integrator.
 //!
-//! The ring's springs and dampers and the update are the hammer's lane kernel ([`LaneState`]). The
-//! contact is the scalar path's own formulas (`rolling::road_at`, `patch_at`, `footprint_at`, their
-//! sines from [`crate::trig`]) evaluated for the eight lanes at once (vectorised, a copy per
-//! instruction set) over a window round each lane's contact, a superset of every element it can
-//! touch; it enters the rows as f/m (a footprint) or as held elements after each step (a patch). The
-//! arithmetic is the scalar path's ([`run_ring`] with [`Forcing`]), so the results are bit-identical
-//! to it and to any grouping or thread count.
+//! The ring's springs and dampers and the update are the hammer's lane kernel ([`LaneState`]): a
+//! step without a recorded acceleration is its fused pass, with a footprint's f/m rows added in it
+//! ([`LaneState::advance_adding`]). The contact is the scalar path's own formulas
+//! (`rolling::road_at`, `patch_at`, `footprint_at`, their sines from [`crate::trig`]) evaluated for
+//! the eight lanes at once (vectorised, a copy per instruction set) over a window round each lane's
+//! contact, a superset of every element it can touch; it enters the rows as f/m (a footprint) or as
+//! held elements after each step (a patch). The roads and footprints depend on time only, so they
+//! are computed `BLOCK` instants at a time. The arithmetic is the scalar path's ([`run_ring`] with
+//! [`Forcing`]), so the results are bit-identical to it and to any grouping or thread count.
 //!
 //! [`run_ring`]: super::scalar::run_ring
 //! [`Forcing`]: crate::forcing::Forcing
