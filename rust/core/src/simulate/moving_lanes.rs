@@ -148,12 +148,10 @@ fn roads_of<const SPEED_RAMPING: bool, const LOAD_RAMPING: bool, const PATCH: bo
     }
 }
 
-/// What the window's elements get: per position, each lane's value(s). Position j of lane l is
-/// element `start[l] + j` (less n past the ring's end).
+/// What a patch gives its window's elements: per position, each lane's (x, v) and whether it is
+/// held. Position j of lane l is element `start[l] + j` (less n past the ring's end), in a
+/// footprint's window too.
 struct Window {
-    /// f/m of a footprint.
-    force: Vec<Row>,
-    /// x and v of a patch.
     x: Vec<Row>,
     v: Vec<Row>,
     /// The patch lanes whose element is inside its patch (held): bit l for lane l.
@@ -163,7 +161,6 @@ struct Window {
 impl Window {
     fn new(width: usize) -> Window {
         Window {
-            force: vec![[0.0; LANES]; width],
             x: vec![[0.0; LANES]; width],
             v: vec![[0.0; LANES]; width],
             held: vec![0; width],
@@ -171,16 +168,17 @@ impl Window {
     }
 }
 
-/// Steps whose roads and windows are computed together: none depends on the ring's state, and
+/// Steps whose roads and footprints are computed together: none depends on the ring's state, and
 /// in a block the instants' sines and divisions overlap instead of waiting on one another.
 const BLOCK: usize = 16;
 
-/// The roads and windows of the instants t_k, …, t_{k+len−1}.
+/// The roads and footprints of the instants t_k, …, t_{k+len−1}.
 struct Block {
     first: u64,
     len: usize,
     roads: Vec<Roads>,
-    windows: Vec<Window>,
+    /// Each instant's footprint f/m, per position of the window.
+    forces: Vec<Vec<Row>>,
 }
 
 impl Block {
@@ -189,21 +187,20 @@ impl Block {
             first: 0,
             len: 0,
             roads: (0..BLOCK).map(|_| Roads::default()).collect(),
-            windows: (0..BLOCK).map(|_| Window::new(width)).collect(),
+            forces: vec![vec![[0.0; LANES]; width]; BLOCK],
         }
     }
 
     /// Where instant k is in the block, after computing the block from k (to instant `last` at
     /// most) when k is not in it.
-    #[allow(clippy::too_many_arguments)]
     fn at(&mut self, isa: Isa, g: &Loads, k: u64, last: u64, dt: f64, mass: &Row) -> usize {
         if !(self.first..self.first + self.len as u64).contains(&k) {
             self.first = k;
             self.len = (last - k + 1).min(BLOCK as u64) as usize;
-            let (roads, windows) = (&mut self.roads[..self.len], &mut self.windows[..self.len]);
+            let (roads, forces) = (&mut self.roads[..self.len], &mut self.forces[..self.len]);
             roads_at(isa, g, k, dt, roads);
             if g.is_footprint.iter().any(|&f| f) {
-                footprints(isa, g, roads, mass, windows);
+                footprints(isa, g, roads, mass, forces);
             }
         }
         (k - self.first) as usize
@@ -224,9 +221,9 @@ fn element(n: usize, start: usize, j: usize) -> usize {
 isa_variants! {
     /// The footprint's f/m in every lane's window ([`footprint_at`], vectorised over lanes), for
     /// each instant's roads.
-    fn footprints(isa: Isa, g: &Loads, roads: &[Roads], mass: &Row, windows: &mut [Window]) {
+    fn footprints(isa: Isa, g: &Loads, roads: &[Roads], mass: &Row, forces: &mut [Vec<Row>]) {
         let dtheta = 2.0 * PI / g.n as f64;
-        for (roads, w) in roads.iter().zip(windows.iter_mut()) {
+        for (roads, force) in roads.iter().zip(forces.iter_mut()) {
             let scale: Row = std::array::from_fn(|l| {
                 if g.depth[l] > 0.0 {
                     roads.depth[l] / g.depth[l]
@@ -234,7 +231,7 @@ isa_variants! {
                     1.0
                 }
             });
-            for (j, fm) in w.force.iter_mut().enumerate() {
+            for (j, fm) in force.iter_mut().enumerate() {
                 let theta: Row = std::array::from_fn(|l| g.theta[roads.start[l] + j]);
                 for l in 0..LANES {
                     let f =
@@ -305,10 +302,10 @@ impl ForceRows {
 
     /// Clear the last footprints, write these (a lane is forced when any force is not zero, as
     /// in the scalar path; a force of −0.0 stays −0.0).
-    fn set(&mut self, g: &Loads, roads: &Roads, w: &Window) {
+    fn set(&mut self, g: &Loads, roads: &Roads, force: &[Row]) {
         let n = self.rows.len();
         for l in (0..LANES).filter(|&l| g.is_footprint[l]) {
-            let forced = w.force.iter().any(|fm| fm[l] != 0.0);
+            let forced = force.iter().any(|fm| fm[l] != 0.0);
             let zero: f64 = if forced { 0.0 } else { -0.0 };
             if zero.to_bits() != self.zero[l].to_bits() {
                 self.zero[l] = zero;
@@ -316,12 +313,12 @@ impl ForceRows {
             } else if forced && self.last[l] != roads.start[l] {
                 // (unforced twice, nothing was written; forced at the same start, the new values
                 // overwrite the last ones)
-                for j in 0..w.force.len() {
+                for j in 0..force.len() {
                     self.rows[element(n, self.last[l], j)][l] = zero;
                 }
             }
             if forced {
-                for (j, fm) in w.force.iter().enumerate() {
+                for (j, fm) in force.iter().enumerate() {
                     self.rows[element(n, roads.start[l], j)][l] = fm[l];
                 }
             }
@@ -395,7 +392,7 @@ impl LaneBatch<'_> {
             let roads = &block.roads[b];
             if k < plan.n_steps || !fused {
                 if footprint {
-                    force_rows.set(&g, roads, &block.windows[b]);
+                    force_rows.set(&g, roads, &block.forces[b]);
                 }
                 if !fused {
                     state.evaluate(&coefficients, isa);
