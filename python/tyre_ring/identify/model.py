@@ -22,6 +22,7 @@ from ..dispersion import (
     sin2,
 )
 from ..model import Tyre
+from ..signal._onset import _exp_on_grid
 from .prepare import _Hit
 
 #: The parameter vector's entries in order, each with the name of its standard error in
@@ -135,12 +136,19 @@ def _terms(p: FitParams, hit: _Hit, band: npt.NDArray[np.bool_], n_elements: int
     # L(p)·e^{p n_t} as one sum of e^{p(n_t − t_k)}: its exponents have Re ≤ 0, so it cannot overflow
     # however strongly a trial damps
     lag = n_t - nz * dt
-    e_force = np.exp(poles[..., np.newaxis] * lag)  # (O, 2, K)
-    laplace_end = (e_force @ hit.force[nz]) * dt
+    # the force's sum and its lag-weighted sum (d/dp) in one product; e^{p·lag} on the lags' even grid
+    # from two short tables (signal._onset._exp_on_grid), increasing lags the grid's order
+    force_moments = np.stack([hit.force[nz], lag * hit.force[nz]], axis=1)[::-1] * dt  # (K, 2)
+    e_force = _exp_on_grid(poles.reshape(-1), lag[::-1])  # (K, 2·O)
+    moments = (e_force.real.T @ force_moments + 1j * (e_force.imag.T @ force_moments)).reshape(
+        *poles.shape, 2
+    )
+    laplace_end = moments[..., 0]  # (O, 2)
     amp = p.inverse_mass * poles**k / (2j * big_q) * laplace_end  # (O, 2)
     z = np.exp(-1j * w * dt)[:, np.newaxis, np.newaxis]  # (F, 1, 1)
     ez = np.exp(poles * dt)[np.newaxis] * z  # (F, O, 2)
-    tail = amp[np.newaxis] / (1.0 - ez)  # (F, O, 2)
+    over_one_less = 1.0 / (1.0 - ez)  # (F, O, 2)
+    tail = amp[np.newaxis] * over_one_less
     over_f = 1.0 / hit.force_spectrum[band][:, np.newaxis]
     value = direct - _pair_sum(tail) * over_f
     shift = np.exp(-1j * w * p.skew)
@@ -151,14 +159,14 @@ def _terms(p: FitParams, hit: _Hit, band: npt.NDArray[np.bool_], n_elements: int
     d_direct_k = -direct / den  # ∂/∂ω_n²
     d_direct_b = d_direct_k * 1j * w[:, np.newaxis]  # ∂/∂(c_n/m)
     # d ln T/dp at fixed Q, and the poles' and Q's derivatives by ω_n² and c_n/m
-    d_laplace_end = (e_force @ (lag * hit.force[nz])) * dt  # d(L e^{p n_t})/dp
+    d_laplace_end = moments[..., 1]  # d(L e^{p n_t})/dp
     # a trial damped so strongly that its tail underflowed has no tail to differentiate
     with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
         ratio = d_laplace_end / laplace_end
     ratio = np.where(np.isfinite(ratio), ratio, 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
         g_fixed = np.where(np.abs(poles) > 0, k / poles, 0.0) + ratio
-    g_p = g_fixed[np.newaxis] + dt * ez / (1.0 - ez)  # (F, O, 2)
+    g_p = g_fixed[np.newaxis] + dt * ez * over_one_less  # (F, O, 2)
     dp_k, dq_k = 1j / (2.0 * big_q), 1.0 / (2.0 * big_q)
     dp_b, dq_b = -0.5 - 1j * beta[:, np.newaxis] / (4.0 * big_q), -beta[:, np.newaxis] / (4.0 * big_q)
     d_tail_k = _pair_sum(tail * (g_p * dp_k[np.newaxis] - (dq_k / big_q)[np.newaxis]))
@@ -178,6 +186,8 @@ def _shape_matrix(angles: FloatArray, n_elements: int) -> FloatArray:
 
 
 def _apply(per_order: ComplexArray, shape: FloatArray, shift: ComplexArray) -> ComplexArray:
+    """Channels from orders: ``per_order`` (..., n_freq, n_orders) through ``shape`` (n_channels,
+    n_orders), times the skew's ``shift`` (n_freq,)."""
     # real and imaginary parts apart: a complex-by-real matmul upcasts to a (threaded, slow) zgemm
     h = per_order.real @ shape.T + 1j * (per_order.imag @ shape.T)
     return np.asarray(h * shift[:, np.newaxis], dtype=np.complex128)
@@ -203,26 +213,31 @@ def _model_jacobian(
     s2 = sin2(orders, n_elements)
     h = _apply(t.value, shape, t.shift)
     d_k, d_c = t.d_stiffness, t.d_damping  # by ω_n² and by c_n/m, order by order
+    # each stiffness and damping parameter's per-order derivative (by ω_n² or c_n/m times its factor),
+    # all through the shape in one product
+    ones = np.ones_like(s2)
+    by_order: dict[str, tuple[ComplexArray, FloatArray]] = {
+        "s_f": (d_k, ones),
+        "s_n": (d_k, 4.0 * s2),
+        "s_b": (d_k, 16.0 * s2**2),
+        "d_f": (d_c, ones),
+        "d_n": (d_c, 4.0 * s2),
+    }
+    names = FitParams.fields(bending)
+    through = [name for name in names if name in by_order]
+    d_h = _apply(np.stack([d * factor for d, factor in (by_order[n] for n in through)]), shape, t.shift)
+    row = {name: k for k, name in enumerate(through)}
 
     def column(name: str) -> ComplexArray:
         match name:
-            case "s_f":
-                return _apply(d_k, shape, t.shift)
-            case "s_n":
-                return _apply(d_k * (4.0 * s2), shape, t.shift)
-            case "s_b":
-                return _apply(d_k * (16.0 * s2**2), shape, t.shift)
-            case "d_f":
-                return _apply(d_c, shape, t.shift)
-            case "d_n":
-                return _apply(d_c * (4.0 * s2), shape, t.shift)
             case "inverse_mass":
                 return h / p.inverse_mass
-            case _:  # skew
+            case "skew":
                 return -1j * t.omega[:, np.newaxis] * h
+            case _:
+                return np.asarray(d_h[row[name]], dtype=np.complex128)
 
-    cols = [column(name) for name in FitParams.fields(bending)]
-    return h, np.stack(cols)
+    return h, np.stack([column(name) for name in names])
 
 
 def _tyre_of(p: FitParams, n_elements: int, diameter: float, name: str | None = None) -> Tyre:

@@ -168,7 +168,8 @@ def _exp_on_grid(s: ComplexArray, t: FloatArray) -> ComplexArray:
     if n < 16:
         return np.asarray(np.exp(st * t[:, np.newaxis]), dtype=np.complex128)
     dt = (float(t[-1]) - float(t[0])) / (n - 1)
-    if not (dt > 0.0 and np.allclose(np.diff(t), dt, rtol=1e-6, atol=0.0)):
+    # even to 1e-6 of the step (np.allclose's test, without its cost: this runs per residual)
+    if not (dt > 0.0 and float(np.max(np.abs(np.diff(t) - dt))) <= 1e-6 * dt):
         return np.asarray(np.exp(st * t[:, np.newaxis]), dtype=np.complex128)
     b = math.isqrt(n - 1) + 1
     a = -(-n // b)
@@ -350,10 +351,13 @@ class _Fit:
     explained: float
 
 
-def _rayleigh(s_f: float, s_n: float, n_elements: int, zeta: float) -> tuple[float, float]:
-    """(D_f, D_n) per mass giving damping ratio ζ at orders 1 and 8 (mass- plus stiffness-proportional)."""
-    w1 = math.sqrt(float(order_stiffness(s_f, s_n, 1, n_elements)))
-    w8 = math.sqrt(float(order_stiffness(s_f, s_n, min(8, n_elements // 2), n_elements)))
+def _rayleigh(
+    s_f: FloatArray, s_n: FloatArray, n_elements: int, zeta: float
+) -> tuple[FloatArray, FloatArray]:
+    """(D_f, D_n) per mass giving damping ratio ζ at orders 1 and 8 (mass- plus stiffness-proportional),
+    element by element of the stiffnesses' arrays."""
+    w1 = np.sqrt(order_stiffness(s_f, s_n, 1, n_elements))
+    w8 = np.sqrt(order_stiffness(s_f, s_n, min(8, n_elements // 2), n_elements))
     alpha, beta = 2.0 * zeta * w1 * w8 / (w1 + w8), 2.0 * zeta / (w1 + w8)
     return alpha + beta * s_f, beta * s_n
 
@@ -484,13 +488,17 @@ def _fit_ring(
     # bending-free basin (S_f/m ~3x, S_n/m ~1.3x too stiff, S_b/m 0) that reads the front 6-9 % early
     per_level: list[list[tuple[float, FloatArray]]] = []
     coarse_costs = make_grid_costs(short_end, thin)
+    # S_n/m the slow axis, S_f/m the fast one
+    s_n_grid, s_f_grid = (
+        g.ravel()
+        for g in np.meshgrid(np.geomspace(5e5, 2.5e7, 41), np.geomspace(3e4, 1.5e6, 12), indexing="ij")
+    )
+    d_f_grid, d_n_grid = _rayleigh(s_f_grid, s_n_grid, n_elements, 0.02)
     for ratio in _GRID_BENDING:
-        grid = []
-        for s_n in np.geomspace(5e5, 2.5e7, 41):
-            for s_f in np.geomspace(3e4, 1.5e6, 12):
-                d_f, d_n = _rayleigh(s_f, s_n, n_elements, 0.02)
-                grid.append(pack(s_f, s_n, ratio * s_n, d_f, d_n, pulse0, centre0))
-        costs = coarse_costs(np.array(grid))
+        columns = [s_f_grid, s_n_grid, ratio * s_n_grid, d_f_grid, d_n_grid]
+        columns += [np.full(s_n_grid.size, pulse0)] if not fixed_pulse else []
+        grid = np.column_stack([*columns, np.full(s_n_grid.size, centre0)])
+        costs = coarse_costs(grid)
         level = [(float(c), q) for c, q in zip(costs, grid, strict=True)]
         level.sort(key=lambda c: c[0])
         per_level.append(level)
