@@ -64,13 +64,16 @@ def peak_residuals(problem: _Problem, p: FitParams, peak_hz: FloatArray) -> tupl
         noise_known = noise_known and sigma is not None
         var = sigma[band] ** 2 if sigma is not None else None
         step = 1.01 * float(f[1] - f[0]) if f.size > 1 else 0.0
-        for k, fp in enumerate(peak_hz):
-            near = np.abs(f - fp) <= max(PEAK_WINDOW * fp, step)
-            num[k] += float(r[near].sum())
-            den[k] += float(m[near].sum())
-            if var is not None:
-                chi2[k] += float((r[near] / np.maximum(var[near], 1e-300)).sum())
-                count[k] += float(r[near].size)
+        # (n_peaks, n_bins): the bins round each peak, all peaks at once over the channels' sums
+        near = (
+            np.abs(f[np.newaxis, :] - peak_hz[:, np.newaxis])
+            <= np.maximum(PEAK_WINDOW * peak_hz, step)[:, np.newaxis]
+        ).astype(np.float64)
+        num += near @ r.sum(axis=1)
+        den += near @ m.sum(axis=1)
+        if var is not None:
+            chi2 += near @ (r / np.maximum(var, 1e-300)).sum(axis=1)
+            count += near.sum(axis=1) * r.shape[1]
     with np.errstate(invalid="ignore", divide="ignore"):
         rel = np.where(den > 0, np.sqrt(num / den), np.nan)
         over_noise = np.where((count > 0) & noise_known, chi2 / np.maximum(count, 1.0), np.nan)

@@ -311,10 +311,18 @@ def _fit(
     return a, b, residual, err
 
 
+def _assignments(max_order: int, k: int) -> npt.NDArray[np.int64]:
+    """Every increasing choice of ``k`` orders from 0..``max_order``, (n_combos, k), in
+    ``itertools.combinations``' order (read straight into the array: no list of tuples)."""
+    n = math.comb(max_order + 1, k)
+    flat = itertools.chain.from_iterable(itertools.combinations(range(max_order + 1), k))
+    return np.fromiter(flat, dtype=np.int64, count=n * k).reshape(n, k)
+
+
 def _screen(freqs: FloatArray, n_elements: int, max_order: int, keep: int) -> list[tuple[int, ...]]:
     """All increasing order assignments, ranked by a vectorised linear fit of f² (the screen); the best
     ``keep`` go on to the full fit."""
-    combos = np.array(list(itertools.combinations(range(max_order + 1), len(freqs))), dtype=np.int64)
+    combos = _assignments(max_order, len(freqs))
     s2 = sin2(combos, n_elements)  # (n_combos, k)
     w2 = (2 * np.pi * freqs) ** 2
     # closed-form 2-parameter linear least squares on ω² = a + 4b·s², per assignment

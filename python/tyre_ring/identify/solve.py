@@ -160,7 +160,8 @@ def _solve(
     )
     v = res.x * scale
     p = FitParams.of(v, bending, s_b_fixed)
-    r_frf = problem.frf_residual(p)
+    # the optimiser's residual is the one at its x (FRF parts first, the delay's after them)
+    r_frf = np.asarray(res.fun[: res.fun.size - problem.delay_residual(v).size], dtype=np.float64)
     return _Fit(
         params=p,
         bending=bending,
