@@ -461,6 +461,7 @@ def _fit_ring(
         tw, yw, keep = window(end, every)
         kept = keep[0]  # a channel is kept or not over the whole window
         y = yw[:, kept]
+        yy = np.einsum("tc,tc->c", y, y)
 
         def costs(qs: FloatArray) -> FloatArray:
             _, pulse, start = unpack(qs[0])
@@ -472,8 +473,8 @@ def _fit_ring(
                 mm = np.einsum("btc,btc->bc", m, m)
                 my = np.einsum("btc,tc->bc", m, y)
                 gain = np.divide(my, mm, out=np.zeros_like(mm), where=mm > 0.0)
-                r = (y[np.newaxis] - gain[:, np.newaxis, :] * m) / noise_rms[kept]
-                out[lo : lo + rows.shape[0]] = np.einsum("btc,btc->b", r, r)
+                # Σ_t (y − g·m)² = y·y − g·(m·y) at the best gain g: no residual grid to form
+                out[lo : lo + rows.shape[0]] = np.sum((yy - gain * my) / noise_rms[kept] ** 2, axis=1)
             return out
 
         return costs
