@@ -5,15 +5,17 @@ The files are issue 13's family (``identify_records_cases.py``: drawn radial 72-
 four sensors in the paper's kind of arrangement, 0.2-1 % noise), each 0.5 s at 8192 Hz, written as the
 UFF a user has. For each file it times ``tyre_ring.identify_records`` in this process (the radial model,
 the function's default, and ``model="auto"``, the command's) and prints what each found, so that two
-runs on two versions of the code can be compared value by value; then one ``tyre-ring identify`` as a
-subprocess (start-up and imports included) and one ``--each`` over all the files.
+runs on two versions of the code can be compared value by value; then ``tyre-ring identify`` on the first
+file as a subprocess (start-up and imports included; its wall and CPU time, and those of its imports
+alone) and ``--each`` over all the files with one and with two worker processes.
 
     python benches/identify_speed.py [--files 8] [--seed 0] [--json OUT.json] [--no-command]
         [--reference DIR]
 
 The machine's load moves the wall times; the values must not move beyond their standard errors. For a
 speed figure that the load moves less, ``--reference DIR`` times another version of the package in the
-same process, file by file and alternating, by CPU time, and prints the ratio: DIR holds that version
+same process, file by file and alternating, by CPU time, and prints the ratio (the command and its
+imports alternate with the reference's too, ``python -m tyre_ring_ref``): DIR holds that version
 as a package ``tyre_ring_ref`` (its absolute imports renamed), e.g. from main::
 
     git archive main python/tyre_ring | tar x -C DIR && mv DIR/python/tyre_ring DIR/tyre_ring_ref
@@ -28,6 +30,7 @@ import argparse
 import importlib
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -108,6 +111,61 @@ def against_reference(files: list[tuple[Path, float]], folder: Path) -> dict[str
     return out
 
 
+def run_child(cmd: list[str], env: dict[str, str]) -> tuple[float, float]:
+    """Wall and CPU seconds of one command (its user and system time, and that of the children it
+    waited for: not a forkserver's workers)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    subprocess.run(cmd, capture_output=True, check=False, env=env)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def time_commands(files: list[tuple[Path, float]], reference: Path | None) -> dict[str, object]:
+    """The command on the first file, its imports alone, and ``--each`` over all files with one and two
+    worker processes; with ``reference`` the reference package's command and imports alternate with
+    this one's, three runs each."""
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    path, diameter = files[0]
+    versions = {"this": ("tyre_ring", env)}
+    if reference is not None:
+        ref_path = os.pathsep.join([str(reference), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+        versions["reference"] = ("tyre_ring_ref", {**env, "PYTHONPATH": ref_path})
+    out: dict[str, object] = {}
+    runs: dict[str, list[tuple[float, float]]] = {
+        f"{v} {what}": [] for v in versions for what in ("command", "imports")
+    }
+    for _ in range(3):
+        for name, (package, version_env) in versions.items():
+            cmd = [sys.executable, "-m", package, "identify", "--records", str(path)]
+            runs[f"{name} command"].append(
+                run_child([*cmd, "--diameter-m", str(diameter), "--json"], version_env)
+            )
+            imports = f"import {package}.cli_identify, {package}.identify.records"
+            runs[f"{name} imports"].append(run_child([sys.executable, "-c", imports], version_env))
+    for key, values in runs.items():
+        walls, cpus = (np.array(v) for v in zip(*values, strict=True))
+        what = key.replace("command", "command on one file")
+        print(f"{what}: wall best of 3 {walls.min():.2f} s, CPU median {np.median(cpus):.2f} s")
+        out[f"{key.replace(' ', '_')}_wall_s"] = walls.tolist()
+        out[f"{key.replace(' ', '_')}_cpu_s"] = cpus.tolist()
+    each = [sys.executable, "-m", "tyre_ring", "identify", "--records", *(str(f) for f, _ in files)]
+    each += ["--diameter-m", "0.6", "--each", "--json"]
+    for jobs in (1, 2):
+        wall, cpu = run_child([*each, "--jobs", str(jobs)], env)
+        # one job runs in the command's own process, so its CPU time is known; the workers' is not
+        cpu_note = f", CPU {cpu / len(files):.2f} s a file" if jobs == 1 else ""
+        print(
+            f"--each --jobs {jobs} over {len(files)} files: {wall:.2f} s, {len(files) / wall:.2f} files/s, "
+            f"{len(files) / wall / jobs:.2f} files/s per worker{cpu_note}"
+        )
+        out[f"each_jobs{jobs}_s"] = wall
+        if jobs == 1:
+            out["each_jobs1_cpu_s"] = cpu
+    return out
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--files", type=int, default=8)
@@ -144,28 +202,7 @@ def main() -> int:
         if args.reference is not None:
             report["cpu"] = against_reference(files, args.reference)
         if not args.no_command:
-            env = {**os.environ, "PYTHONWARNINGS": "ignore"}
-            path, diameter = files[0]
-            cmd = [sys.executable, "-m", "tyre_ring", "identify", "--records", str(path)]
-            cmd += ["--diameter-m", str(diameter), "--json"]
-            one = []
-            for _ in range(3):
-                start = time.perf_counter()
-                subprocess.run(cmd, capture_output=True, check=False, env=env)
-                one.append(time.perf_counter() - start)
-            print(f"command, one file: best of 3 {min(one):.2f} s ({', '.join(f'{s:.2f}' for s in one)})")
-            report["command_s"] = one
-            each = [sys.executable, "-m", "tyre_ring", "identify", "--records", *(str(f) for f, _ in files)]
-            each += ["--diameter-m", "0.6", "--each", "--json"]
-            start = time.perf_counter()
-            done = subprocess.run(each, capture_output=True, text=True, check=False, env=env)
-            seconds = time.perf_counter() - start
-            cores = os.cpu_count() or 1
-            print(
-                f"--each over {len(files)} files: {seconds:.2f} s, {len(files) / seconds:.2f} files/s, "
-                f"{len(files) / seconds / cores:.2f} files/s per core ({cores} cores); exit {done.returncode}"
-            )
-            report["each_s"] = seconds
+            report.update(time_commands(files, args.reference))
     if args.json is not None:
         args.json.write_text(json.dumps(report, indent=1))
     return 0
