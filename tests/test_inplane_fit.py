@@ -10,6 +10,7 @@ from inplane_cases import draw_ring, frf_export, issue_ring, radial_branch_criti
 import tyre_ring as tr
 from tyre_ring import inplane
 from tyre_ring.errors import InvalidParameterError
+from tyre_ring.identify import inplane_fit
 from tyre_ring.identify.inplane_fit import PARAMETER_NAMES, fit_inplane
 
 ORDERS = range(1, 10)
@@ -85,6 +86,28 @@ def test_a_noiseless_frf_gives_the_ring_back() -> None:
         f, h, angles, truth.diameter, "mobility", start=[*start, 1 / truth.mass_per_length], max_order=40
     )
     np.testing.assert_allclose(again.radial_branch_hz, fit.radial_branch_hz, rtol=1e-4)
+
+
+@pytest.mark.parametrize("weighted", [False, True])
+def test_the_starts_ranked_at_their_tolerance_reach_the_converged_optimum(
+    monkeypatch: pytest.MonkeyPatch, weighted: bool
+) -> None:
+    # the starts' fits stop at START_TOLERANCE (they only rank the starts); the best one then converges,
+    # reweighted (weighted=False) or with the given weights: the same optimum as every start converged
+    ring = draw_ring(np.random.default_rng(1))
+    f, h = _export(ring, [0.0, 45.0, 90.0, 180.0])
+    angles = np.radians([0.0, 45.0, 90.0, 180.0])
+    weights = 1.0 / np.abs(h).max(axis=0) if weighted else None  # per channel, as given
+    ranked = fit_inplane(f, h, angles, ring.diameter, weights=weights)
+    monkeypatch.setattr(inplane_fit, "START_TOLERANCE", 1e-8)
+    converged = fit_inplane(f, h, angles, ring.diameter, weights=weights)
+    assert ranked.first_order == converged.first_order and ranked.fixed == converged.fixed
+    assert ranked.success and converged.success
+    free = converged.standard_errors > 0
+    assert np.all(
+        np.abs(ranked.parameters - converged.parameters)[free] < 0.05 * converged.standard_errors[free]
+    )
+    assert ranked.chi2 == pytest.approx(converged.chi2, rel=1e-4)
 
 
 def test_weights_quantity_and_share() -> None:

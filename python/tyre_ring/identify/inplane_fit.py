@@ -74,6 +74,12 @@ EA_DETERMINED = 0.1
 EA_GRID = np.geomspace(5e5, 5e7, 21)
 #: A band reaching past this times the radial band's top is fitted in two steps (radial band first).
 GROW = 1.5
+#: The starts' fits stop at this ftol, xtol and gtol (scipy's default, 1e-8, for the fits that give the
+#: answer): they only rank the starts, and the best converges (reweighted) from where it stopped.
+#: On the benchmark's eight files (benches/identify_speed.py) it halves the Jacobians (851 → 409 a file
+#: on average) with the in-plane values within 0.01 of their standard errors and every outcome the same;
+#: at 1e-2 two files' outcomes moved (docs/performance.md, "The in-plane fit (third pass)").
+START_TOLERANCE = 1e-3
 #: Orders of the radial branch reported.
 REPORTED_ORDERS = tuple(range(10))
 
@@ -401,8 +407,10 @@ def _solve(
     free: npt.NDArray[np.bool_],
     max_nfev: int,
     bounds: tuple[FloatArray, FloatArray],
+    tolerance: float = 1e-8,
 ) -> tuple[FloatArray, float, bool]:
-    """least_squares over the ``free`` parameters from ``start``: the optimum p, its χ², success."""
+    """least_squares over the ``free`` parameters from ``start``: the optimum p, its χ², success
+    (``tolerance``: its ftol, xtol and gtol; 1e-8 is scipy's default)."""
     sel = weights > 0
     wv = weights[sel]
     u_all = _to_u(start)
@@ -427,7 +435,16 @@ def _solve(
     lower, upper = bounds[0][free], bounds[1][free]
     u0 = np.clip(u_all[free], lower, upper)
     res = least_squares(
-        fun, u0, jac=jac, bounds=(lower, upper), x_scale="jac", max_nfev=max_nfev, tr_solver="lsmr"
+        fun,
+        u0,
+        jac=jac,
+        bounds=(lower, upper),
+        x_scale="jac",
+        max_nfev=max_nfev,
+        tr_solver="lsmr",
+        ftol=tolerance,
+        xtol=tolerance,
+        gtol=tolerance,
     )
     return full(res.x), float(2.0 * res.cost), bool(res.success)
 
@@ -511,10 +528,11 @@ def fit_inplane(
         k_r, k_t, T₀, EI per mass from the inextensional ring (EA → ∞, linear in them) by
         non-negative least squares, EA at :data:`EA_START_PER_MASS`, ζ = 2 % at the third peak, 1/μ
         by linear least squares; (3) the ``n_starts`` assignments whose FRFs' log magnitude per
-        channel (the sensor pattern) fits best are fitted with EA held, the lowest χ² kept, and
-        (``reweight``) refitted with each channel weighted by 1/(its rms residual) (each sensor's
-        noise scales with its own signal); (4) EA is freed, started from the best of its start, the
-        values that put the breathing mode on one of the band's peaks and :data:`EA_GRID`, and kept
+        channel (the sensor pattern) fits best are fitted with EA held to :data:`START_TOLERANCE`
+        (enough to rank them), the lowest χ² kept and converged, (``reweight``) with each channel
+        weighted by 1/(its rms residual) (each sensor's noise scales with its own signal); (4) EA
+        is freed, started from the best of its start, the values that put the breathing mode on one
+        of the band's peaks and :data:`EA_GRID`, and kept
         free when that lowers χ², does not reach a bound and determines EA (σ(log EA) <
         :data:`EA_DETERMINED`); else EA stays in ``fixed``.
 
@@ -767,9 +785,9 @@ def _stage(
     n_starts: int,
 ) -> tuple[FloatArray, FloatArray, FloatArray, int, npt.NDArray[np.bool_], bool, _Model]:
     """The fit in one band from the ``n_starts`` starts whose log magnitude fits best (1/μ by linear
-    least squares first), the lowest χ² kept, then (``reweight``) refitted with each channel weighted
-    by its residual. Returns p, the weights, the winning start, its first order, the band's bins,
-    success and the band's model."""
+    least squares first; each fitted to :data:`START_TOLERANCE`), the lowest χ² kept and converged,
+    (``reweight``) with each channel weighted by its residual. Returns p, the weights, the winning
+    start, its first order, the band's bins, success and the band's model."""
     sel = (f >= band_hz[0]) & (f <= band_hz[1])
     if sel.sum() < 8:
         raise InvalidParameterError(
@@ -790,13 +808,12 @@ def _stage(
     screened.sort(key=lambda item: item[0])
     best: tuple[float, FloatArray, bool, FloatArray, int] | None = None
     for _, p0, first in screened[:n_starts]:
-        p, cost, ok = _solve(model, db, wb, p0, free, max_nfev, _bounds(p0))
+        p, cost, ok = _solve(model, db, wb, p0, free, max_nfev, _bounds(p0), START_TOLERANCE)
         if best is None or cost < best[0]:
             best = (cost, p, ok, p0, first)
     assert best is not None
     _, p, ok, p0, first = best
-    wfit = wb
-    if reweight:
-        wfit = _reweighted(model, p, db, wb)
-        p, _, ok = _solve(model, db, wfit, p, free, max_nfev, _bounds(p0))
+    # the starts stopped at START_TOLERANCE: the best one converges (reweighted, or with its weights)
+    wfit = _reweighted(model, p, db, wb) if reweight else wb
+    p, _, ok = _solve(model, db, wfit, p, free, max_nfev, _bounds(p0))
     return p, wfit, p0, first, sel, ok, model
