@@ -338,14 +338,18 @@ def _assignments(
     return out
 
 
-def _gain(model: _Model, p: FloatArray, data: ComplexArray, weights: FloatArray) -> float:
-    """1/μ by linear least squares for the other parameters (the FRF is linear in it)."""
+def _with_gain(
+    model: _Model, p: FloatArray, data: ComplexArray, weights: FloatArray
+) -> tuple[FloatArray, ComplexArray]:
+    """p with 1/μ by linear least squares for the other parameters, and its FRF: the FRF is linear in
+    1/μ, so one evaluation at 1/μ = 1 gives both."""
     q = p.copy()
     q[8] = 1.0
     h, _ = model.evaluate(q, False)
     num = float(np.sum((np.conj(h) * data).real * weights**2))
     den = float(np.sum(np.abs(h) ** 2 * weights**2))
-    return max(num / den, 1e-12) if den > 0 else 1.0
+    q[8] = max(num / den, 1e-12) if den > 0 else 1.0
+    return q, q[8] * h
 
 
 # --------------------------------------------------------------------------------------------------
@@ -741,8 +745,7 @@ def _free_membrane(
             continue
         q = p.copy()
         q[3] = ea
-        q[8] = _gain(model, q, data, weights)
-        h, _ = model.evaluate(q, False)
+        q, h = _with_gain(model, q, data, weights)
         grid.append((float(np.sum(np.abs((h - data) * weights) ** 2)), q))
     q = min(grid, key=lambda item: item[0])[1]
     free = np.ones(9, dtype=bool)
@@ -797,13 +800,14 @@ def _stage(
     db, wb = data[sel], w_user[sel]
     screened = []
     for p0, first in starts:
-        p0 = p0.copy()
         if first > 0:  # a start from the peaks: its 1/μ from the data
-            p0[8] = _gain(model, p0, db, wb)
+            p0, h = _with_gain(model, p0, db, wb)
+        else:
+            p0 = p0.copy()
+            h, _ = model.evaluate(p0, False)
         # the frequencies alone do not rank the assignments (the inextensional ring bends to fit
         # shifted orders), nor does the complex χ² at the start (a 1 % frequency error is a phase
         # error of the whole peak); the log magnitude per channel, the sensor pattern, does
-        h, _ = model.evaluate(p0, False)
         screened.append((_log_misfit(h, db, wb), p0, first))
     screened.sort(key=lambda item: item[0])
     best: tuple[float, FloatArray, bool, FloatArray, int] | None = None
