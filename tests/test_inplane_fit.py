@@ -8,7 +8,7 @@ import pytest
 from inplane_cases import draw_ring, frf_export, issue_ring, radial_branch_critical_speed
 
 import tyre_ring as tr
-from tyre_ring import inplane
+from tyre_ring import _core, inplane
 from tyre_ring.errors import InvalidParameterError
 from tyre_ring.identify import inplane_fit
 from tyre_ring.identify.inplane_fit import PARAMETER_NAMES, fit_inplane
@@ -126,6 +126,43 @@ def test_weights_quantity_and_share() -> None:
     assert fit.rms_relative_residual < 1e-3 and not fit.at_bound
     with pytest.raises(InvalidParameterError, match="centrifugal_tension_share"):
         fit_inplane(f, h, angles, truth.diameter, "receptance", centrifugal_tension_share=2.0)
+
+
+def test_the_kernels_compliance_is_the_formula() -> None:
+    # rust/core/src/inplane_frf.rs against the formula in complex numpy: ww = d/(a d − x²),
+    # ∂ww/∂a = −ww², ∂ww/∂d = −(x/det)², ∂ww/∂x = 2 x ww/det
+    rng = np.random.default_rng(7)
+    n_f, n_o = 50, 9
+    omega = 2 * np.pi * np.linspace(20.0, 900.0, n_f)
+    k_ww, k_vv, k_wv = (rng.uniform(1e5, 2e7, n_o) for _ in range(3))
+    c_ww, c_vv = rng.uniform(10.0, 200.0, n_o), rng.uniform(0.0, 200.0, n_o)
+    w = omega[:, None]
+    a, d = k_ww - w**2 + 1j * w * c_ww, k_vv - w**2 + 1j * w * c_vv
+    det = a * d - k_wv**2
+    ww = d / det
+    want = np.concatenate([-(ww**2), -((k_wv / det) ** 2), 2 * k_wv * ww / det], axis=1)
+    buffers = [np.empty((n_f, n_o)), np.empty((n_f, n_o)), np.empty((n_f, 3 * n_o)), np.empty((n_f, 3 * n_o))]
+    _core.inplane_compliance(omega, k_ww, k_vv, k_wv, c_ww, c_vv, *buffers[:2])
+    np.testing.assert_allclose(buffers[0] + 1j * buffers[1], ww, rtol=1e-13, atol=1e-13 * np.abs(ww).max())
+    alone = buffers[0].copy(), buffers[1].copy()
+    _core.inplane_compliance(omega, k_ww, k_vv, k_wv, c_ww, c_vv, *buffers)
+    assert np.array_equal(buffers[0], alone[0]) and np.array_equal(buffers[1], alone[1])
+    np.testing.assert_allclose(
+        buffers[2] + 1j * buffers[3], want, rtol=1e-12, atol=1e-13 * np.abs(want).max()
+    )
+    # bad input: an error, not a crash
+    with pytest.raises(InvalidParameterError, match="one value per order"):
+        _core.inplane_compliance(omega, k_ww[:-1], k_vv, k_wv, c_ww, c_vv, *buffers[:2])
+    with pytest.raises(InvalidParameterError, match="ww_re holds"):
+        _core.inplane_compliance(omega, k_ww, k_vv, k_wv, c_ww, c_vv, buffers[2], buffers[1])
+    with pytest.raises(InvalidParameterError, match="C-contiguous"):
+        _core.inplane_compliance(omega, k_ww, k_vv, k_wv, c_ww, c_vv, buffers[2][:, ::3], buffers[1])
+    with pytest.raises(InvalidParameterError, match="go together"):
+        _core.inplane_compliance(omega, k_ww, k_vv, k_wv, c_ww, c_vv, *buffers[:3])
+    with pytest.raises(InvalidParameterError, match="finite"):
+        _core.inplane_compliance(np.full(n_f, np.nan), k_ww, k_vv, k_wv, c_ww, c_vv, *buffers[:2])
+    with pytest.raises(InvalidParameterError, match="float64"):
+        _core.inplane_compliance(omega.astype(np.float32), k_ww, k_vv, k_wv, c_ww, c_vv, *buffers[:2])
 
 
 def test_bad_input() -> None:

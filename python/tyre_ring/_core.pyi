@@ -20,6 +20,7 @@ __all__ = [
     "_Quantity",
     "_RotatingIntegrator",
     "__version__",
+    "inplane_compliance",
     "integrators",
     "kernel_isa",
     "simulate_batch",
@@ -201,6 +202,23 @@ def simulate_batch(
     front_detection: _FrontDetection = "steps",
 ) -> BatchOutput: ...
 def integrators() -> list[_Integrator]: ...
+
+# The in-plane ring's dynamic compliance per unit mass (rust/core/src/inplane_frf.rs): ww = d/(a d − x²)
+# of every order (the five entries, (n_orders,) each) at every bin of omega (rad/s), written into the
+# caller's C-contiguous (n_bins, n_orders) buffers; with partial_re and partial_im, ∂ww/∂(a, d, x)
+# into (n_bins, 3 n_orders) ones.
+def inplane_compliance(
+    omega: _Floats,
+    k_ww: _Floats,
+    k_vv: _Floats,
+    k_wv: _Floats,
+    c_ww: _Floats,
+    c_vv: _Floats,
+    ww_re: _Floats,
+    ww_im: _Floats,
+    partial_re: _Floats | None = None,
+    partial_im: _Floats | None = None,
+) -> None: ...
 def kernel_isa() -> str: ...
 
 @final

@@ -10,7 +10,9 @@ ring's lowest radial peak is order 1, the rim translation; then 2, 3, ...), the 
 frequencies (linear in the stiffnesses per mass) fitted to them by non-negative least squares, and
 1/μ by linear least squares; ``scipy.optimize.least_squares`` then fits the complex FRFs with an
 analytic Jacobian (the order matrices are linear in the parameters, so their derivatives are the
-matrices of unit rings).
+matrices of unit rings). The loop over bins and orders (the inverse dynamic stiffness's ww entry and its
+derivatives) runs in the kernel, ``rust/core/src/inplane_frf.rs``; the sums over orders are matrix
+products here.
 """
 
 from __future__ import annotations
@@ -20,11 +22,13 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TypeAlias
 
 import numpy as np
 import numpy.typing as npt
 from scipy.optimize import least_squares, nnls
 
+from .. import _core
 from .._checks import integer, real_number
 from .._typing import ComplexArray, FloatArray
 from ..dispersion import FrfQuantity
@@ -182,6 +186,10 @@ def _by_row_blocks(a: FloatArray, b: FloatArray) -> FloatArray:
     return out
 
 
+#: An order matrix's entries per unit mass, (n_orders,) each: K_ww, K_vv, Im K_wv, C_ww, C_vv.
+_Entries: TypeAlias = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
+
+
 class _Model:
     """The radial FRF of the per-mass ring times 1/μ at fixed bins and angles, and its derivatives."""
 
@@ -201,43 +209,43 @@ class _Model:
             .transpose(0, 2, 1, 3)
             .reshape(3 * n_orders, len(_FIELDS) * n_ch)
         )
-        self._last: (
-            tuple[bytes, tuple[ComplexArray, ComplexArray, FloatArray, ComplexArray, ComplexArray]] | None
-        ) = None
+        self._last: tuple[bytes, tuple[ComplexArray, ComplexArray, _Entries]] | None = None
+        # the kernel's buffers (rust/core/src/inplane_frf.rs), reused by every call: ww's real and
+        # imaginary parts (n_f, n_orders), and ∂ww/∂(a, d, x)'s (n_f, 3 n_orders)
+        n_f = self.w.size
+        self._ww = (np.empty((n_f, n_orders)), np.empty((n_f, n_orders)))
+        self._partials = (np.empty((n_f, 3 * n_orders)), np.empty((n_f, 3 * n_orders)))
 
-    def _value(
-        self, p: FloatArray
-    ) -> tuple[ComplexArray, ComplexArray, FloatArray, ComplexArray, ComplexArray]:
-        """H and the pieces its derivatives reuse, (h, ww, x, 1/det, g), at p; the last p's are kept
-        (the optimiser asks for the Jacobian at the point whose residual it has just taken)."""
+    def _value(self, p: FloatArray) -> tuple[ComplexArray, ComplexArray, _Entries]:
+        """H, the gain g (1/μ times (iω)^power) and the order entries (K_ww, K_vv, Im K_wv, C_ww,
+        C_vv per unit mass) at p; the last p's are kept (the optimiser asks for the Jacobian at the
+        point whose residual it has just taken)."""
         key = p.tobytes()
         if self._last is not None and self._last[0] == key:
             return self._last[1]
         stiff = p[:_N_STIFF] @ self.unit[:, :_N_STIFF]  # (3, n_orders)
         damp = p[_N_STIFF:8] @ self.unit[:, _N_STIFF:]
-        w = self.w[:, None]
-        a = stiff[0] - w**2 + 1j * w * damp[0]
-        d = stiff[1] - w**2 + 1j * w * damp[1]
-        x = stiff[2]
-        inv_det = 1.0 / (a * d - x**2)
-        ww = d * inv_det  # (n_f, n_orders): [(K − ω² + iωC)⁻¹]_ww per unit mass
+        entries = (stiff[0], stiff[1], stiff[2], damp[0], damp[1])
+        # (n_f, n_orders): [(K − ω² + iωC)⁻¹]_ww per unit mass, real and imaginary parts apart
+        # (rust/core/src/inplane_frf.rs)
+        ww_re, ww_im = self._ww
+        _core.inplane_compliance(self.w, *entries, ww_re, ww_im)
         g = p[8] * self.gain[:, None]
         # real and imaginary parts apart: a complex-by-real product would upcast to a zgemm (threaded)
-        h = g * (ww.real @ self.shape + 1j * (ww.imag @ self.shape))
-        self._last = (key, (h, ww, x, inv_det, g))
+        h = g * (ww_re @ self.shape + 1j * (ww_im @ self.shape))
+        self._last = (key, (h, g, entries))
         return self._last[1]
 
     def evaluate(self, p: FloatArray, jacobian: bool) -> tuple[ComplexArray, ComplexArray | None]:
         """H (n_f, n_ch) and ∂H/∂p (n_f, n_ch, 9) at the physical vector p."""
-        h, ww, x, inv_det, g = self._value(p)
+        h, g, entries = self._value(p)
         if not jacobian:
             return h, None
         w = self.w[:, None]
         # ∂ww/∂(a, d, x), side by side, then summed over the orders with the unit rings' entries
-        partial = np.concatenate([-(ww**2), -((x * inv_det) ** 2), 2.0 * x * ww * inv_det], axis=1)
-        dh = _by_row_blocks(partial.real, self.unit_shape) + 1j * _by_row_blocks(
-            partial.imag, self.unit_shape
-        )
+        partial_re, partial_im = self._partials
+        _core.inplane_compliance(self.w, *entries, *self._ww, partial_re, partial_im)
+        dh = _by_row_blocks(partial_re, self.unit_shape) + 1j * _by_row_blocks(partial_im, self.unit_shape)
         dh = dh.reshape(h.shape[0], len(_FIELDS), h.shape[1])
         dh[:, _N_STIFF:] *= 1j * w[:, :, None]  # the dampings enter as iωC
         jac = np.empty((*h.shape, 9), dtype=np.complex128)

@@ -11,6 +11,7 @@ pub mod error;
 pub mod exact;
 pub mod excitation;
 mod forcing;
+pub mod inplane_frf;
 pub mod integrator;
 pub mod lanes;
 pub mod memory;

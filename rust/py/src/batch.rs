@@ -77,7 +77,7 @@ fn run_watched<T: Send>(
 }
 
 /// A panic in the kernel, as Python sees it.
-fn internal_error() -> PyErr {
+pub(crate) fn internal_error() -> PyErr {
     TyreRingError::new_err(
         "internal error in the tyre-ring kernel (a bug: please report it with the inputs)",
     )

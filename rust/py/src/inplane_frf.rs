@@ -1,0 +1,106 @@
+//! The in-plane ring's dynamic compliance per unit mass (core::inplane_frf), for the in-plane fit
+//! (python/tyre_ring/identify/inplane_fit.py): arguments checked and copied, the loop run with the
+//! GIL released, into the caller's (n_bins, n_orders) arrays.
+
+use crate::batch::internal_error;
+use crate::convert::vector;
+use crate::errors::{invalid, to_py};
+use numpy::PyReadwriteArray2;
+use pyo3::prelude::*;
+use std::panic::AssertUnwindSafe;
+use tyre_ring_core as core;
+
+/// The five order entries and the bins, as owned vectors.
+struct Arguments {
+    omega: Vec<f64>,
+    entries: [Vec<f64>; 5],
+}
+
+impl Arguments {
+    fn new(omega: &Bound<'_, PyAny>, entries: [&Bound<'_, PyAny>; 5]) -> PyResult<Arguments> {
+        let names = ["k_ww", "k_vv", "k_wv", "c_ww", "c_vv"];
+        let mut out: [Vec<f64>; 5] = Default::default();
+        for ((slot, obj), name) in out.iter_mut().zip(entries).zip(names) {
+            *slot = vector(obj, name)?;
+        }
+        Ok(Arguments {
+            omega: vector(omega, "omega")?,
+            entries: out,
+        })
+    }
+
+    fn entries(&self) -> core::inplane_frf::OrderEntries<'_> {
+        let [k_ww, k_vv, k_wv, c_ww, c_vv] = &self.entries;
+        core::inplane_frf::OrderEntries {
+            k_ww,
+            k_vv,
+            k_wv,
+            c_ww,
+            c_vv,
+        }
+    }
+
+    /// `work` with the GIL released; a kernel error as its exception, a panic as TyreRingError.
+    fn run<T: Send>(
+        &self,
+        py: Python<'_>,
+        work: impl FnOnce(&[f64], &core::inplane_frf::OrderEntries<'_>) -> core::Result<T> + Send,
+    ) -> PyResult<T> {
+        let entries = self.entries();
+        let omega = &self.omega;
+        match py.detach(|| std::panic::catch_unwind(AssertUnwindSafe(|| work(omega, &entries)))) {
+            Ok(r) => r.map_err(to_py),
+            Err(_) => Err(internal_error()),
+        }
+    }
+}
+
+fn writable<'a>(array: &'a mut PyReadwriteArray2<'_, f64>, name: &str) -> PyResult<&'a mut [f64]> {
+    array
+        .as_slice_mut()
+        .map_err(|_| invalid(format!("{name} must be a C-contiguous float64 array")))
+}
+
+/// ww = d/(a d − x²) of every order at every bin (see core::inplane_frf), written to `ww_re` and
+/// `ww_im` (n_bins, n_orders): the caller's buffers, so that a fit's thousand calls allocate nothing.
+/// With `partial_re` and `partial_im` (n_bins, 3 n_orders), also ∂ww/∂a of every order, then ∂ww/∂d,
+/// then ∂ww/∂x.
+#[pyfunction]
+#[pyo3(signature = (omega, k_ww, k_vv, k_wv, c_ww, c_vv, ww_re, ww_im, partial_re=None, partial_im=None))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn inplane_compliance(
+    py: Python<'_>,
+    omega: &Bound<'_, PyAny>,
+    k_ww: &Bound<'_, PyAny>,
+    k_vv: &Bound<'_, PyAny>,
+    k_wv: &Bound<'_, PyAny>,
+    c_ww: &Bound<'_, PyAny>,
+    c_vv: &Bound<'_, PyAny>,
+    mut ww_re: PyReadwriteArray2<'_, f64>,
+    mut ww_im: PyReadwriteArray2<'_, f64>,
+    partial_re: Option<PyReadwriteArray2<'_, f64>>,
+    partial_im: Option<PyReadwriteArray2<'_, f64>>,
+) -> PyResult<()> {
+    let args = Arguments::new(omega, [k_ww, k_vv, k_wv, c_ww, c_vv])?;
+    let (re, im) = (
+        writable(&mut ww_re, "ww_re")?,
+        writable(&mut ww_im, "ww_im")?,
+    );
+    match (partial_re, partial_im) {
+        (None, None) => args.run(py, |omega, entries| {
+            core::inplane_frf::compliance_into(omega, entries, re, im)
+        }),
+        (Some(mut p_re), Some(mut p_im)) => {
+            let out = core::inplane_frf::PartialsOut {
+                ww_re: re,
+                ww_im: im,
+                partial_re: writable(&mut p_re, "partial_re")?,
+                partial_im: writable(&mut p_im, "partial_im")?,
+            };
+            args.run(py, |omega, entries| {
+                core::inplane_frf::compliance_partials_into(omega, entries, out)
+            })
+        }
+        _ => Err(invalid("partial_re and partial_im go together")),
+    }
+}
