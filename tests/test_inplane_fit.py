@@ -8,8 +8,9 @@ import pytest
 from inplane_cases import draw_ring, frf_export, issue_ring, radial_branch_critical_speed
 
 import tyre_ring as tr
-from tyre_ring import inplane
+from tyre_ring import _core, inplane
 from tyre_ring.errors import InvalidParameterError
+from tyre_ring.identify import inplane_fit
 from tyre_ring.identify.inplane_fit import PARAMETER_NAMES, fit_inplane
 
 ORDERS = range(1, 10)
@@ -87,6 +88,28 @@ def test_a_noiseless_frf_gives_the_ring_back() -> None:
     np.testing.assert_allclose(again.radial_branch_hz, fit.radial_branch_hz, rtol=1e-4)
 
 
+@pytest.mark.parametrize("weighted", [False, True])
+def test_the_starts_ranked_at_their_tolerance_reach_the_converged_optimum(
+    monkeypatch: pytest.MonkeyPatch, weighted: bool
+) -> None:
+    # the starts' fits stop at START_TOLERANCE (they only rank the starts); the best one then converges,
+    # reweighted (weighted=False) or with the given weights: the same optimum as every start converged
+    ring = draw_ring(np.random.default_rng(1))
+    f, h = _export(ring, [0.0, 45.0, 90.0, 180.0])
+    angles = np.radians([0.0, 45.0, 90.0, 180.0])
+    weights = 1.0 / np.abs(h).max(axis=0) if weighted else None  # per channel, as given
+    ranked = fit_inplane(f, h, angles, ring.diameter, weights=weights)
+    monkeypatch.setattr(inplane_fit, "START_TOLERANCE", 1e-8)
+    converged = fit_inplane(f, h, angles, ring.diameter, weights=weights)
+    assert ranked.first_order == converged.first_order and ranked.fixed == converged.fixed
+    assert ranked.success and converged.success
+    free = converged.standard_errors > 0
+    assert np.all(
+        np.abs(ranked.parameters - converged.parameters)[free] < 0.05 * converged.standard_errors[free]
+    )
+    assert ranked.chi2 == pytest.approx(converged.chi2, rel=1e-4)
+
+
 def test_weights_quantity_and_share() -> None:
     truth = issue_ring(max_order=40)
     f = np.arange(30.0, 600.0, 1.0)
@@ -103,6 +126,43 @@ def test_weights_quantity_and_share() -> None:
     assert fit.rms_relative_residual < 1e-3 and not fit.at_bound
     with pytest.raises(InvalidParameterError, match="centrifugal_tension_share"):
         fit_inplane(f, h, angles, truth.diameter, "receptance", centrifugal_tension_share=2.0)
+
+
+def test_the_kernels_compliance_is_the_formula() -> None:
+    # rust/core/src/inplane_frf.rs against the formula in complex numpy: ww = d/(a d − x²),
+    # ∂ww/∂a = −ww², ∂ww/∂d = −(x/det)², ∂ww/∂x = 2 x ww/det
+    rng = np.random.default_rng(7)
+    n_f, n_o = 50, 9
+    omega = 2 * np.pi * np.linspace(20.0, 900.0, n_f)
+    k_ww, k_vv, k_wv = (rng.uniform(1e5, 2e7, n_o) for _ in range(3))
+    c_ww, c_vv = rng.uniform(10.0, 200.0, n_o), rng.uniform(0.0, 200.0, n_o)
+    w = omega[:, None]
+    a, d = k_ww - w**2 + 1j * w * c_ww, k_vv - w**2 + 1j * w * c_vv
+    det = a * d - k_wv**2
+    ww = d / det
+    want = np.concatenate([-(ww**2), -((k_wv / det) ** 2), 2 * k_wv * ww / det], axis=1)
+    buffers = [np.empty((n_f, n_o)), np.empty((n_f, n_o)), np.empty((n_f, 3 * n_o)), np.empty((n_f, 3 * n_o))]
+    _core.inplane_compliance(omega, k_ww, k_vv, k_wv, c_ww, c_vv, *buffers[:2])
+    np.testing.assert_allclose(buffers[0] + 1j * buffers[1], ww, rtol=1e-13, atol=1e-13 * np.abs(ww).max())
+    alone = buffers[0].copy(), buffers[1].copy()
+    _core.inplane_compliance(omega, k_ww, k_vv, k_wv, c_ww, c_vv, *buffers)
+    assert np.array_equal(buffers[0], alone[0]) and np.array_equal(buffers[1], alone[1])
+    np.testing.assert_allclose(
+        buffers[2] + 1j * buffers[3], want, rtol=1e-12, atol=1e-13 * np.abs(want).max()
+    )
+    # bad input: an error, not a crash
+    with pytest.raises(InvalidParameterError, match="one value per order"):
+        _core.inplane_compliance(omega, k_ww[:-1], k_vv, k_wv, c_ww, c_vv, *buffers[:2])
+    with pytest.raises(InvalidParameterError, match="ww_re holds"):
+        _core.inplane_compliance(omega, k_ww, k_vv, k_wv, c_ww, c_vv, buffers[2], buffers[1])
+    with pytest.raises(InvalidParameterError, match="C-contiguous"):
+        _core.inplane_compliance(omega, k_ww, k_vv, k_wv, c_ww, c_vv, buffers[2][:, ::3], buffers[1])
+    with pytest.raises(InvalidParameterError, match="go together"):
+        _core.inplane_compliance(omega, k_ww, k_vv, k_wv, c_ww, c_vv, *buffers[:3])
+    with pytest.raises(InvalidParameterError, match="finite"):
+        _core.inplane_compliance(np.full(n_f, np.nan), k_ww, k_vv, k_wv, c_ww, c_vv, *buffers[:2])
+    with pytest.raises(InvalidParameterError, match="float64"):
+        _core.inplane_compliance(omega.astype(np.float32), k_ww, k_vv, k_wv, c_ww, c_vv, *buffers[:2])
 
 
 def test_bad_input() -> None:

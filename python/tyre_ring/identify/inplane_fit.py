@@ -10,7 +10,9 @@ ring's lowest radial peak is order 1, the rim translation; then 2, 3, ...), the 
 frequencies (linear in the stiffnesses per mass) fitted to them by non-negative least squares, and
 1/μ by linear least squares; ``scipy.optimize.least_squares`` then fits the complex FRFs with an
 analytic Jacobian (the order matrices are linear in the parameters, so their derivatives are the
-matrices of unit rings).
+matrices of unit rings). The loop over bins and orders (the inverse dynamic stiffness's ww entry and its
+derivatives) runs in the kernel, ``rust/core/src/inplane_frf.rs``; the sums over orders are matrix
+products here.
 """
 
 from __future__ import annotations
@@ -20,11 +22,13 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TypeAlias
 
 import numpy as np
 import numpy.typing as npt
 from scipy.optimize import least_squares, nnls
 
+from .. import _core
 from .._checks import integer, real_number
 from .._typing import ComplexArray, FloatArray
 from ..dispersion import FrfQuantity
@@ -74,6 +78,12 @@ EA_DETERMINED = 0.1
 EA_GRID = np.geomspace(5e5, 5e7, 21)
 #: A band reaching past this times the radial band's top is fitted in two steps (radial band first).
 GROW = 1.5
+#: The starts' fits stop at this ftol, xtol and gtol (scipy's default, 1e-8, for the fits that give the
+#: answer): they only rank the starts, and the best converges (reweighted) from where it stopped.
+#: On the benchmark's eight files (benches/identify_speed.py) it halves the Jacobians (851 → 409 a file
+#: on average) with the in-plane values within 0.01 of their standard errors and every outcome the same;
+#: at 1e-2 two files' outcomes moved (docs/performance.md, "The in-plane fit (third pass)").
+START_TOLERANCE = 1e-3
 #: Orders of the radial branch reported.
 REPORTED_ORDERS = tuple(range(10))
 
@@ -176,6 +186,10 @@ def _by_row_blocks(a: FloatArray, b: FloatArray) -> FloatArray:
     return out
 
 
+#: An order matrix's entries per unit mass, (n_orders,) each: K_ww, K_vv, Im K_wv, C_ww, C_vv.
+_Entries: TypeAlias = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
+
+
 class _Model:
     """The radial FRF of the per-mass ring times 1/μ at fixed bins and angles, and its derivatives."""
 
@@ -195,43 +209,43 @@ class _Model:
             .transpose(0, 2, 1, 3)
             .reshape(3 * n_orders, len(_FIELDS) * n_ch)
         )
-        self._last: (
-            tuple[bytes, tuple[ComplexArray, ComplexArray, FloatArray, ComplexArray, ComplexArray]] | None
-        ) = None
+        self._last: tuple[bytes, tuple[ComplexArray, ComplexArray, _Entries]] | None = None
+        # the kernel's buffers (rust/core/src/inplane_frf.rs), reused by every call: ww's real and
+        # imaginary parts (n_f, n_orders), and ∂ww/∂(a, d, x)'s (n_f, 3 n_orders)
+        n_f = self.w.size
+        self._ww = (np.empty((n_f, n_orders)), np.empty((n_f, n_orders)))
+        self._partials = (np.empty((n_f, 3 * n_orders)), np.empty((n_f, 3 * n_orders)))
 
-    def _value(
-        self, p: FloatArray
-    ) -> tuple[ComplexArray, ComplexArray, FloatArray, ComplexArray, ComplexArray]:
-        """H and the pieces its derivatives reuse, (h, ww, x, 1/det, g), at p; the last p's are kept
-        (the optimiser asks for the Jacobian at the point whose residual it has just taken)."""
+    def _value(self, p: FloatArray) -> tuple[ComplexArray, ComplexArray, _Entries]:
+        """H, the gain g (1/μ times (iω)^power) and the order entries (K_ww, K_vv, Im K_wv, C_ww,
+        C_vv per unit mass) at p; the last p's are kept (the optimiser asks for the Jacobian at the
+        point whose residual it has just taken)."""
         key = p.tobytes()
         if self._last is not None and self._last[0] == key:
             return self._last[1]
         stiff = p[:_N_STIFF] @ self.unit[:, :_N_STIFF]  # (3, n_orders)
         damp = p[_N_STIFF:8] @ self.unit[:, _N_STIFF:]
-        w = self.w[:, None]
-        a = stiff[0] - w**2 + 1j * w * damp[0]
-        d = stiff[1] - w**2 + 1j * w * damp[1]
-        x = stiff[2]
-        inv_det = 1.0 / (a * d - x**2)
-        ww = d * inv_det  # (n_f, n_orders): [(K − ω² + iωC)⁻¹]_ww per unit mass
+        entries = (stiff[0], stiff[1], stiff[2], damp[0], damp[1])
+        # (n_f, n_orders): [(K − ω² + iωC)⁻¹]_ww per unit mass, real and imaginary parts apart
+        # (rust/core/src/inplane_frf.rs)
+        ww_re, ww_im = self._ww
+        _core.inplane_compliance(self.w, *entries, ww_re, ww_im)
         g = p[8] * self.gain[:, None]
         # real and imaginary parts apart: a complex-by-real product would upcast to a zgemm (threaded)
-        h = g * (ww.real @ self.shape + 1j * (ww.imag @ self.shape))
-        self._last = (key, (h, ww, x, inv_det, g))
+        h = g * (ww_re @ self.shape + 1j * (ww_im @ self.shape))
+        self._last = (key, (h, g, entries))
         return self._last[1]
 
     def evaluate(self, p: FloatArray, jacobian: bool) -> tuple[ComplexArray, ComplexArray | None]:
         """H (n_f, n_ch) and ∂H/∂p (n_f, n_ch, 9) at the physical vector p."""
-        h, ww, x, inv_det, g = self._value(p)
+        h, g, entries = self._value(p)
         if not jacobian:
             return h, None
         w = self.w[:, None]
         # ∂ww/∂(a, d, x), side by side, then summed over the orders with the unit rings' entries
-        partial = np.concatenate([-(ww**2), -((x * inv_det) ** 2), 2.0 * x * ww * inv_det], axis=1)
-        dh = _by_row_blocks(partial.real, self.unit_shape) + 1j * _by_row_blocks(
-            partial.imag, self.unit_shape
-        )
+        partial_re, partial_im = self._partials
+        _core.inplane_compliance(self.w, *entries, *self._ww, partial_re, partial_im)
+        dh = _by_row_blocks(partial_re, self.unit_shape) + 1j * _by_row_blocks(partial_im, self.unit_shape)
         dh = dh.reshape(h.shape[0], len(_FIELDS), h.shape[1])
         dh[:, _N_STIFF:] *= 1j * w[:, :, None]  # the dampings enter as iωC
         jac = np.empty((*h.shape, 9), dtype=np.complex128)
@@ -332,14 +346,18 @@ def _assignments(
     return out
 
 
-def _gain(model: _Model, p: FloatArray, data: ComplexArray, weights: FloatArray) -> float:
-    """1/μ by linear least squares for the other parameters (the FRF is linear in it)."""
+def _with_gain(
+    model: _Model, p: FloatArray, data: ComplexArray, weights: FloatArray
+) -> tuple[FloatArray, ComplexArray]:
+    """p with 1/μ by linear least squares for the other parameters, and its FRF: the FRF is linear in
+    1/μ, so one evaluation at 1/μ = 1 gives both."""
     q = p.copy()
     q[8] = 1.0
     h, _ = model.evaluate(q, False)
     num = float(np.sum((np.conj(h) * data).real * weights**2))
     den = float(np.sum(np.abs(h) ** 2 * weights**2))
-    return max(num / den, 1e-12) if den > 0 else 1.0
+    q[8] = max(num / den, 1e-12) if den > 0 else 1.0
+    return q, q[8] * h
 
 
 # --------------------------------------------------------------------------------------------------
@@ -401,8 +419,10 @@ def _solve(
     free: npt.NDArray[np.bool_],
     max_nfev: int,
     bounds: tuple[FloatArray, FloatArray],
+    tolerance: float = 1e-8,
 ) -> tuple[FloatArray, float, bool]:
-    """least_squares over the ``free`` parameters from ``start``: the optimum p, its χ², success."""
+    """least_squares over the ``free`` parameters from ``start``: the optimum p, its χ², success
+    (``tolerance``: its ftol, xtol and gtol; 1e-8 is scipy's default)."""
     sel = weights > 0
     wv = weights[sel]
     u_all = _to_u(start)
@@ -427,7 +447,16 @@ def _solve(
     lower, upper = bounds[0][free], bounds[1][free]
     u0 = np.clip(u_all[free], lower, upper)
     res = least_squares(
-        fun, u0, jac=jac, bounds=(lower, upper), x_scale="jac", max_nfev=max_nfev, tr_solver="lsmr"
+        fun,
+        u0,
+        jac=jac,
+        bounds=(lower, upper),
+        x_scale="jac",
+        max_nfev=max_nfev,
+        tr_solver="lsmr",
+        ftol=tolerance,
+        xtol=tolerance,
+        gtol=tolerance,
     )
     return full(res.x), float(2.0 * res.cost), bool(res.success)
 
@@ -511,10 +540,11 @@ def fit_inplane(
         k_r, k_t, T₀, EI per mass from the inextensional ring (EA → ∞, linear in them) by
         non-negative least squares, EA at :data:`EA_START_PER_MASS`, ζ = 2 % at the third peak, 1/μ
         by linear least squares; (3) the ``n_starts`` assignments whose FRFs' log magnitude per
-        channel (the sensor pattern) fits best are fitted with EA held, the lowest χ² kept, and
-        (``reweight``) refitted with each channel weighted by 1/(its rms residual) (each sensor's
-        noise scales with its own signal); (4) EA is freed, started from the best of its start, the
-        values that put the breathing mode on one of the band's peaks and :data:`EA_GRID`, and kept
+        channel (the sensor pattern) fits best are fitted with EA held to :data:`START_TOLERANCE`
+        (enough to rank them), the lowest χ² kept and converged, (``reweight``) with each channel
+        weighted by 1/(its rms residual) (each sensor's noise scales with its own signal); (4) EA
+        is freed, started from the best of its start, the values that put the breathing mode on one
+        of the band's peaks and :data:`EA_GRID`, and kept
         free when that lowers χ², does not reach a bound and determines EA (σ(log EA) <
         :data:`EA_DETERMINED`); else EA stays in ``fixed``.
 
@@ -723,8 +753,7 @@ def _free_membrane(
             continue
         q = p.copy()
         q[3] = ea
-        q[8] = _gain(model, q, data, weights)
-        h, _ = model.evaluate(q, False)
+        q, h = _with_gain(model, q, data, weights)
         grid.append((float(np.sum(np.abs((h - data) * weights) ** 2)), q))
     q = min(grid, key=lambda item: item[0])[1]
     free = np.ones(9, dtype=bool)
@@ -767,9 +796,9 @@ def _stage(
     n_starts: int,
 ) -> tuple[FloatArray, FloatArray, FloatArray, int, npt.NDArray[np.bool_], bool, _Model]:
     """The fit in one band from the ``n_starts`` starts whose log magnitude fits best (1/μ by linear
-    least squares first), the lowest χ² kept, then (``reweight``) refitted with each channel weighted
-    by its residual. Returns p, the weights, the winning start, its first order, the band's bins,
-    success and the band's model."""
+    least squares first; each fitted to :data:`START_TOLERANCE`), the lowest χ² kept and converged,
+    (``reweight``) with each channel weighted by its residual. Returns p, the weights, the winning
+    start, its first order, the band's bins, success and the band's model."""
     sel = (f >= band_hz[0]) & (f <= band_hz[1])
     if sel.sum() < 8:
         raise InvalidParameterError(
@@ -779,24 +808,24 @@ def _stage(
     db, wb = data[sel], w_user[sel]
     screened = []
     for p0, first in starts:
-        p0 = p0.copy()
         if first > 0:  # a start from the peaks: its 1/μ from the data
-            p0[8] = _gain(model, p0, db, wb)
+            p0, h = _with_gain(model, p0, db, wb)
+        else:
+            p0 = p0.copy()
+            h, _ = model.evaluate(p0, False)
         # the frequencies alone do not rank the assignments (the inextensional ring bends to fit
         # shifted orders), nor does the complex χ² at the start (a 1 % frequency error is a phase
         # error of the whole peak); the log magnitude per channel, the sensor pattern, does
-        h, _ = model.evaluate(p0, False)
         screened.append((_log_misfit(h, db, wb), p0, first))
     screened.sort(key=lambda item: item[0])
     best: tuple[float, FloatArray, bool, FloatArray, int] | None = None
     for _, p0, first in screened[:n_starts]:
-        p, cost, ok = _solve(model, db, wb, p0, free, max_nfev, _bounds(p0))
+        p, cost, ok = _solve(model, db, wb, p0, free, max_nfev, _bounds(p0), START_TOLERANCE)
         if best is None or cost < best[0]:
             best = (cost, p, ok, p0, first)
     assert best is not None
     _, p, ok, p0, first = best
-    wfit = wb
-    if reweight:
-        wfit = _reweighted(model, p, db, wb)
-        p, _, ok = _solve(model, db, wfit, p, free, max_nfev, _bounds(p0))
+    # the starts stopped at START_TOLERANCE: the best one converges (reweighted, or with its weights)
+    wfit = _reweighted(model, p, db, wb) if reweight else wb
+    p, _, ok = _solve(model, db, wfit, p, free, max_nfev, _bounds(p0))
     return p, wfit, p0, first, sel, ok, model
