@@ -3,8 +3,11 @@
 use crate::error::{Error, Result};
 use crate::excitation::Excitation;
 use crate::integrator::Integrator;
-use crate::modal::{each_uniform_order, max_omega, state_matrix, OrderOscillator};
-use crate::ring::Ring;
+use crate::modal::{
+    each_uniform_order, max_omega, order_sin2_table, state_matrix, uniform_order_at,
+    OrderOscillator,
+};
+use crate::ring::{Ring, Uniform};
 use crate::rolling::Contact;
 use nalgebra::DMatrix;
 use std::collections::HashMap;
@@ -27,12 +30,44 @@ fn euler_limit(o: &OrderOscillator) -> f64 {
 /// Largest stable step of symplectic Euler for one damped oscillator (Jury criterion):
 /// dt < 2/(√(ω²+σ²)+σ), which is 2/ω undamped and (2/ω)(√(1+ζ²)−ζ) in general.
 fn symplectic_limit(o: &OrderOscillator) -> f64 {
-    let r = (o.omega * o.omega + o.sigma * o.sigma).sqrt() + o.sigma;
+    two_over(symplectic_rate(o))
+}
+
+/// r = √(ω²+σ²)+σ of [`symplectic_limit`]: the limit is 2/r.
+#[inline(always)]
+fn symplectic_rate(o: &OrderOscillator) -> f64 {
+    (o.omega * o.omega + o.sigma * o.sigma).sqrt() + o.sigma
+}
+
+#[inline(always)]
+fn two_over(r: f64) -> f64 {
     if r > 0.0 {
         2.0 / r
     } else {
         f64::INFINITY
     }
+}
+
+/// The least [`symplectic_limit`] over the orders of a uniform ring, with the same bits as taking
+/// each order's limit. A correctly rounded division falls monotonically as r grows, so the least
+/// 2/r is 2/(the largest r): one division instead of one per order. Four running maxima let the
+/// orders' square roots overlap (two to a register even on baseline x86-64); a batch of a thousand
+/// rings spent most of its fixed cost here. `if r > m` skips a NaN r as `r > 0.0` did.
+fn uniform_symplectic_limit(u: &Uniform, table: &[f64]) -> f64 {
+    let rate = |k: usize, s2: f64| symplectic_rate(&uniform_order_at(u, k, s2));
+    let larger = |m: f64, r: f64| if r > m { r } else { m };
+    let mut largest = [0.0f64; 4];
+    let mut chunks = table.chunks_exact(4);
+    for (c, chunk) in (&mut chunks).enumerate() {
+        for l in 0..4 {
+            largest[l] = larger(largest[l], rate(4 * c + l, chunk[l]));
+        }
+    }
+    let done = table.len() - chunks.remainder().len();
+    for (k, &s2) in chunks.remainder().iter().enumerate() {
+        largest[0] = larger(largest[0], rate(done + k, s2));
+    }
+    two_over(largest.into_iter().fold(0.0, larger))
 }
 
 /// The largest stable step of `integrator` on `ring`, s: infinite for `exact`, 0 when no step is stable.
@@ -45,6 +80,9 @@ pub fn stability_limit(ring: &Ring, integrator: Integrator) -> f64 {
                 _ => symplectic_limit,
             };
             match ring.as_uniform() {
+                Some(u) if integrator == Integrator::SymplecticEuler => {
+                    uniform_symplectic_limit(&u, &order_sin2_table(ring.n()))
+                }
                 Some(u) => each_uniform_order(&u, ring.n())
                     .map(|o| per_mode(&o))
                     .fold(f64::INFINITY, f64::min),
@@ -295,7 +333,6 @@ pub fn default_dt(ring: &Ring, integrator: Integrator, excitation: Option<&Excit
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ring::Uniform;
 
     fn preset(d_f: f64, d_n: f64) -> Uniform {
         Uniform {
@@ -306,6 +343,45 @@ mod tests {
             d_n,
             s_b: 0.0,
         }
+    }
+
+    #[test]
+    fn the_uniform_symplectic_limit_has_each_orders_least_bits() {
+        // against the order-by-order fold it replaced, over ring sizes with every remainder of
+        // four, damped, undamped, with bending, and a free ring (r = 0 at order 0)
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut draw = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in [3, 4, 5, 6, 7, 12, 71, 72, 73, 200] {
+            for case in 0..40 {
+                let u = Uniform {
+                    mass: 0.01 + draw(),
+                    s_f: if case % 5 == 0 { 0.0 } else { 1e5 * draw() },
+                    d_f: if case % 3 == 0 { 0.0 } else { 10.0 * draw() },
+                    s_n: 1e6 * draw(),
+                    d_n: if case % 4 == 0 { 0.0 } else { 100.0 * draw() },
+                    s_b: if case % 2 == 0 { 0.0 } else { 1e4 * draw() },
+                };
+                let by_order = each_uniform_order(&u, n)
+                    .map(|o| symplectic_limit(&o))
+                    .fold(f64::INFINITY, f64::min);
+                let fast = uniform_symplectic_limit(&u, &order_sin2_table(n));
+                assert_eq!(fast.to_bits(), by_order.to_bits(), "N = {n}, {u:?}");
+            }
+        }
+        let still = Uniform {
+            mass: 1.0,
+            s_f: 0.0,
+            d_f: 0.0,
+            s_n: 0.0,
+            d_n: 0.0,
+            s_b: 0.0,
+        };
+        assert!(uniform_symplectic_limit(&still, &order_sin2_table(12)).is_infinite());
     }
 
     #[test]
