@@ -319,3 +319,42 @@ def test_analyze_lists_only_modes_and_times_the_front_of_the_issues_hammer_file(
     assert out["arrival_ms"][3] == pytest.approx(run.arrival_time[3] * 1e3, rel=0.03)
     assert 0.0 < out["arrival_uncertainty_ms"][3] < 0.03 * out["arrival_ms"][3]
     assert out["hit_quality"]["ok"] and out["correlation_lag_ms"] == out["delays_ms"]
+
+
+@pytest.mark.parametrize("anti_alias", ["zero-phase", "causal", "none"])
+def test_the_ring_fits_jacobian_is_the_central_difference(anti_alias: str) -> None:
+    """The front fit's exact Jacobian: the ring's partials (the five stiffnesses and dampings, the
+    pulse, the time) and the gain projection's against central differences of the residual itself."""
+    from tyre_ring.signal import _onset as onset
+
+    fs = 8192.0
+    factor = onset._analyser_factor(fs, anti_alias, onset._FIT_BAND * fs / onset._AA_RATIO)  # type: ignore[arg-type]
+    # a bending ring, a hit of 2.5 samples: rows before, during and after the pulse
+    q = np.array([3e5, 5e6, 2e5, 30.0, 0.5, 3e-4, 1e-3])
+    t = np.arange(-20, 300) / fs
+    distances = np.array([0.0, 9.0, 18.0, 36.0])
+    rng = np.random.default_rng(3)
+
+    def at(v: np.ndarray) -> np.ndarray:
+        return onset._ring_response(v[:5], 72, float(v[5]), t - v[6], distances, "acceleration", factor)
+
+    record = 1.3 * at(q) + 0.05 * np.abs(at(q)).max() * rng.standard_normal((t.size, distances.size))
+
+    def residual(v: np.ndarray) -> np.ndarray:
+        m = at(v)
+        gains = np.einsum("tc,tc->c", m, record) / np.einsum("tc,tc->c", m, m)
+        return record - gains * m
+
+    model, partials = onset._ring_partials(q[:5], 72, float(q[5]), t - q[6], distances, factor)
+    assert np.max(np.abs(model - at(q))) <= 1e-12 * np.abs(model).max()
+    # the parameters' columns: the start moves the time argument (start = q[6])
+    columns = np.concatenate([partials[..., :6], -partials[..., 6:]], axis=-1)
+    for c in range(distances.size):
+        exact = onset._gain_projected_jacobian(model[:, c], columns[:, c], record[:, c])
+        for j in range(q.size):
+            h = 1e-5 * q[j]
+            up, down = q.copy(), q.copy()
+            up[j] += h
+            down[j] -= h
+            numeric = (residual(up)[:, c] - residual(down)[:, c]) / (2.0 * h)
+            assert np.max(np.abs(exact[:, j] - numeric)) <= 1e-6 * np.abs(numeric).max(), (c, j)

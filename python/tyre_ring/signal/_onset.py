@@ -32,7 +32,7 @@ import scipy.optimize
 import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
-from tyre_ring.dispersion import order_damping, order_stiffness, order_weights
+from tyre_ring.dispersion import order_damping, order_stiffness, order_weights, sin2
 from tyre_ring.errors import InvalidParameterError
 
 from .._checks import integer, positive
@@ -248,6 +248,120 @@ def _ring_response(
     return out
 
 
+#: Columns of :func:`_ring_partials`: the five stiffnesses and dampings per mass, the pulse's duration,
+#: and the time argument (the model's time derivative).
+_N_PARTIALS = 7
+
+
+def _ring_partials(
+    params: FloatArray,
+    n_elements: int,
+    pulse_s: float,
+    t: FloatArray,
+    distances: FloatArray,
+    factor: _AnalyserFactor,
+) -> tuple[FloatArray, FloatArray]:
+    """The acceleration response of :func:`_ring_response` (with the analyser's ``factor``), (n_t,
+    n_channels), and its partials (n_t, n_channels, 7) in (S_f, S_n, S_b, D_f, D_n) per mass, the pulse
+    duration τ at fixed t, and t itself, in closed form. Each order's Im(c · I) with c = s² F(s, ω)/ω_d:
+    after the pulse I = e^{st} W, W = (p²/2)(1 + e^{−sτ})/(s² + p²) with p = π/τ, so ∂I/∂s = e^{st}(tW +
+    ∂W/∂s), ∂I/∂τ = e^{st} ∂W/∂τ, ∂I/∂t = s I; during it I = (p/2)(p e^{st} − s sin pt − p cos pt)/(s² +
+    p²), differentiated as it stands."""
+    orders, weights = order_weights(n_elements)
+    s, w = _poles(params, n_elements)
+    q = np.asarray(params, dtype=np.float64)
+    # ∂k and ∂σ of the five parameters, (5, n_orders)
+    s2 = sin2(orders, n_elements)
+    ones, nil = np.ones(orders.size), np.zeros(orders.size)
+    d_k = np.array([ones, 4.0 * s2, 16.0 * s2**2, nil, nil])
+    d_sigma = np.array([nil, nil, nil, 0.5 * ones, 2.0 * s2])
+    k = order_stiffness(q[0], q[1], orders, n_elements, q[2])
+    sigma = -s.real
+    wd = s.imag
+    free = k - sigma**2 >= 1e-6 * np.maximum(k, 1.0)  # else ω_d sits on its floor, 1e-6 max(k, 1)
+    d_wd = np.where(
+        free, (d_k - 2.0 * sigma * d_sigma) / (2.0 * wd), np.where(k > 1.0, 1e-6 * d_k, 0.0) / (2.0 * wd)
+    )
+    d_w = np.where(w > 0.0, d_k / (2.0 * np.where(w > 0.0, w, 1.0)), 0.0)
+    d_s = -d_sigma + 1j * d_wd  # (5, n_orders)
+    f_value = factor(s, w)
+    f_s, f_w = factor.partials(s, w)
+    c = s**2 / wd * f_value
+    d_c = (2.0 * s * d_s / wd - s**2 * d_wd / wd**2) * f_value + s**2 / wd * (f_s * d_s + f_w * d_w)
+    shape = (weights * np.cos(2.0 * np.pi * np.outer(distances, orders) / n_elements) / n_elements).T
+    n_ch = distances.size
+    out = np.zeros((t.size, n_ch), dtype=np.float64)
+    parts = np.zeros((t.size, n_ch, _N_PARTIALS), dtype=np.float64)
+
+    def im_sum(values: ComplexArray, coefficients: ComplexArray) -> FloatArray:
+        """Σ_n Im(values_n · coefficients_nk) shape_nc as (n_t, k, n_channels), no complex product of
+        the grid: Re v @ (Im c · shape) + Im v @ (Re c · shape)."""
+        big = coefficients.T[:, :, np.newaxis] * shape[np.newaxis, :, :]  # (k, n_orders, n_ch)
+        flat = big.transpose(1, 0, 2).reshape(orders.size, -1)
+        res = values.real @ flat.imag + values.imag @ flat.real
+        return np.asarray(res.reshape(values.shape[0], coefficients.shape[1], n_ch), dtype=np.float64)
+
+    started = np.flatnonzero(t >= 0.0)
+    during = started[t[started] < pulse_s] if pulse_s > 0.0 else started[:0]
+    after = started[during.size :]
+    if after.size:
+        ta = t[after]
+        grown = _exp_on_grid(s, ta)  # e^{st}
+        if pulse_s > 0.0:
+            p = math.pi / pulse_s
+            decay = np.exp(-s * pulse_s)
+            den = s**2 + p**2
+            whole = 0.5 * p**2 * (1.0 + decay) / den
+            whole_s = 0.5 * p**2 * (-pulse_s * decay / den - (1.0 + decay) * 2.0 * s / den**2)
+            den_t = s**2 * pulse_s**2 + math.pi**2
+            whole_tau = (
+                0.5 * math.pi**2 * (-s * decay / den_t - (1.0 + decay) * 2.0 * s**2 * pulse_s / den_t**2)
+            )
+        else:
+            whole = np.ones(s.shape, dtype=np.complex128)
+            whole_s = np.zeros(s.shape, dtype=np.complex128)
+            whole_tau = -0.5 * s  # τ → 0: W = 1 − sτ/2 + O(τ²)
+        plain = np.column_stack(
+            [c * whole, (d_c * whole + c * whole_s * d_s).T, c * whole_tau, c * s * whole]
+        )
+        timed = (c * whole * d_s).T  # ∂I/∂s's t e^{st} W
+        a = im_sum(grown, plain)
+        b = im_sum(grown, timed) * ta[:, np.newaxis, np.newaxis]
+        out[after] = a[:, 0]
+        parts[after] = (a[:, 1:] + np.concatenate([b, np.zeros_like(a[:, :2])], axis=1)).transpose(0, 2, 1)
+    if during.size:
+        p = math.pi / pulse_s
+        td = t[during][:, np.newaxis]
+        e = np.exp(s * td)
+        sin, cos = np.sin(p * td), np.cos(p * td)
+        den = s**2 + p**2
+        h = p * e - s * sin - p * cos
+        value = 0.5 * p * h / den
+        value_s = 0.5 * p * ((p * td * e - sin) / den - h * 2.0 * s / den**2)
+        h_p = e - s * td * cos - cos + p * td * sin
+        value_tau = 0.5 * (h / den + p * h_p / den - 2.0 * p**2 * h / den**2) * (-p / pulse_s)
+        value_t = 0.5 * p * (p * s * e - s * p * cos + p**2 * sin) / den
+        a = im_sum(value, np.column_stack([c, d_c.T]))
+        out[during] = a[:, 0]
+        stiff = a[:, 1:6] + im_sum(value_s, (c * d_s).T)
+        parts[during, :, :5] = stiff.transpose(0, 2, 1)
+        parts[during, :, 5] = im_sum(value_tau, c[:, np.newaxis])[:, 0]
+        parts[during, :, 6] = im_sum(value_t, c[:, np.newaxis])[:, 0]
+    return out, parts
+
+
+def _gain_projected_jacobian(model: FloatArray, partials: FloatArray, record: FloatArray) -> FloatArray:
+    """(n_t, n_q) Jacobian of the residual y − g m at the best gain g = m·y / m·m of a model m (n_t,)
+    with partials (n_t, n_q) to a record y: −(m ∂g + g ∂m) with ∂g = ∂m·(y − 2 g m) / m·m (0 where the
+    model is 0)."""
+    mm = float(model @ model)
+    if mm <= 0.0:
+        return np.zeros_like(partials)
+    gain = float(model @ record) / mm
+    d_gain = (record - 2.0 * gain * model) @ partials / mm
+    return np.asarray(-(np.outer(model, d_gain) + gain * partials), dtype=np.float64)
+
+
 def _kernel_arrivals(
     params: FloatArray, n_elements: int, pulse_s: float, distances: FloatArray, fraction: float, t_max: float
 ) -> FloatArray:
@@ -277,28 +391,55 @@ def _kernel_arrivals(
     return out
 
 
-def _analyser_factor(
-    fs: float, anti_alias: AntiAlias, band_hz: float
-) -> Callable[[ComplexArray, FloatArray], NDArray[np.complex128]]:
-    """Per-order factor of the analyser's anti-alias filter (a causal one as its transfer function at the
-    pole, a zero-phase one as |H|²) times the fit's own zero-phase low-pass at ``band_hz`` (4th order
-    forward and backward, |H|² = 1 / (1 + (f/band)^8))."""
-    z, p, k = scipy.signal.butter(_AA_ORDER, 2.0 * math.pi * fs / _AA_RATIO, analog=True, output="zpk")
-    del z
+@dataclass(frozen=True)
+class _AnalyserFactor:
+    """Per-order factor F(s, ω) of the analyser's anti-alias filter (a causal one as its transfer
+    function at the pole, a zero-phase one as |H(iω)|²) times the fit's own zero-phase low-pass at
+    ``band_hz`` (4th order forward and backward, |H|² = 1 / (1 + (ω/ω_b)^8)); called as F(s, ω), and
+    :meth:`partials` gives ∂F/∂s (the analytic part) and ∂F/∂ω for the fit's Jacobian."""
 
-    def analogue(s: ComplexArray) -> ComplexArray:
-        return np.asarray(k / np.prod(s[..., np.newaxis] - p, axis=-1), dtype=np.complex128)
+    anti_alias: AntiAlias
+    band_rad_s: float
+    gain: float
+    poles: ComplexArray
 
-    def factor(s: ComplexArray, w: FloatArray) -> NDArray[np.complex128]:
-        own = 1.0 / (1.0 + (w / (2.0 * math.pi * band_hz)) ** 8)
-        if anti_alias == "causal":
-            return np.asarray(own * analogue(s), dtype=np.complex128)
-        if anti_alias == "zero-phase":
+    def _analogue(self, s: ComplexArray) -> ComplexArray:
+        return np.asarray(self.gain / np.prod(s[..., np.newaxis] - self.poles, axis=-1), dtype=np.complex128)
+
+    def _own(self, w: FloatArray) -> FloatArray:
+        return np.asarray(1.0 / (1.0 + (w / self.band_rad_s) ** 8), dtype=np.float64)
+
+    def __call__(self, s: ComplexArray, w: FloatArray) -> NDArray[np.complex128]:
+        own = self._own(w)
+        if self.anti_alias == "causal":
+            return np.asarray(own * self._analogue(s), dtype=np.complex128)
+        if self.anti_alias == "zero-phase":
             on_axis = np.asarray(1j * w, dtype=np.complex128)
-            return np.asarray(own * np.abs(analogue(on_axis)) ** 2, dtype=np.complex128)
+            return np.asarray(own * np.abs(self._analogue(on_axis)) ** 2, dtype=np.complex128)
         return np.asarray(own, dtype=np.complex128)
 
-    return factor
+    def partials(self, s: ComplexArray, w: FloatArray) -> tuple[ComplexArray, ComplexArray]:
+        """(∂F/∂s, ∂F/∂ω) at poles s and undamped ω: own' = −own² · 8 ω⁷/ω_b⁸, A'(s) = −A Σ 1/(s − p),
+        d|A(iω)|²/dω = 2 |A|² Re(−i Σ 1/(iω − p))."""
+        own = self._own(w)
+        d_own = -(own**2) * 8.0 * w**7 / self.band_rad_s**8
+        zero = np.zeros(s.shape, dtype=np.complex128)
+        if self.anti_alias == "causal":
+            a = self._analogue(s)
+            d_a = -a * np.sum(1.0 / (s[..., np.newaxis] - self.poles), axis=-1)
+            return np.asarray(own * d_a, dtype=np.complex128), np.asarray(d_own * a, dtype=np.complex128)
+        if self.anti_alias == "zero-phase":
+            on_axis = np.asarray(1j * w, dtype=np.complex128)
+            a2 = np.abs(self._analogue(on_axis)) ** 2
+            d_a2 = 2.0 * a2 * np.real(-1j * np.sum(1.0 / (on_axis[..., np.newaxis] - self.poles), axis=-1))
+            return zero, np.asarray(d_own * a2 + own * d_a2, dtype=np.complex128)
+        return zero, np.asarray(d_own, dtype=np.complex128)
+
+
+def _analyser_factor(fs: float, anti_alias: AntiAlias, band_hz: float) -> _AnalyserFactor:
+    """The per-order factor (:class:`_AnalyserFactor`) of an analyser at ``fs`` and the fit's band."""
+    _, p, k = scipy.signal.butter(_AA_ORDER, 2.0 * math.pi * fs / _AA_RATIO, analog=True, output="zpk")
+    return _AnalyserFactor(anti_alias, 2.0 * math.pi * band_hz, float(k), np.asarray(p, dtype=np.complex128))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -439,7 +580,11 @@ def _fit_ring(
         keep[:, at_hit] = False
         return t[sel], xf[sel], keep
 
-    def make_residual(end: float, every: int) -> Callable[[FloatArray], FloatArray]:
+    def make_residual(
+        end: float, every: int
+    ) -> tuple[Callable[[FloatArray], FloatArray], Callable[[FloatArray], FloatArray]]:
+        """The residual of the window up to ``end`` (each channel's record less the model at its best
+        gain, over the noise) and its exact Jacobian in q."""
         tw, yw, keep = window(end, every)
 
         def residual(q: FloatArray) -> FloatArray:
@@ -453,7 +598,22 @@ def _fit_ring(
                 parts.append((y - gain * m) / noise_rms[c])
             return np.concatenate(parts)
 
-        return residual
+        def jacobian(q: FloatArray) -> FloatArray:
+            params, pulse, start = unpack(q)
+            model, partials = _ring_partials(params, n_elements, pulse, tw - start, distances, factor)
+            # the parameters' columns: the start moves the time argument, start = centre − pulse / 2
+            rate = partials[..., 6]
+            columns = [partials[..., j] for j in range(5)]
+            columns += [] if fixed_pulse else [partials[..., 5] + 0.5 * rate]
+            dm = np.stack([*columns, -rate], axis=-1)  # (n_t, n_ch, n_q)
+            rows = [
+                _gain_projected_jacobian(model[keep[:, c], c], dm[keep[:, c], c], yw[keep[:, c], c])
+                / noise_rms[c]
+                for c in range(n_ch)
+            ]
+            return np.concatenate(rows)
+
+        return residual, jacobian
 
     def make_grid_costs(end: float, every: int) -> Callable[[FloatArray], FloatArray]:
         """Σ residual² of each row of a (B, n_q) stack of parameter sets that share the start's pulse
@@ -508,18 +668,23 @@ def _fit_ring(
     lower = pack(1e2, 1e4, 0.0, 0.0, 0.0, max(0.3 * pulse0, 1e-5), centre0 - 2e-3)
     upper = pack(1e8, 1e9, 1e9, 1e5, 1e5, min(3.0 * pulse0, 5e-3), centre0 + 2e-3)
     scale = pack(1e4, 1e5, 1e4, 1.0, 0.1, 1e-4, 1e-4)
-    short, full = make_residual(short_end, thin_fit), make_residual(long_end, thin_fit)
+    (short, short_jac), (full, full_jac) = (
+        make_residual(short_end, thin_fit),
+        make_residual(long_end, thin_fit),
+    )
     firsts = []
     for _, q0 in candidates:
         start = np.clip(q0, lower, upper)
         # off the bound, so that the fit feels the bending's gradient
         start[2] = max(start[2], 1e-3 * start[1])
-        firsts.append(scipy.optimize.least_squares(short, start, bounds=(lower, upper), x_scale=scale))
+        firsts.append(
+            scipy.optimize.least_squares(short, start, jac=short_jac, bounds=(lower, upper), x_scale=scale)
+        )
     # the short window already ranks the basins (a wrong one costs ~2x there): the long fits start
     # from the best two
     best: scipy.optimize.OptimizeResult | None = None
     for first in sorted(firsts, key=lambda r: float(r.cost))[:2]:
-        sol = scipy.optimize.least_squares(full, first.x, bounds=(lower, upper), x_scale=scale)
+        sol = scipy.optimize.least_squares(full, first.x, jac=full_jac, bounds=(lower, upper), x_scale=scale)
         if best is None or sol.cost < best.cost:
             best = sol
     assert best is not None
