@@ -584,21 +584,15 @@ def _fit_ring(
         end: float, every: int
     ) -> tuple[Callable[[FloatArray], FloatArray], Callable[[FloatArray], FloatArray]]:
         """The residual of the window up to ``end`` (each channel's record less the model at its best
-        gain, over the noise) and its exact Jacobian in q."""
+        gain, over the noise) and its exact Jacobian in q, both from one evaluation of the model and
+        its partials (the optimiser asks for the Jacobian at every point whose residual it keeps)."""
         tw, yw, keep = window(end, every)
+        cache: dict[bytes, tuple[FloatArray, FloatArray]] = {}
 
-        def residual(q: FloatArray) -> FloatArray:
-            params, pulse, start = unpack(q)
-            model = _ring_response(params, n_elements, pulse, tw - start, distances, "acceleration", factor)
-            parts = []
-            for c in range(n_ch):
-                m, y = model[keep[:, c], c], yw[keep[:, c], c]
-                mm = float(m @ m)
-                gain = float(m @ y) / mm if mm > 0.0 else 0.0
-                parts.append((y - gain * m) / noise_rms[c])
-            return np.concatenate(parts)
-
-        def jacobian(q: FloatArray) -> FloatArray:
+        def evaluate(q: FloatArray) -> tuple[FloatArray, FloatArray]:
+            key = q.tobytes()
+            if key in cache:
+                return cache[key]
             params, pulse, start = unpack(q)
             model, partials = _ring_partials(params, n_elements, pulse, tw - start, distances, factor)
             # the parameters' columns: the start moves the time argument, start = centre − pulse / 2
@@ -606,12 +600,22 @@ def _fit_ring(
             columns = [partials[..., j] for j in range(5)]
             columns += [] if fixed_pulse else [partials[..., 5] + 0.5 * rate]
             dm = np.stack([*columns, -rate], axis=-1)  # (n_t, n_ch, n_q)
-            rows = [
-                _gain_projected_jacobian(model[keep[:, c], c], dm[keep[:, c], c], yw[keep[:, c], c])
-                / noise_rms[c]
-                for c in range(n_ch)
-            ]
-            return np.concatenate(rows)
+            parts, rows = [], []
+            for c in range(n_ch):
+                m, y = model[keep[:, c], c], yw[keep[:, c], c]
+                mm = float(m @ m)
+                gain = float(m @ y) / mm if mm > 0.0 else 0.0
+                parts.append((y - gain * m) / noise_rms[c])
+                rows.append(_gain_projected_jacobian(m, dm[keep[:, c], c], y) / noise_rms[c])
+            cache.clear()
+            cache[key] = (np.concatenate(parts), np.concatenate(rows))
+            return cache[key]
+
+        def residual(q: FloatArray) -> FloatArray:
+            return evaluate(q)[0]
+
+        def jacobian(q: FloatArray) -> FloatArray:
+            return evaluate(q)[1]
 
         return residual, jacobian
 
