@@ -134,6 +134,22 @@ class Sweep:
     track_end_to_end_vs_kernel = _track(lambda fig: fig["end_to_end_vs_kernel"], "ratio")
 
 
+class RollingSweep:
+    """A time-stepped rolling sweep (pressure x speed under the footprint, ``analysis = "rolling"``)
+    end to end through ``run_sweep``, its store written, against its kernel call alone and a hammer on
+    the same tyres, steps and records (issue 24, item 3: the target is 0.8 of the hammer)."""
+
+    timeout = 300
+
+    def setup(self) -> None:
+        # the default 0.5 s at the sweep's step on 4 pressures x 8 speeds, in one chunk
+        self.fig = figures.figure_rolling_sweep(Size(grid=(4, 8), steps=50_000, repeats=2))
+
+    track_rate = _track(_rate, RATE)
+    track_vs_hammer_batch = _track(lambda fig: fig["vs_hammer_batch"], "ratio")
+    track_vs_kernel_call_alone = _track(lambda fig: fig["vs_kernel_call_alone"], "ratio")
+
+
 def _peer_track(read: Callable[[Figure], float], unit: str) -> Callable[[Any, Figure, str], float]:
     """A ``track_`` benchmark of :class:`Peers`: one number of one instruction set's figure; a peer
     that was omitted is skipped (NotImplementedError)."""
