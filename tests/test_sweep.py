@@ -305,6 +305,14 @@ def test_dask_local_cluster_gives_the_bits_of_the_local_run(tmp_path: Path) -> N
             "a rolling sweep runs one element count",
         ),
         (
+            {
+                "sweep": {"analysis": "rolling"},
+                "grid": {"speed_kmh": [100.0]},
+                "options": {"mode": "prescribed", "load_n": 3000.0},
+            },
+            "load_n is the footprint's force",
+        ),
+        (
             {"sweep": {"analysis": "hammer"}, "grid": {"s_n": [1e5]}, "tyre": {"preset": "x"}},
             "unknown preset",
         ),

@@ -133,6 +133,44 @@ def test_a_non_uniform_tyre_rolls_near_its_mean_and_is_not_stationary(tmp_path: 
     assert even["settled"].all() and uneven["settle_change"][0, 1] > 3 * even["settle_change"][0, 1]
 
 
+def test_a_non_uniform_tyre_without_its_force_is_refused_before_any_work(tmp_path: Path) -> None:
+    base = tr.Tyre.preset("pirelli-175-70-r13")
+    base.replace(s_n=base.s_n * np.linspace(0.95, 1.05, base.n_elements)).save(tmp_path / "uneven.toml")
+    config = {"sweep": {"analysis": "rolling"}, "tyre": {"file": str(tmp_path / "uneven.toml")}}
+    with pytest.raises(tr.InvalidParameterError, match="needs option load_n"):
+        sweep.parse_config({**config, "grid": {"speed_kmh": [150]}})
+
+
+def test_a_settle_window_under_two_steps_is_refused_before_a_store(tmp_path: Path) -> None:
+    options = {"dt_s": 1e-4, "settle_window_s": 1.5e-4, "duration_s": 0.06}
+    spec = sweep.parse_config({**ROLLING, "grid": {"speed_kmh": [150]}, "options": options})
+    with pytest.raises(tr.InvalidParameterError, match="shorter than two steps"):
+        sweep.run_sweep(spec, tmp_path / "never.zarr", progress=False)
+    assert not (tmp_path / "never.zarr").exists()
+
+
+@pytest.mark.parametrize("integrator", ["symplectic_euler", "euler"])
+def test_the_grids_step_is_the_smallest_of_its_tyres(integrator: str) -> None:
+    # the oracle: every tyre's own default step at the top speed. The largest diameter does not give
+    # the smallest step (the load passes an element of a small ring sooner), nor does the largest
+    # damping for explicit Euler (its limit grows with damping while lightly damped): no one corner
+    # is the worst for every rule
+    from tyre_ring.sweep.rolling import rolling_load, rolling_step
+
+    grid = {
+        "diameter": [0.4, 0.5, 0.6, 0.8],
+        "d_f": [0.5, 2.0, 8.0],
+        "d_n": [0.2, 1.0, 4.0],
+        "speed_kmh": [100, 300],
+    }
+    options = {"integrator": integrator, "duration_s": 0.2, "settle_window_s": 0.02}
+    spec = sweep.parse_config({"sweep": {"analysis": "rolling"}, "grid": grid, "options": options})
+    load = rolling_load(spec.options, 300 / 3.6)
+    every = [t.ring.default_dt(integrator, load._to_core(t)) for t in spec.tyres(0, spec.shape[0])]
+    assert rolling_step(spec) == min(every)
+    assert max(every) > min(every)  # the grid's tyres do differ in their steps
+
+
 def test_the_example_writes_out_the_defaults() -> None:
     example = Path(__file__).resolve().parents[1] / "examples" / "rolling-pressure-speed.toml"
     spec = sweep.load_config(example)

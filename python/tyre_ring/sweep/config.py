@@ -353,7 +353,7 @@ def parse_config(config: Mapping[str, Any], base_dir: Path | None = None) -> Swe
             raise InvalidParameterError(f"option {key} must be a {type(default).__name__}, got {value!r}")
         options[key] = value
     if analysis == "rolling":
-        _check_rolling(options)
+        _check_rolling(options, base)
     spec = SweepSpec(
         base=base,
         grid=grid,
@@ -372,8 +372,9 @@ def parse_config(config: Mapping[str, Any], base_dir: Path | None = None) -> Swe
     return spec
 
 
-def _check_rolling(options: Mapping[str, Any]) -> None:
-    """The rolling analysis's options: known names, positive times, room to settle."""
+def _check_rolling(options: Mapping[str, Any], base: Tyre) -> None:
+    """The rolling analysis's options: known names, positive times, room to settle, a load that the
+    mode uses (the step's own rules: :func:`tyre_ring.sweep.rolling.rolling_step`)."""
     from ..simulate import CONTACT_MODES, INTEGRATORS
 
     if options["integrator"] not in INTEGRATORS:
@@ -393,6 +394,16 @@ def _check_rolling(options: Mapping[str, Any]) -> None:
     for key in ("dt_s", "load_n"):
         if options[key] is not None and not real_number(options[key], f"option {key}") > 0:
             raise InvalidParameterError(f"option {key} = {options[key]} must be positive")
+    if options["load_n"] is not None and options["mode"] != "force":
+        raise InvalidParameterError(
+            f"option load_n is the footprint's force (mode = 'force'); with mode = {options['mode']!r} "
+            "the patch's depth_m sets the load: leave load_n out"
+        )
+    if options["mode"] == "force" and options["load_n"] is None and not base.is_uniform:
+        raise InvalidParameterError(
+            "a non-uniform tyre needs option load_n (N) for the footprint: the force for a depth "
+            "(depth_m) is defined for uniform tyres only"
+        )
     ramps = max(float(options["load_ramp_s"]), float(options["speed_ramp_s"]))
     if float(options["duration_s"]) < ramps + 2 * float(options["settle_window_s"]):
         raise InvalidParameterError(

@@ -3,8 +3,10 @@ moving load, all in one :func:`~tyre_ring.simulate_batch` call (the lane kernel)
 load's frame at the end of the run.
 
 Each run ramps the depth on (``load_ramp_s``) and the speed up (``speed_ramp_s``), then rolls until
-``duration_s``. Snapshots one ``settle_window_s`` apart give the ring's state at the end and one window
-before. Each snapshot is turned into the load frame's order coefficients, x(α) = Re Σ_k C_k e^{ikα}
+``duration_s``. Snapshots one ``settle_window_s`` apart (rounded to whole steps) give the ring's state
+at the end and one window before; "the end" is the last snapshot, at the last whole window, so up to
+one window before ``duration_s`` where the run is not a whole number of windows. Each snapshot is
+turned into the load frame's order coefficients, x(α) = Re Σ_k C_k e^{ikα}
 (α from the contact centre, positive ahead, as :func:`tyre_ring.steady_wave`'s profile), exactly: the
 ring's DFT times e^{ikφ}, φ the contact angle of the snapshot. From them, with the definitions of
 :mod:`tyre_ring.rolling` (docs/physics.md §6):
@@ -76,8 +78,12 @@ def rolling_load(opts: Mapping[str, Any], speed: float, force: float | None = No
 
 def rolling_step(spec: SweepSpec) -> float:
     """The time step of every run of the sweep, s: ``dt_s``, or the smallest default step of the
-    grid's tyres at its highest speed (the corner of largest stiffness and smallest mass where the
-    tyres are uniform and set by columns; every tyre otherwise). Kept per sweep fingerprint."""
+    grid's tyres at its highest speed. Where the tyres are uniform and set by columns, the smallest
+    over the grid's corners (each varied field at its least and its largest value, 2^d tyres): no
+    single corner is the worst for every step rule (a larger diameter lengthens the load's passage of
+    an element; more damping raises explicit Euler's limit while lightly damped and lowers it past
+    critical damping, so its least is at an end of each range), every tyre otherwise. Kept per sweep
+    fingerprint."""
     if spec.options["dt_s"] is not None:
         return float(spec.options["dt_s"])
     key = spec.fingerprint()
@@ -85,14 +91,39 @@ def rolling_step(spec: SweepSpec) -> float:
         integrator = spec.options["integrator"]
         load = rolling_load(spec.options, float(np.max(spec.grid["speed_kmh"])) / 3.6)
         if spec.dims and spec.columns(0, 1) is not None and spec.base.is_uniform:
-            pick = {name: (np.min if name == "mass" else np.max) for name in spec.dims}
-            corner = {name: np.array([pick[name](spec.grid[name])]) for name in spec.dims}
-            one = SweepSpec(spec.base, corner, spec.analysis, spec.options, 1, spec.config)
-            tyres = list(one.tyres(0, 1))
+            ends = {name: np.unique([spec.grid[name].min(), spec.grid[name].max()]) for name in spec.dims}
+            corners = SweepSpec(spec.base, ends, spec.analysis, spec.options, 1, spec.config)
+            tyres = list(corners.tyres(0, ends[spec.dims[0]].size))
         else:
             tyres = list(spec.tyres(0, spec.shape[0] if spec.dims else 1))
         _STEPS[key] = min(t.ring.default_dt(integrator, load._to_core(t)) for t in tyres)
     return _STEPS[key]
+
+
+def check_rolling_step(spec: SweepSpec) -> float:
+    """:func:`rolling_step`, refused where the settle window is shorter than two steps (the last two
+    snapshots would not be a window apart): run before a store is made.
+
+    Example:
+        >>> from tyre_ring.sweep import parse_config
+        >>> grid = {"speed_kmh": [150, 230]}
+        >>> spec = parse_config({"sweep": {"analysis": "rolling"}, "grid": grid,
+        ...                      "options": {"dt_s": 1e-4, "settle_window_s": 1.5e-4}})
+        >>> from tyre_ring import InvalidParameterError
+        >>> try:
+        ...     check_rolling_step(spec)
+        ... except InvalidParameterError as e:
+        ...     print(str(e).split(":")[0])
+        option settle_window_s = 0.00015 s is shorter than two steps of 0.0001 s
+    """
+    dt = rolling_step(spec)
+    window = float(spec.options["settle_window_s"])
+    if window < 2 * dt:
+        raise InvalidParameterError(
+            f"option settle_window_s = {window:g} s is shorter than two steps of {dt:g} s: give a "
+            "longer window or a shorter dt_s"
+        )
+    return dt
 
 
 def load_frame_orders(run: Any, snapshot: int) -> np.ndarray:
@@ -147,7 +178,7 @@ def run_rolling(spec: SweepSpec, start: int, stop: int, threads: int | None) -> 
     """
     opts = spec.options
     speeds = spec.grid["speed_kmh"] / 3.6
-    dt = rolling_step(spec)
+    dt = check_rolling_step(spec)
     duration = float(opts["duration_s"])
     every = max(1, round(float(opts["settle_window_s"]) / dt))
     columns = spec.columns(start, stop)

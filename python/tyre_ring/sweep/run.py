@@ -76,6 +76,10 @@ def run_sweep(
     if client is not None:
         require("dask", "a sweep on Dask workers (run_sweep(client=...), --scheduler, --local-cluster)")
     out = Path(out)
+    if spec.analysis == "rolling":
+        from .rolling import check_rolling_step
+
+        check_rolling_step(spec)  # the step's rules before a store is made
     done, damaged = _prepare_store(spec, out)
     todo = [c for c in range(spec.n_chunks) if not done[c]]
     show = sys.stderr.isatty() if progress is None else progress
