@@ -68,11 +68,17 @@ def peak_residuals(problem: _Problem, p: FitParams, peak_hz: FloatArray) -> tupl
         near = (
             np.abs(f[np.newaxis, :] - peak_hz[:, np.newaxis])
             <= np.maximum(PEAK_WINDOW * peak_hz, step)[:, np.newaxis]
-        ).astype(np.float64)
-        num += near @ r.sum(axis=1)
-        den += near @ m.sum(axis=1)
+        )
+
+        def over(x: FloatArray, near: np.ndarray = near) -> FloatArray:
+            # each peak's sum over its own bins: a selection, not a 0/1 product, so that a bin that is
+            # not finite spoils only the peaks whose windows hold it (0·NaN is NaN)
+            return np.asarray(np.where(near, x[np.newaxis, :], 0.0).sum(axis=1), dtype=np.float64)
+
+        num += over(r.sum(axis=1))
+        den += over(m.sum(axis=1))
         if var is not None:
-            chi2 += near @ (r / np.maximum(var, 1e-300)).sum(axis=1)
+            chi2 += over((r / np.maximum(var, 1e-300)).sum(axis=1))
             count += near.sum(axis=1) * r.shape[1]
     with np.errstate(invalid="ignore", divide="ignore"):
         rel = np.where(den > 0, np.sqrt(num / den), np.nan)
