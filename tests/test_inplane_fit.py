@@ -153,8 +153,14 @@ def test_the_kernels_compliance_is_the_formula() -> None:
     # bad input: an error, not a crash
     with pytest.raises(InvalidParameterError, match="one value per order"):
         _core.inplane_compliance(omega, k_ww[:-1], k_vv, k_wv, c_ww, c_vv, *buffers[:2])
-    with pytest.raises(InvalidParameterError, match="ww_re holds"):
+    with pytest.raises(InvalidParameterError, match="ww_re has shape"):
         _core.inplane_compliance(omega, k_ww, k_vv, k_wv, c_ww, c_vv, buffers[2], buffers[1])
+    # the right size in another shape would be filled in an order nobody reads
+    with pytest.raises(InvalidParameterError, match=r"ww_im has shape \[9, 50\]"):
+        _core.inplane_compliance(omega, k_ww, k_vv, k_wv, c_ww, c_vv, buffers[0], np.empty((n_o, n_f)))
+    with pytest.raises(InvalidParameterError, match="partial_re has shape"):
+        wrong = np.empty((3 * n_o, n_f))
+        _core.inplane_compliance(omega, k_ww, k_vv, k_wv, c_ww, c_vv, *buffers[:2], wrong, buffers[3])
     with pytest.raises(InvalidParameterError, match="C-contiguous"):
         _core.inplane_compliance(omega, k_ww, k_vv, k_wv, c_ww, c_vv, buffers[2][:, ::3], buffers[1])
     with pytest.raises(InvalidParameterError, match="go together"):
