@@ -72,26 +72,20 @@ fn uniform_symplectic_limit(u: &Uniform, table: &[f64]) -> f64 {
 
 /// The largest stable step of `integrator` on `ring`, s: infinite for `exact`, 0 when no step is stable.
 pub fn stability_limit(ring: &Ring, integrator: Integrator) -> f64 {
-    match integrator {
-        Integrator::Exact => f64::INFINITY,
-        Integrator::Euler | Integrator::SymplecticEuler => {
-            let per_mode = match integrator {
-                Integrator::Euler => euler_limit,
-                _ => symplectic_limit,
-            };
-            match ring.as_uniform() {
-                Some(u) if integrator == Integrator::SymplecticEuler => {
-                    uniform_symplectic_limit(&u, &order_sin2_table(ring.n()))
-                }
-                Some(u) => each_uniform_order(&u, ring.n())
-                    .map(|o| per_mode(&o))
-                    .fold(f64::INFINITY, f64::min),
-                None => remembered(ring, integrator, || match integrator {
-                    Integrator::Euler => general_euler_limit(ring),
-                    _ => general_symplectic_limit(ring),
-                }),
-            }
+    if integrator == Integrator::Exact {
+        return f64::INFINITY;
+    }
+    match (integrator, ring.as_uniform()) {
+        (Integrator::SymplecticEuler, Some(u)) => {
+            uniform_symplectic_limit(&u, &order_sin2_table(ring.n()))
         }
+        (_, Some(u)) => each_uniform_order(&u, ring.n())
+            .map(|o| euler_limit(&o))
+            .fold(f64::INFINITY, f64::min),
+        (_, None) => remembered(ring, integrator, || match integrator {
+            Integrator::Euler => general_euler_limit(ring),
+            _ => general_symplectic_limit(ring),
+        }),
     }
 }
 
