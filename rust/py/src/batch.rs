@@ -29,10 +29,7 @@ fn run_watched<T: Send>(
     work: impl FnOnce() -> core::Result<T> + Send,
 ) -> PyResult<T> {
     if short && progress.is_none() {
-        return match py.detach(|| std::panic::catch_unwind(AssertUnwindSafe(work))) {
-            Ok(r) => r.map_err(to_py),
-            Err(_) => Err(internal_error()),
-        };
+        return released(py, work);
     }
     let progress: Option<Py<PyAny>> = progress.map(|p| p.clone().unbind());
     let mut interrupt: Option<PyErr> = None;
@@ -76,8 +73,20 @@ fn run_watched<T: Send>(
     }
 }
 
+/// Run `work` on this thread with the GIL released: a kernel error as its exception, a panic as
+/// TyreRingError (no panic crosses into Python).
+pub(crate) fn released<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce() -> core::Result<T> + Send,
+) -> PyResult<T> {
+    match py.detach(|| std::panic::catch_unwind(AssertUnwindSafe(work))) {
+        Ok(r) => r.map_err(to_py),
+        Err(_) => Err(internal_error()),
+    }
+}
+
 /// A panic in the kernel, as Python sees it.
-pub(crate) fn internal_error() -> PyErr {
+fn internal_error() -> PyErr {
     TyreRingError::new_err(
         "internal error in the tyre-ring kernel (a bug: please report it with the inputs)",
     )

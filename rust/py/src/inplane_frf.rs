@@ -2,12 +2,11 @@
 //! (python/tyre_ring/identify/inplane_fit.py): arguments checked and copied, the loop run with the
 //! GIL released, into the caller's (n_bins, n_orders) arrays.
 
-use crate::batch::internal_error;
+use crate::batch::released;
 use crate::convert::vector;
 use crate::errors::{invalid, to_py};
 use numpy::{PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use std::panic::AssertUnwindSafe;
 use tyre_ring_core as core;
 
 /// The five order entries and the bins, as owned vectors.
@@ -40,7 +39,7 @@ impl Arguments {
         }
     }
 
-    /// `work` with the GIL released; a kernel error as its exception, a panic as TyreRingError.
+    /// `work` with the GIL released ([`released`]).
     fn run<T: Send>(
         &self,
         py: Python<'_>,
@@ -48,10 +47,7 @@ impl Arguments {
     ) -> PyResult<T> {
         let entries = self.entries();
         let omega = &self.omega;
-        match py.detach(|| std::panic::catch_unwind(AssertUnwindSafe(|| work(omega, &entries)))) {
-            Ok(r) => r.map_err(to_py),
-            Err(_) => Err(internal_error()),
-        }
+        released(py, || work(omega, &entries))
     }
 }
 
