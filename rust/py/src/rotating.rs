@@ -39,6 +39,20 @@ fn order_states(
     Ok(flat.chunks(4).map(|s| [s[0], s[1], s[2], s[3]]).collect())
 }
 
+/// The inverse of [`order_states`]: `{name}_re` and `{name}_im` in `d`, (orders, 4) each.
+fn set_order_states(
+    d: &Bound<'_, PyDict>,
+    name: &str,
+    states: &[[core::rotating::C64; 4]],
+) -> PyResult<()> {
+    let py = d.py();
+    let k = states.len();
+    let re = states.iter().flatten().map(|z| z.re).collect();
+    let im = states.iter().flatten().map(|z| z.im).collect();
+    d.set_item(format!("{name}_re"), array(py, re, &[k, 4])?)?;
+    d.set_item(format!("{name}_im"), array(py, im, &[k, 4])?)
+}
+
 /// A checked rotating ring (SI units, per length; see tyre_ring.RotatingTyre).
 #[pyclass(module = "tyre_ring._core", frozen)]
 pub(crate) struct RotatingRing {
@@ -199,11 +213,7 @@ impl RotatingRing {
         d.set_item("radial", array(py, out.radial, &[nr, n_points])?)?;
         d.set_item("tangential", array(py, out.tangential, &[nr, n_points])?)?;
         d.set_item("hamiltonian", array(py, out.hamiltonian, &[nr])?)?;
-        let k = out.final_state.len();
-        let re = out.final_state.iter().flatten().map(|z| z.re).collect();
-        let im = out.final_state.iter().flatten().map(|z| z.im).collect();
-        d.set_item("final_re", array(py, re, &[k, 4])?)?;
-        d.set_item("final_im", array(py, im, &[k, 4])?)?;
+        set_order_states(&d, "final", &out.final_state)?;
         d.set_item("n_steps", out.n_steps)?;
         Ok(d)
     }
@@ -223,17 +233,9 @@ impl RotatingRing {
         let split = py
             .detach(|| ring.split_branches(spin, &state))
             .map_err(to_py)?;
-        let k = state.len();
         let d = PyDict::new(py);
-        for (name, part) in [
-            ("flexural", &split.flexural),
-            ("extensional", &split.extensional),
-        ] {
-            let re = part.iter().flatten().map(|z| z.re).collect();
-            let im = part.iter().flatten().map(|z| z.im).collect();
-            d.set_item(format!("{name}_re"), array(py, re, &[k, 4])?)?;
-            d.set_item(format!("{name}_im"), array(py, im, &[k, 4])?)?;
-        }
+        set_order_states(&d, "flexural", &split.flexural)?;
+        set_order_states(&d, "extensional", &split.extensional)?;
         Ok(d)
     }
 }
