@@ -24,6 +24,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from .._typing import FloatArray
 from .model import FitParams, _model
@@ -69,21 +70,21 @@ def peak_residuals(problem: _Problem, p: FitParams, peak_hz: FloatArray) -> tupl
             np.abs(f[np.newaxis, :] - peak_hz[:, np.newaxis])
             <= np.maximum(PEAK_WINDOW * peak_hz, step)[:, np.newaxis]
         )
-
-        def over(x: FloatArray, near: np.ndarray = near) -> FloatArray:
-            # each peak's sum over its own bins: a selection, not a 0/1 product, so that a bin that is
-            # not finite spoils only the peaks whose windows hold it (0·NaN is NaN)
-            return np.asarray(np.where(near, x[np.newaxis, :], 0.0).sum(axis=1), dtype=np.float64)
-
-        num += over(r.sum(axis=1))
-        den += over(m.sum(axis=1))
+        num += _window_sums(near, r.sum(axis=1))
+        den += _window_sums(near, m.sum(axis=1))
         if var is not None:
-            chi2 += over((r / np.maximum(var, 1e-300)).sum(axis=1))
+            chi2 += _window_sums(near, (r / np.maximum(var, 1e-300)).sum(axis=1))
             count += near.sum(axis=1) * r.shape[1]
     with np.errstate(invalid="ignore", divide="ignore"):
         rel = np.where(den > 0, np.sqrt(num / den), np.nan)
         over_noise = np.where((count > 0) & noise_known, chi2 / np.maximum(count, 1.0), np.nan)
     return rel, over_noise
+
+
+def _window_sums(near: npt.NDArray[np.bool_], x: FloatArray) -> FloatArray:
+    """Each peak's sum of ``x`` over its own bins (``near``: peaks × bins): a selection, not a 0/1
+    product, so that a bin that is not finite spoils only the peaks whose windows hold it."""
+    return np.asarray(np.where(near, x[np.newaxis, :], 0.0).sum(axis=1), dtype=np.float64)
 
 
 def band_top(peak_hz: FloatArray, last: int, limit: float) -> float:
