@@ -8,11 +8,11 @@ mass, k_r/μ, k_t/μ, T₀/μ, EA/μ, EI/μ, c_r/μ, c_t/μ, c_b/μ, and the FRF
 the scale 1/μ: these nine are the fitted vector. The start comes from the FRF's peaks (the in-plane
 ring's lowest radial peak is order 1, the rim translation; then 2, 3, ...), the inextensional ring's
 frequencies (linear in the stiffnesses per mass) fitted to them by non-negative least squares, and
-1/μ by linear least squares; ``scipy.optimize.least_squares`` then fits the complex FRFs with an
-analytic Jacobian (the order matrices are linear in the parameters, so their derivatives are the
-matrices of unit rings). The loop over bins and orders (the inverse dynamic stiffness's ww entry and its
-derivatives) runs in the kernel, ``rust/core/src/inplane_frf.rs``; the sums over orders are matrix
-products here.
+1/μ by linear least squares; scipy's trust-region reflective least squares (its small dense form,
+:mod:`tyre_ring.identify.trust_region`) then fits the complex FRFs with an analytic Jacobian (the
+order matrices are linear in the parameters, so their derivatives are the matrices of unit rings). The
+loop over bins and orders (the inverse dynamic stiffness's ww entry and its derivatives) runs in the
+kernel, ``rust/core/src/inplane_frf.rs``; the sums over orders are matrix products here.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from typing import TypeAlias
 
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import least_squares, nnls
+from scipy.optimize import nnls
 
 from .. import _core
 from .._checks import integer, real_number
@@ -36,6 +36,7 @@ from ..errors import InvalidParameterError
 from ..inplane import order_matrices, point_weights, radial_branch_hz
 from ..rotating import RotatingTyre
 from ..signal import mode_peaks
+from . import trust_region
 
 __all__ = ["PARAMETER_NAMES", "InPlaneFit", "fit_inplane"]
 
@@ -78,12 +79,14 @@ EA_DETERMINED = 0.1
 EA_GRID = np.geomspace(5e5, 5e7, 21)
 #: A band reaching past this times the radial band's top is fitted in two steps (radial band first).
 GROW = 1.5
-#: The starts' fits stop at this ftol, xtol and gtol (scipy's default, 1e-8, for the fits that give the
-#: answer): they only rank the starts, and the best converges (reweighted) from where it stopped.
+#: The starts' fits stop at this ftol, xtol and gtol (:data:`CONVERGED_TOLERANCE` for the fits that give
+#: the answer): they only rank the starts, and the best converges (reweighted) from where it stopped.
 #: On the benchmark's eight files (benches/identify_speed.py) it halves the Jacobians (851 → 409 a file
 #: on average) with the in-plane values within 0.01 of their standard errors and every outcome the same;
 #: at 1e-2 two files' outcomes moved (docs/performance.md, "The in-plane fit (third pass)").
 START_TOLERANCE = 1e-3
+#: The fits that give the answer stop at this ftol and xtol (scipy's default).
+CONVERGED_TOLERANCE = 1e-8
 #: Orders of the radial branch reported.
 REPORTED_ORDERS = tuple(range(10))
 
@@ -419,10 +422,12 @@ def _solve(
     free: npt.NDArray[np.bool_],
     max_nfev: int,
     bounds: tuple[FloatArray, FloatArray],
-    tolerance: float = 1e-8,
+    tolerance: float | None = None,
 ) -> tuple[FloatArray, float, bool]:
-    """least_squares over the ``free`` parameters from ``start``: the optimum p, its χ², success
-    (``tolerance``: its ftol, xtol and gtol; 1e-8 is scipy's default)."""
+    """Least squares over the ``free`` parameters from ``start`` (:func:`.trust_region.least_squares`):
+    the optimum p, its χ², success. ``tolerance``: the ftol, xtol and gtol of a start's fit; None,
+    converged: ftol = xtol = :data:`CONVERGED_TOLERANCE` and no gradient test (gtol is absolute, in the
+    data's units squared: on a receptance's scale, 1e-6 m/N, it stopped fits at their start)."""
     sel = weights > 0
     wv = weights[sel]
     u_all = _to_u(start)
@@ -446,17 +451,15 @@ def _solve(
 
     lower, upper = bounds[0][free], bounds[1][free]
     u0 = np.clip(u_all[free], lower, upper)
-    res = least_squares(
+    res = trust_region.least_squares(
         fun,
+        jac,
         u0,
-        jac=jac,
-        bounds=(lower, upper),
-        x_scale="jac",
+        (lower, upper),
+        ftol=CONVERGED_TOLERANCE if tolerance is None else tolerance,
+        xtol=CONVERGED_TOLERANCE if tolerance is None else tolerance,
+        gtol=0.0 if tolerance is None else tolerance,
         max_nfev=max_nfev,
-        tr_solver="lsmr",
-        ftol=tolerance,
-        xtol=tolerance,
-        gtol=tolerance,
     )
     return full(res.x), float(2.0 * res.cost), bool(res.success)
 
