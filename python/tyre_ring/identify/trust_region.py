@@ -211,10 +211,24 @@ def _strictly_feasible(x: FloatArray, lb: FloatArray, ub: FloatArray, rstep: flo
     return out
 
 
+#: Rows of the blocks the Jacobian is factored in: LAPACK's QR of a tall matrix threads its BLAS calls,
+#: and with OpenBLAS's default threads on a loaded 2-core machine one QR of a (3000, 10) matrix took
+#: longer than the fit's model; blocks of 64 rows stay on one thread.
+_QR_BLOCK = 64
+
+
 def _factor(jac: FloatArray, f: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """R and Qᵀf of J = QR, from the triangular factor of [J f]."""
+    """R and Qᵀf of J = QR, from the triangular factor of [J f] (up to the sign of each row of both),
+    by blocks: the triangular factors of :data:`_QR_BLOCK` rows at a time, stacked, factored again
+    until one block is left (a tall-skinny QR)."""
     n = jac.shape[1]
-    rf = np.asarray(np.linalg.qr(np.column_stack([jac, f]), mode="r"))
+    a = np.column_stack([jac, f])
+    while a.shape[0] > _QR_BLOCK:
+        blocks = -(-a.shape[0] // _QR_BLOCK)
+        padded = np.zeros((blocks * _QR_BLOCK, n + 1))
+        padded[: a.shape[0]] = a
+        a = np.asarray(np.linalg.qr(padded.reshape(blocks, _QR_BLOCK, n + 1), mode="r")).reshape(-1, n + 1)
+    rf = np.asarray(np.linalg.qr(a, mode="r"))
     return rf[:n, :n], rf[:n, n]
 
 
@@ -240,11 +254,11 @@ def least_squares(
     nfev = njev = 1
     n = jm.shape[1]
     cost = 0.5 * float(f @ f)
-    g = jm.T @ f
+    r_full, qf = _factor(jm, f)
+    g = r_full.T @ qf  # Jᵀf
     scale_inv = np.sqrt(np.sum(jm**2, axis=0))
     scale_inv[scale_inv == 0] = 1.0
     scale = 1.0 / scale_inv
-    r_full, qf = _factor(jm, f)
 
     def scaling(x: FloatArray, g: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Coleman and Li's v, dv: the distance to the bound the gradient points at."""
@@ -319,8 +333,8 @@ def least_squares(
             x, f, cost = x_new, f_new, cost_new
             jm = jac(x)
             njev += 1
-            g = jm.T @ f
+            r_full, qf = _factor(jm, f)
+            g = r_full.T @ qf
             scale_inv = np.maximum(np.sqrt(np.sum(jm**2, axis=0)), scale_inv)
             scale = 1.0 / scale_inv
-            r_full, qf = _factor(jm, f)
     return TrustRegionFit(x=x, cost=cost, status=_BUDGET if status is None else status, nfev=nfev, njev=njev)
