@@ -211,24 +211,50 @@ def _strictly_feasible(x: FloatArray, lb: FloatArray, ub: FloatArray, rstep: flo
     return out
 
 
-#: Rows of the blocks the Jacobian is factored in: LAPACK's QR of a tall matrix threads its BLAS calls,
-#: and with OpenBLAS's default threads on a loaded 2-core machine one QR of a (3000, 10) matrix took
-#: longer than the fit's model; blocks of 64 rows stay on one thread.
+#: Rows of the blocks the Jacobian is factored in: LAPACK's QR of a tall matrix, and OpenBLAS's products
+#: past 2^18 multiplications, thread their BLAS calls, and with OpenBLAS's default threads on a loaded
+#: 2-core machine one QR of a (3000, 10) matrix took longer than the fit's model. Blocks of this many
+#: rows stay on one thread for a Gram matrix of up to ten columns (64 for the QR).
+_GRAM_BLOCK = 2048
 _QR_BLOCK = 64
+#: The Cholesky factor of the column-scaled Gram matrix serves when its diagonal spans less than this
+#: (the scaled Jacobian's condition below about 1e6, the Gram's 1e12); else the QR does.
+_CHOLESKY_SPAN = 1e-6
+
+
+def _qr_factor(a: FloatArray) -> FloatArray:
+    """The triangular factor of a tall a, by blocks: the factors of :data:`_QR_BLOCK` rows at a time,
+    stacked, factored again until one block is left (a tall-skinny QR)."""
+    k = a.shape[1]
+    while a.shape[0] > _QR_BLOCK:
+        blocks = -(-a.shape[0] // _QR_BLOCK)
+        padded = np.zeros((blocks * _QR_BLOCK, k))
+        padded[: a.shape[0]] = a
+        a = np.asarray(np.linalg.qr(padded.reshape(blocks, _QR_BLOCK, k), mode="r")).reshape(-1, k)
+    return np.asarray(np.linalg.qr(a, mode="r"))
 
 
 def _factor(jac: FloatArray, f: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """R and Qᵀf of J = QR, from the triangular factor of [J f] (up to the sign of each row of both),
-    by blocks: the triangular factors of :data:`_QR_BLOCK` rows at a time, stacked, factored again
-    until one block is left (a tall-skinny QR)."""
+    """R and Qᵀf of J = QR (up to the sign of each row of both): from the Cholesky factor of the Gram
+    matrix of J's columns scaled to unit norm (the fits' scaled Jacobians' condition numbers were
+    under 6e3, so the Gram's stays far from the rounding), or where that is near singular from the
+    QR of [J f]."""
     n = jac.shape[1]
-    a = np.column_stack([jac, f])
-    while a.shape[0] > _QR_BLOCK:
-        blocks = -(-a.shape[0] // _QR_BLOCK)
-        padded = np.zeros((blocks * _QR_BLOCK, n + 1))
-        padded[: a.shape[0]] = a
-        a = np.asarray(np.linalg.qr(padded.reshape(blocks, _QR_BLOCK, n + 1), mode="r")).reshape(-1, n + 1)
-    rf = np.asarray(np.linalg.qr(a, mode="r"))
+    norms = np.sqrt(np.sum(jac**2, axis=0))
+    norms[norms == 0] = 1.0
+    a = np.column_stack([jac / norms, f])
+    gram = np.zeros((n + 1, n + 1))
+    for lo in range(0, a.shape[0], _GRAM_BLOCK):
+        block = a[lo : lo + _GRAM_BLOCK]
+        gram += block.T @ block
+    try:
+        lower = np.linalg.cholesky(gram[:n, :n])
+    except np.linalg.LinAlgError:
+        lower = None
+    diag = np.abs(np.diag(lower)) if lower is not None else np.zeros(n)
+    if lower is not None and diag.min() > _CHOLESKY_SPAN * diag.max():
+        return lower.T * norms, np.asarray(np.linalg.solve(lower, gram[:n, n]), dtype=np.float64)
+    rf = _qr_factor(np.column_stack([jac, f]))
     return rf[:n, :n], rf[:n, n]
 
 
