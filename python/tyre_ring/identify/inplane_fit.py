@@ -17,6 +17,7 @@ kernel, ``rust/core/src/inplane_frf.rs``; the sums over orders are matrix produc
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 import time
@@ -323,14 +324,25 @@ def _match(
 
 
 def _assignments(
-    peaks_hz: FloatArray, first_orders: Sequence[int], radius: float, tolerance: float = 0.05
+    peaks_hz: FloatArray, first_orders: Sequence[int], radius: float
 ) -> list[tuple[FloatArray, int]]:
-    """Inextensional starts from order assignments of the peaks: the lowest peak on each of
-    ``first_orders``, the next three one or two orders up (a peak may be missing: a sensor pattern's
-    node, a merged pair), the rest matched (:func:`_match`); those distinct in their orders 1..9, as
-    (stiffnesses per mass, first order), the ones explaining the most peaks (then with the least
-    misfit) first. The frequencies alone do not tell them apart (the inextensional ring bends to fit
-    shifted orders); the sensor pattern in the FRFs does."""
+    """:func:`_assignment_search` of these peaks, kept for the next calls (the records' attempts,
+    ``identify.inplane_records``, start from the same peaks in other bands); each x read-only."""
+    peaks = np.ascontiguousarray(peaks_hz, dtype=np.float64).tobytes()
+    return list(_assignment_search(peaks, tuple(int(n) for n in first_orders), float(radius)))
+
+
+@functools.lru_cache(maxsize=8)
+def _assignment_search(
+    peaks: bytes, first_orders: tuple[int, ...], radius: float, tolerance: float = 0.05
+) -> tuple[tuple[FloatArray, int], ...]:
+    """Inextensional starts from order assignments of the peaks (their float64 bytes): the lowest peak
+    on each of ``first_orders``, the next three one or two orders up (a peak may be missing: a sensor
+    pattern's node, a merged pair), the rest matched (:func:`_match`); those distinct in their orders
+    1..9, as (stiffnesses per mass, first order), the ones explaining the most peaks (then with the
+    least misfit) first. The frequencies alone do not tell them apart (the inextensional ring bends to
+    fit shifted orders); the sensor pattern in the FRFs does."""
+    peaks_hz = np.frombuffer(peaks, dtype=np.float64)
     k = min(4, peaks_hz.size)
     scored = []
     for first in first_orders:
@@ -345,8 +357,9 @@ def _assignments(
         f19 = _inextensional_frequencies(x, radius)[1:10]
         if not any(np.max(np.abs(f19 / g - 1.0)) < 0.01 for g in seen):
             seen.append(f19)
+            x.setflags(write=False)
             out.append((x, first))
-    return out
+    return tuple(out)
 
 
 def _with_gain(
