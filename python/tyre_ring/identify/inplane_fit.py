@@ -177,16 +177,19 @@ def _unit_matrices(diameter: float, orders: npt.NDArray[np.int64]) -> FloatArray
     return out
 
 
-#: Rows of one block of the Jacobian's matrix product: OpenBLAS runs a product of m·n·k up to 2^18 on one
-#: thread, and its threads on products of a millisecond cost ten times that on a loaded machine.
-_BLOCK_ROWS = 32
+#: Multiplications of one block of the Jacobian's matrix products: OpenBLAS runs a product of m·n·k up
+#: to 2^18 on one thread, and its threads on products of a millisecond cost ten times that on a loaded
+#: machine.
+_BLOCK_SIZE = 2**18
 
 
 def _by_row_blocks(a: FloatArray, b: FloatArray) -> FloatArray:
-    """``a @ b`` for a real (m, k) and (k, n), computed :data:`_BLOCK_ROWS` rows at a time."""
+    """``a @ b`` for a real (m, k) and (k, n), computed in blocks of rows of :data:`_BLOCK_SIZE`
+    multiplications at most."""
+    rows = max(1, _BLOCK_SIZE // (b.shape[0] * b.shape[1]))
     out = np.empty((a.shape[0], b.shape[1]))
-    for lo in range(0, a.shape[0], _BLOCK_ROWS):
-        out[lo : lo + _BLOCK_ROWS] = a[lo : lo + _BLOCK_ROWS] @ b
+    for lo in range(0, a.shape[0], rows):
+        out[lo : lo + rows] = a[lo : lo + rows] @ b
     return out
 
 
@@ -205,20 +208,31 @@ class _Model:
         radius = 0.5 * diameter
         self.shape = point_weights(self.orders, angles, radius)  # (n_orders, n_ch)
         self.gain = (1j * self.w) ** power  # (n_f,)
-        # the Jacobian's sum over orders as one real matrix product: row (k, n), column (j, c) holds
-        # unit[k, j, n] · shape[n, c] for the entries k = ww, vv, Im wv and the parameters j
+        # the Jacobian's sum over orders as a real matrix product for each entry k = ww, vv, Im wv:
+        # row n, column (j, c) holds unit[k, j, n] · shape[n, c] for the parameters j that enter it
+        # (half of the 3 × 8: the dampings enter ww or vv, bending and EA all three)
         n_orders, n_ch = self.shape.shape
-        self.unit_shape = np.ascontiguousarray(
-            (self.unit[:, :, :, None] * self.shape[None, None])
-            .transpose(0, 2, 1, 3)
-            .reshape(3 * n_orders, len(_FIELDS) * n_ch)
-        )
+        enters = [np.flatnonzero(row) for row in np.abs(self.unit).max(axis=2) > 0]
+        self.unit_shape = [
+            np.ascontiguousarray(
+                (self.unit[k, js][:, :, None] * self.shape)
+                .transpose(1, 0, 2)
+                .reshape(n_orders, js.size * n_ch)
+            )
+            for k, js in enumerate(enters)
+        ]
+        # where each parameter's sum is: (k, its column block in k's product)
+        self._terms = [
+            [(k, int(np.flatnonzero(js == j)[0])) for k, js in enumerate(enters) if j in js]
+            for j in range(len(_FIELDS))
+        ]
         self._last: tuple[bytes, tuple[ComplexArray, ComplexArray, _Entries]] | None = None
         # the kernel's buffers (rust/core/src/inplane_frf.rs), reused by every call: ww's real and
-        # imaginary parts (n_f, n_orders), and ∂ww/∂(a, d, x)'s (n_f, 3 n_orders)
+        # imaginary parts (n_f, n_orders), and ∂ww/∂(a, d, x)'s, real parts above imaginary ones
+        # (2 n_f, 3 n_orders)
         n_f = self.w.size
         self._ww = (np.empty((n_f, n_orders)), np.empty((n_f, n_orders)))
-        self._partials = (np.empty((n_f, 3 * n_orders)), np.empty((n_f, 3 * n_orders)))
+        self._partials = np.empty((2 * n_f, 3 * n_orders))
 
     def _value(self, p: FloatArray) -> tuple[ComplexArray, ComplexArray, _Entries]:
         """H, the gain g (1/μ times (iω)^power) and the order entries (K_ww, K_vv, Im K_wv, C_ww,
@@ -247,10 +261,20 @@ class _Model:
             return h, None
         w = self.w[:, None]
         # ∂ww/∂(a, d, x), side by side, then summed over the orders with the unit rings' entries
-        partial_re, partial_im = self._partials
-        _core.inplane_compliance(self.w, *entries, *self._ww, partial_re, partial_im)
-        dh = _by_row_blocks(partial_re, self.unit_shape) + 1j * _by_row_blocks(partial_im, self.unit_shape)
-        dh = dh.reshape(h.shape[0], len(_FIELDS), h.shape[1])
+        n_f, n_ch = h.shape
+        n_orders = self.orders.size
+        partials = self._partials
+        _core.inplane_compliance(self.w, *entries, *self._ww, partials[:n_f], partials[n_f:])
+        products = [
+            _by_row_blocks(partials[:, k * n_orders : (k + 1) * n_orders], u).reshape(2 * n_f, -1, n_ch)
+            for k, u in enumerate(self.unit_shape)
+        ]
+        sums = np.empty((2 * n_f, len(_FIELDS), n_ch))
+        for j, ((k, i), *more) in enumerate(self._terms):
+            sums[:, j] = products[k][:, i]
+            for k, i in more:
+                sums[:, j] += products[k][:, i]
+        dh = sums[:n_f] + 1j * sums[n_f:]
         dh[:, _N_STIFF:] *= 1j * w[:, :, None]  # the dampings enter as iωC
         jac = np.empty((*h.shape, 9), dtype=np.complex128)
         jac[:, :, :8] = g[:, :, None] * dh.transpose(0, 2, 1)
