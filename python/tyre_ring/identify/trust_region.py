@@ -123,13 +123,12 @@ def _to_radius(x: FloatArray, s: FloatArray, delta: float) -> float:
 
 def _trust_region_2d(b: FloatArray, g: FloatArray, delta: float) -> FloatArray:
     """The minimum of ½ pᵀB p + g·p over ‖p‖ ≤ Δ in two dimensions (``solve_trust_region_2d``)."""
-    try:
-        chol = np.linalg.cholesky(b)
-        p = -np.linalg.solve(chol.T, np.linalg.solve(chol, g))
-        if p @ p <= delta**2:
-            return np.asarray(p, dtype=np.float64)
-    except np.linalg.LinAlgError:
-        pass
+    b00, b01, b11 = float(b[0, 0]), float(b[0, 1]), float(b[1, 1])
+    det = b00 * b11 - b01 * b01
+    if b00 > 0 and det > 0:  # positive definite: the Newton step, when it is inside
+        p = np.array([b01 * g[1] - b11 * g[0], b01 * g[0] - b00 * g[1]], dtype=np.float64) / det
+        if float(p @ p) <= delta**2:
+            return p
     a_, b_, c_ = b[0, 0] * delta**2, b[0, 1] * delta**2, b[1, 1] * delta**2
     d_, f_ = g[0] * delta, g[1] * delta
     roots = np.roots([-b_ + d_, 2 * (a_ - c_ + f_), 6 * b_, 2 * (-a_ + c_ + f_), -b_ - d_])
@@ -258,6 +257,33 @@ def _factor(jac: FloatArray, f: FloatArray) -> tuple[FloatArray, FloatArray]:
     return rf[:n, :n], rf[:n, n]
 
 
+def _regularised_solution(r: FloatArray, damp: FloatArray, qf: FloatArray) -> FloatArray:
+    """The y of least ‖[R; diag(√damp)] y − [Qᵀf; 0]‖: from the normal equations' Cholesky factor
+    where it is well conditioned (R's condition is the scaled Jacobian's, under 6e3 in the fits), else
+    by least squares on the (2n, n) system."""
+    normal = r.T @ r + np.diag(damp)
+    try:
+        lower = np.linalg.cholesky(normal)
+        diag = np.abs(np.diag(lower))
+        if diag.min() > _CHOLESKY_SPAN * diag.max():
+            y = np.linalg.solve(lower.T, np.linalg.solve(lower, r.T @ qf))
+            return np.asarray(y, dtype=np.float64)
+    except np.linalg.LinAlgError:
+        pass
+    system = np.vstack([r, np.diag(np.sqrt(damp))])
+    return np.asarray(np.linalg.lstsq(system, np.concatenate([qf, np.zeros(r.shape[1])]), rcond=None)[0])
+
+
+def _plane(a: FloatArray, b: FloatArray) -> FloatArray:
+    """An orthonormal basis (n, 2) of the plane of a and b (Gram-Schmidt; a QR where b is along a)."""
+    q1 = a / np.linalg.norm(a)
+    v = b - (q1 @ b) * q1
+    norm_v = float(np.linalg.norm(v))
+    if norm_v > 1e-12 * float(np.linalg.norm(b)):
+        return np.column_stack([q1, v / norm_v])
+    return np.asarray(np.linalg.qr(np.column_stack([a, b]))[0], dtype=np.float64)
+
+
 def least_squares(
     fun: Callable[[FloatArray], FloatArray],
     jac: Callable[[FloatArray], FloatArray],
@@ -299,7 +325,6 @@ def least_squares(
     v[dv != 0] *= scale_inv[dv != 0]
     delta = float(np.linalg.norm(x * scale_inv / np.sqrt(v))) or 1.0
     status: int | None = None
-    zeros = np.zeros(n)
     while True:
         v, dv = scaling(x, g)
         g_norm = float(np.max(np.abs(g * v)))
@@ -317,9 +342,8 @@ def least_squares(
         reg = -ag_value / delta**2
         # the Gauss-Newton direction of the regularised problem, ‖[J_h; √(diag_h + reg)] y − [f; 0]‖
         # least, on R's rows: LSMR's answer in scipy
-        system = np.vstack([r_h, np.diag(np.sqrt(diag_h + reg))])
-        gn_h = np.linalg.lstsq(system, np.concatenate([qf, zeros]), rcond=None)[0]
-        s_basis = np.linalg.qr(np.column_stack([g_h, gn_h]))[0]
+        gn_h = _regularised_solution(r_h, diag_h + reg, qf)
+        s_basis = _plane(g_h, gn_h)
         rs = r_h @ s_basis
         b_s = rs.T @ rs + (s_basis.T * diag_h) @ s_basis
         g_s = s_basis.T @ g_h
