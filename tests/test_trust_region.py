@@ -82,3 +82,12 @@ def test_the_budget_and_where_the_jacobian_is_asked() -> None:
     full = least_squares(fun, jac, np.array([1.0, 0.5, 1.0]), bounds)
     assert full.success and full.cost < short.cost
     np.testing.assert_allclose(full.x, [2.0, 1.5, 0.3], atol=1e-7)
+
+
+def test_a_start_at_the_exact_optimum_stops_there_without_a_gradient_tolerance() -> None:
+    a = np.array([[1.0, 0.0], [0.0, 2.0], [1.0, 1.0]])
+    x = np.array([0.5, 1.5])
+    b = a @ x
+    fit = least_squares(lambda u: a @ u - b, lambda u: a, x, (np.zeros(2), np.full(2, 10.0)), gtol=0.0)
+    assert fit.success and fit.status == 1 and fit.nfev == 1 and fit.cost == 0.0
+    np.testing.assert_array_equal(fit.x, x)

@@ -328,7 +328,7 @@ def least_squares(
     while True:
         v, dv = scaling(x, g)
         g_norm = float(np.max(np.abs(g * v)))
-        if g_norm < gtol:
+        if g_norm < gtol or g_norm == 0:  # (a zero gradient stops it even without a gtol)
             status = 1
         if status is not None or nfev == max_nfev:
             break
