@@ -7,11 +7,13 @@ each step in the plane of the scaled gradient and a Gauss-Newton direction, whic
 the (m, n) Jacobian as a linear operator: made for millions of residuals, it costs the in-plane fit
 (a few thousand residuals, at most nine parameters) more than the model does, in Python calls.
 Every quantity the step needs is a norm or an inner product of Jacobian images, J s, which the
-triangular factor R of J = QR keeps: ‖J s‖ = ‖R s‖. So here each Jacobian is reduced once to R
-and Qᵀf (one QR of [J f]), the Gauss-Newton direction is the exact regularised least-squares solution
-on that (2n, n) system (LSMR's answer to its tolerance, 1e-6), and the rest (the regularisation, the
-2-d trust-region problem, the reflection, the radius update and the stopping tests) is scipy's as it
-is written.
+triangular factor R of J = QR keeps: ‖J s‖ = ‖R s‖. So here each Jacobian is reduced once to R and
+Qᵀf (:func:`_factor`: the Cholesky factor of its column-scaled Gram matrix, or a blocked QR where that
+is near singular), the Gauss-Newton direction is the exact solution of the regularised problem on those
+n × n numbers (LSMR, stopped after n iterations, was often far from it: in the in-plane fits 0.1 % off
+at the median, 63 % at the 90th percentile), the 2-d Newton step and the plane's basis are closed
+forms, and the rest (the regularisation, the reflections, the radius update and the stopping tests)
+is scipy's as it is written. No product is large enough for OpenBLAS to thread.
 
 Example (a decaying exponential, its rate bounded):
     >>> import numpy as np
@@ -297,7 +299,7 @@ def least_squares(
     """min ½‖fun(x)‖² over lb ≤ x ≤ ub from x0 (inside the bounds), with the Jacobian ``jac``, the
     variables scaled by the Jacobian's column norms: scipy's ``least_squares(fun, x0, jac,
     bounds, method="trf", x_scale="jac", tr_solver="lsmr", ftol, xtol, gtol, max_nfev)`` (see the
-    module's text for the one difference). ``jac`` is asked only at points whose residual was just
+    module's text for the difference). ``jac`` is asked only at points whose residual was just
     taken."""
     lb, ub = (np.asarray(b, dtype=np.float64) for b in bounds)
     x = _strictly_feasible(np.asarray(x0, dtype=np.float64), lb, ub, 1e-10)
