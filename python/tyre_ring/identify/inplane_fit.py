@@ -8,15 +8,16 @@ mass, k_r/μ, k_t/μ, T₀/μ, EA/μ, EI/μ, c_r/μ, c_t/μ, c_b/μ, and the FRF
 the scale 1/μ: these nine are the fitted vector. The start comes from the FRF's peaks (the in-plane
 ring's lowest radial peak is order 1, the rim translation; then 2, 3, ...), the inextensional ring's
 frequencies (linear in the stiffnesses per mass) fitted to them by non-negative least squares, and
-1/μ by linear least squares; ``scipy.optimize.least_squares`` then fits the complex FRFs with an
-analytic Jacobian (the order matrices are linear in the parameters, so their derivatives are the
-matrices of unit rings). The loop over bins and orders (the inverse dynamic stiffness's ww entry and its
-derivatives) runs in the kernel, ``rust/core/src/inplane_frf.rs``; the sums over orders are matrix
-products here.
+1/μ by linear least squares; scipy's trust-region reflective least squares (its small dense form,
+:mod:`tyre_ring.identify.trust_region`) then fits the complex FRFs with an analytic Jacobian (the
+order matrices are linear in the parameters, so their derivatives are the matrices of unit rings). The
+loop over bins and orders (the inverse dynamic stiffness's ww entry and its derivatives) runs in the
+kernel, ``rust/core/src/inplane_frf.rs``; the sums over orders are matrix products here.
 """
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 import time
@@ -26,7 +27,7 @@ from typing import TypeAlias
 
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import least_squares, nnls
+from scipy.optimize import nnls
 
 from .. import _core
 from .._checks import integer, real_number
@@ -36,6 +37,7 @@ from ..errors import InvalidParameterError
 from ..inplane import order_matrices, point_weights, radial_branch_hz
 from ..rotating import RotatingTyre
 from ..signal import mode_peaks
+from . import trust_region
 
 __all__ = ["PARAMETER_NAMES", "InPlaneFit", "fit_inplane"]
 
@@ -78,12 +80,14 @@ EA_DETERMINED = 0.1
 EA_GRID = np.geomspace(5e5, 5e7, 21)
 #: A band reaching past this times the radial band's top is fitted in two steps (radial band first).
 GROW = 1.5
-#: The starts' fits stop at this ftol, xtol and gtol (scipy's default, 1e-8, for the fits that give the
-#: answer): they only rank the starts, and the best converges (reweighted) from where it stopped.
+#: The starts' fits stop at this ftol, xtol and gtol (:data:`CONVERGED_TOLERANCE` for the fits that give
+#: the answer): they only rank the starts, and the best converges (reweighted) from where it stopped.
 #: On the benchmark's eight files (benches/identify_speed.py) it halves the Jacobians (851 → 409 a file
 #: on average) with the in-plane values within 0.01 of their standard errors and every outcome the same;
 #: at 1e-2 two files' outcomes moved (docs/performance.md, "The in-plane fit (third pass)").
 START_TOLERANCE = 1e-3
+#: The fits that give the answer stop at this ftol and xtol (scipy's default).
+CONVERGED_TOLERANCE = 1e-8
 #: Orders of the radial branch reported.
 REPORTED_ORDERS = tuple(range(10))
 
@@ -173,16 +177,19 @@ def _unit_matrices(diameter: float, orders: npt.NDArray[np.int64]) -> FloatArray
     return out
 
 
-#: Rows of one block of the Jacobian's matrix product: OpenBLAS runs a product of m·n·k up to 2^18 on one
-#: thread, and its threads on products of a millisecond cost ten times that on a loaded machine.
-_BLOCK_ROWS = 32
+#: Multiplications of one block of the Jacobian's matrix products: OpenBLAS runs a product of m·n·k up
+#: to 2^18 on one thread, and its threads on products of a millisecond cost ten times that on a loaded
+#: machine.
+_BLOCK_SIZE = 2**18
 
 
 def _by_row_blocks(a: FloatArray, b: FloatArray) -> FloatArray:
-    """``a @ b`` for a real (m, k) and (k, n), computed :data:`_BLOCK_ROWS` rows at a time."""
+    """``a @ b`` for a real (m, k) and (k, n), computed in blocks of rows of :data:`_BLOCK_SIZE`
+    multiplications at most."""
+    rows = max(1, _BLOCK_SIZE // (b.shape[0] * b.shape[1]))
     out = np.empty((a.shape[0], b.shape[1]))
-    for lo in range(0, a.shape[0], _BLOCK_ROWS):
-        out[lo : lo + _BLOCK_ROWS] = a[lo : lo + _BLOCK_ROWS] @ b
+    for lo in range(0, a.shape[0], rows):
+        out[lo : lo + rows] = a[lo : lo + rows] @ b
     return out
 
 
@@ -201,20 +208,31 @@ class _Model:
         radius = 0.5 * diameter
         self.shape = point_weights(self.orders, angles, radius)  # (n_orders, n_ch)
         self.gain = (1j * self.w) ** power  # (n_f,)
-        # the Jacobian's sum over orders as one real matrix product: row (k, n), column (j, c) holds
-        # unit[k, j, n] · shape[n, c] for the entries k = ww, vv, Im wv and the parameters j
+        # the Jacobian's sum over orders as a real matrix product for each entry k = ww, vv, Im wv:
+        # row n, column (j, c) holds unit[k, j, n] · shape[n, c] for the parameters j that enter it
+        # (half of the 3 × 8: the dampings enter ww or vv, bending and EA all three)
         n_orders, n_ch = self.shape.shape
-        self.unit_shape = np.ascontiguousarray(
-            (self.unit[:, :, :, None] * self.shape[None, None])
-            .transpose(0, 2, 1, 3)
-            .reshape(3 * n_orders, len(_FIELDS) * n_ch)
-        )
+        enters = [np.flatnonzero(row) for row in np.abs(self.unit).max(axis=2) > 0]
+        self.unit_shape = [
+            np.ascontiguousarray(
+                (self.unit[k, js][:, :, None] * self.shape)
+                .transpose(1, 0, 2)
+                .reshape(n_orders, js.size * n_ch)
+            )
+            for k, js in enumerate(enters)
+        ]
+        # where each parameter's sum is: (k, its column block in k's product)
+        self._terms = [
+            [(k, int(np.flatnonzero(js == j)[0])) for k, js in enumerate(enters) if j in js]
+            for j in range(len(_FIELDS))
+        ]
         self._last: tuple[bytes, tuple[ComplexArray, ComplexArray, _Entries]] | None = None
         # the kernel's buffers (rust/core/src/inplane_frf.rs), reused by every call: ww's real and
-        # imaginary parts (n_f, n_orders), and ∂ww/∂(a, d, x)'s (n_f, 3 n_orders)
+        # imaginary parts (n_f, n_orders), and ∂ww/∂(a, d, x)'s, real parts above imaginary ones
+        # (2 n_f, 3 n_orders)
         n_f = self.w.size
         self._ww = (np.empty((n_f, n_orders)), np.empty((n_f, n_orders)))
-        self._partials = (np.empty((n_f, 3 * n_orders)), np.empty((n_f, 3 * n_orders)))
+        self._partials = np.empty((2 * n_f, 3 * n_orders))
 
     def _value(self, p: FloatArray) -> tuple[ComplexArray, ComplexArray, _Entries]:
         """H, the gain g (1/μ times (iω)^power) and the order entries (K_ww, K_vv, Im K_wv, C_ww,
@@ -243,10 +261,20 @@ class _Model:
             return h, None
         w = self.w[:, None]
         # ∂ww/∂(a, d, x), side by side, then summed over the orders with the unit rings' entries
-        partial_re, partial_im = self._partials
-        _core.inplane_compliance(self.w, *entries, *self._ww, partial_re, partial_im)
-        dh = _by_row_blocks(partial_re, self.unit_shape) + 1j * _by_row_blocks(partial_im, self.unit_shape)
-        dh = dh.reshape(h.shape[0], len(_FIELDS), h.shape[1])
+        n_f, n_ch = h.shape
+        n_orders = self.orders.size
+        partials = self._partials
+        _core.inplane_compliance(self.w, *entries, *self._ww, partials[:n_f], partials[n_f:])
+        products = [
+            _by_row_blocks(partials[:, k * n_orders : (k + 1) * n_orders], u).reshape(2 * n_f, -1, n_ch)
+            for k, u in enumerate(self.unit_shape)
+        ]
+        sums = np.empty((2 * n_f, len(_FIELDS), n_ch))
+        for j, ((k, i), *more) in enumerate(self._terms):
+            sums[:, j] = products[k][:, i]
+            for k, i in more:
+                sums[:, j] += products[k][:, i]
+        dh = sums[:n_f] + 1j * sums[n_f:]
         dh[:, _N_STIFF:] *= 1j * w[:, :, None]  # the dampings enter as iωC
         jac = np.empty((*h.shape, 9), dtype=np.complex128)
         jac[:, :, :8] = g[:, :, None] * dh.transpose(0, 2, 1)
@@ -320,14 +348,25 @@ def _match(
 
 
 def _assignments(
-    peaks_hz: FloatArray, first_orders: Sequence[int], radius: float, tolerance: float = 0.05
+    peaks_hz: FloatArray, first_orders: Sequence[int], radius: float
 ) -> list[tuple[FloatArray, int]]:
-    """Inextensional starts from order assignments of the peaks: the lowest peak on each of
-    ``first_orders``, the next three one or two orders up (a peak may be missing: a sensor pattern's
-    node, a merged pair), the rest matched (:func:`_match`); those distinct in their orders 1..9, as
-    (stiffnesses per mass, first order), the ones explaining the most peaks (then with the least
-    misfit) first. The frequencies alone do not tell them apart (the inextensional ring bends to fit
-    shifted orders); the sensor pattern in the FRFs does."""
+    """:func:`_assignment_search` of these peaks, kept for the next calls (the records' attempts,
+    ``identify.inplane_records``, start from the same peaks in other bands); each x read-only."""
+    peaks = np.ascontiguousarray(peaks_hz, dtype=np.float64).tobytes()
+    return list(_assignment_search(peaks, tuple(int(n) for n in first_orders), float(radius)))
+
+
+@functools.lru_cache(maxsize=8)
+def _assignment_search(
+    peaks: bytes, first_orders: tuple[int, ...], radius: float, tolerance: float = 0.05
+) -> tuple[tuple[FloatArray, int], ...]:
+    """Inextensional starts from order assignments of the peaks (their float64 bytes): the lowest peak
+    on each of ``first_orders``, the next three one or two orders up (a peak may be missing: a sensor
+    pattern's node, a merged pair), the rest matched (:func:`_match`); those distinct in their orders
+    1..9, as (stiffnesses per mass, first order), the ones explaining the most peaks (then with the
+    least misfit) first. The frequencies alone do not tell them apart (the inextensional ring bends to
+    fit shifted orders); the sensor pattern in the FRFs does."""
+    peaks_hz = np.frombuffer(peaks, dtype=np.float64)
     k = min(4, peaks_hz.size)
     scored = []
     for first in first_orders:
@@ -342,8 +381,9 @@ def _assignments(
         f19 = _inextensional_frequencies(x, radius)[1:10]
         if not any(np.max(np.abs(f19 / g - 1.0)) < 0.01 for g in seen):
             seen.append(f19)
+            x.setflags(write=False)
             out.append((x, first))
-    return out
+    return tuple(out)
 
 
 def _with_gain(
@@ -419,10 +459,12 @@ def _solve(
     free: npt.NDArray[np.bool_],
     max_nfev: int,
     bounds: tuple[FloatArray, FloatArray],
-    tolerance: float = 1e-8,
+    tolerance: float | None = None,
 ) -> tuple[FloatArray, float, bool]:
-    """least_squares over the ``free`` parameters from ``start``: the optimum p, its χ², success
-    (``tolerance``: its ftol, xtol and gtol; 1e-8 is scipy's default)."""
+    """Least squares over the ``free`` parameters from ``start`` (:func:`.trust_region.least_squares`):
+    the optimum p, its χ², success. ``tolerance``: the ftol, xtol and gtol of a start's fit; None,
+    converged: ftol = xtol = :data:`CONVERGED_TOLERANCE` and no gradient test (gtol is absolute, in the
+    data's units squared: on a receptance's scale, 1e-6 m/N, it stopped fits at their start)."""
     sel = weights > 0
     wv = weights[sel]
     u_all = _to_u(start)
@@ -446,17 +488,15 @@ def _solve(
 
     lower, upper = bounds[0][free], bounds[1][free]
     u0 = np.clip(u_all[free], lower, upper)
-    res = least_squares(
+    res = trust_region.least_squares(
         fun,
+        jac,
         u0,
-        jac=jac,
-        bounds=(lower, upper),
-        x_scale="jac",
+        (lower, upper),
+        ftol=CONVERGED_TOLERANCE if tolerance is None else tolerance,
+        xtol=CONVERGED_TOLERANCE if tolerance is None else tolerance,
+        gtol=0.0 if tolerance is None else tolerance,
         max_nfev=max_nfev,
-        tr_solver="lsmr",
-        ftol=tolerance,
-        xtol=tolerance,
-        gtol=tolerance,
     )
     return full(res.x), float(2.0 * res.cost), bool(res.success)
 
