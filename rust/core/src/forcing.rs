@@ -6,7 +6,9 @@
 use crate::excitation::Excitation;
 use crate::ring::Ring;
 use crate::ring_integrator::RingIntegrator;
-use crate::rolling::{element_sin_cos, Contact, MovingLoad, RoadState};
+use crate::rolling::{
+    element_sin_cos, Contact, FootprintConstants, MovingLoad, PatchConstants, RoadState,
+};
 
 /// The per-step forcing of one ring by one excitation.
 pub(crate) struct Forcing<'e> {
@@ -18,6 +20,9 @@ pub(crate) struct Forcing<'e> {
     forced: bool,
     /// (sin θ_i, cos θ_i) of every element (a moving load only).
     theta: Vec<(f64, f64)>,
+    /// A footprint's constants and window, a patch's (a moving load of that contact only).
+    footprint: Option<FootprintConstants>,
+    patch: Option<PatchConstants>,
 }
 
 /// The forcing at one instant.
@@ -32,15 +37,18 @@ pub(crate) struct Now<'f> {
 
 impl<'e> Forcing<'e> {
     pub fn new(ring: &Ring, excitation: &'e Excitation) -> Forcing<'e> {
+        let load = excitation.moving_load();
         Forcing {
             excitation,
-            load: excitation.moving_load(),
+            load,
             force: vec![0.0; ring.n()],
             forced: false,
-            theta: match excitation.moving_load() {
+            theta: match load {
                 Some(_) => (0..ring.n()).map(|i| element_sin_cos(ring, i)).collect(),
                 None => Vec::new(),
             },
+            footprint: load.and_then(|l| l.footprint_constants(ring.n())),
+            patch: load.and_then(|l| l.patch_constants(ring)),
         }
     }
 
@@ -62,15 +70,16 @@ impl<'e> Forcing<'e> {
                     normal_force += normal;
                 }
             }
-            (Some((l, Contact::Force { force, half_angle })), Some(road)) => {
+            (Some((_, Contact::Force { .. })), Some(road)) => {
+                let fp = self.footprint.expect("a footprint's constants");
                 self.forced = false;
-                // the footprint is exactly zero outside its half-angle: evaluate only near the contact
+                // the footprint is exactly zero outside its half-angle: evaluate only its window
                 self.force.iter_mut().for_each(|f| *f = 0.0);
-                for i in near_contact(ring, road.angle, half_angle) {
-                    let i = i % n;
-                    self.force[i] = l.footprint_force(ring, i, road, force, half_angle);
-                    self.forced |= self.force[i] != 0.0;
-                }
+                let (force, forced) = (&mut self.force, &mut self.forced);
+                fp.each(n, road, |i, f| {
+                    force[i] = f;
+                    *forced |= f != 0.0;
+                });
             }
             _ => {
                 if self.forced {
@@ -93,45 +102,17 @@ impl<'e> Forcing<'e> {
     /// Hold the elements inside a prescribed patch on the road line at time t (docs/physics.md §4:
     /// after each step, and at the start); nothing for other excitations.
     pub fn hold(&self, ring: &Ring, integration: &mut RingIntegrator<'_>, t: f64) {
-        let Some(load) = self.load.filter(|l| l.contact == Contact::Prescribed) else {
+        let (Some(load), Some(patch)) = (self.load, self.patch) else {
             return;
         };
         let road = load.road(ring, t);
-        let r = ring.radius();
-        // the patch: cos ψ > (R − δ)/R; none before the load comes on (the state still goes through
-        // element coordinates, as it always has, so that no integrator's bits change)
-        let window = if road.depth > 0.0 {
-            near_contact(
-                ring,
-                road.angle,
-                ((r - road.depth) / r).clamp(-1.0, 1.0).acos(),
-            )
-        } else {
-            0..0
-        };
+        // (the state still goes through element coordinates, as it always has, so that no
+        // integrator's bits change)
         integration.constrain(|x, v| {
-            for i in window.map(|i| i % ring.n()) {
-                if let Some((xr, vr)) = load.prescribed_at(ring, self.theta[i], &road) {
-                    x[i] = xr;
-                    v[i] = vr;
-                }
-            }
+            patch.each_held(ring.n(), ring.radius(), &road, |i, xr, vr| {
+                x[i] = xr;
+                v[i] = vr;
+            });
         });
     }
-}
-
-/// The elements within `half` rad of the contact angle and a wide margin (0.01 rad and two
-/// elements more): every element farther away is certainly outside a patch or footprint of that
-/// half-angle, so the others need not be evaluated (their answer is "outside" anyway).
-pub(crate) fn near_contact(ring: &Ring, angle: f64, half: f64) -> std::ops::Range<usize> {
-    let n = ring.n();
-    let spacing = 2.0 * std::f64::consts::PI / n as f64;
-    let reach = ((half + 0.01) / spacing).ceil() + 1.0;
-    let centre = (angle / spacing).floor();
-    if !(reach.is_finite() && centre.is_finite()) || 2.0 * reach + 2.0 >= n as f64 {
-        return 0..n;
-    }
-    // start of the window, as an element index; the caller wraps i % n
-    let start = (centre - reach).rem_euclid(n as f64) as usize;
-    start..start + 2 * reach as usize + 2
 }

@@ -5,7 +5,7 @@
 
 use crate::error::{invalid, Result};
 use crate::ring::Ring;
-use crate::trig::{cos, reduce, sin_cos};
+use crate::trig::{reduce, sin_cos};
 use std::f64::consts::PI;
 
 /// How the road acts on the ring.
@@ -47,14 +47,17 @@ pub struct MovingLoad {
 /// then those of u ≥ 1, without the sine.
 #[inline(always)]
 fn ramp<const RAMPING: bool>(u: f64) -> (f64, f64, f64) {
+    const INV_TWO_PI: f64 = 1.0 / (2.0 * PI);
+    const INV_FOUR_PI_SQUARED: f64 = 1.0 / (4.0 * PI * PI);
     if !RAMPING {
         return (1.0, 0.0, 0.5 + (u - 1.0));
     }
     let (s, c) = sin_cos(2.0 * PI * u);
+    // (multiplications by the constants' reciprocals: a lane kernel evaluates this every step)
     let inside = (
-        u - s / (2.0 * PI),
+        u - s * INV_TWO_PI,
         1.0 - c,
-        0.5 * u * u + (c - 1.0) / (4.0 * PI * PI),
+        0.5 * u * u + (c - 1.0) * INV_FOUR_PI_SQUARED,
     );
     if u >= 1.0 {
         (1.0, 0.0, 0.5 + (u - 1.0))
@@ -65,36 +68,75 @@ fn ramp<const RAMPING: bool>(u: f64) -> (f64, f64, f64) {
     }
 }
 
-/// The road at time t of a load of `speed` (m/s) on a ring of `radius` (m): [`MovingLoad::road`]
-/// from plain numbers (the lane kernel's lanes call it too). `SPEED_RAMPING` false (the same values
-/// with less work) only where t ≥ the speed ramp's duration, `LOAD_RAMPING` false only where t ≥ the
-/// load ramp's: each ramp's sine is left out on its own once that ramp is over.
+/// A moving load's road reduced to the numbers its state at any time needs, each division done
+/// once (the lane kernel holds one per lane and evaluates [`road_at`] every step).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct RoadConstants {
+    pub start_angle: f64,
+    /// The final angular speed V/R, rad/s.
+    pub omega_final: f64,
+    /// V/R · the speed ramp's duration, rad: the angle the ramp's integral is scaled by.
+    pub ramp_angle: f64,
+    /// The speed ramp's duration, s, and its reciprocal.
+    pub speed_ramp: f64,
+    pub inv_speed_ramp: f64,
+    /// The final depth δ, m.
+    pub depth: f64,
+    /// The load ramp's duration, s, and its reciprocal.
+    pub load_ramp: f64,
+    pub inv_load_ramp: f64,
+    /// δ / the load ramp's duration, m/s: the depth's rate is this times r'.
+    pub depth_rate: f64,
+}
+
+impl RoadConstants {
+    /// The constants of a load of `speed` (m/s), `depth` (m), ramps of `speed_ramp` and
+    /// `load_ramp` (s) on a ring of `radius` (m).
+    pub fn new(
+        speed: f64,
+        radius: f64,
+        start_angle: f64,
+        (speed_ramp, load_ramp): (f64, f64),
+        depth: f64,
+    ) -> RoadConstants {
+        let omega_final = speed / radius;
+        RoadConstants {
+            start_angle,
+            omega_final,
+            ramp_angle: omega_final * speed_ramp,
+            speed_ramp,
+            inv_speed_ramp: 1.0 / speed_ramp,
+            depth,
+            load_ramp,
+            inv_load_ramp: 1.0 / load_ramp,
+            depth_rate: depth / load_ramp,
+        }
+    }
+}
+
+/// The road at time t of a load with constants `k`: [`MovingLoad::road`] from plain numbers (the
+/// lane kernel's lanes call it too). `SPEED_RAMPING` false (the same values with less work) only
+/// where t ≥ the speed ramp's duration, `LOAD_RAMPING` false only where t ≥ the load ramp's: each
+/// ramp's sine is left out on its own once that ramp is over.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn road_at<const SPEED_RAMPING: bool, const LOAD_RAMPING: bool>(
-    speed: f64,
-    radius: f64,
-    start_angle: f64,
-    speed_ramp: f64,
-    depth: f64,
-    load_ramp: f64,
+    k: &RoadConstants,
     t: f64,
 ) -> RoadState {
-    let omega_final = speed / radius;
-    let (r_speed, _, integral) = ramp::<SPEED_RAMPING>(t / speed_ramp);
-    let (angle, omega) = if speed_ramp > 0.0 {
+    let (r_speed, _, integral) = ramp::<SPEED_RAMPING>(t * k.inv_speed_ramp);
+    let (angle, omega) = if k.speed_ramp > 0.0 {
         (
-            start_angle + omega_final * speed_ramp * integral,
-            omega_final * r_speed,
+            k.start_angle + k.ramp_angle * integral,
+            k.omega_final * r_speed,
         )
     } else {
-        (start_angle + omega_final * t, omega_final)
+        (k.start_angle + k.omega_final * t, k.omega_final)
     };
-    let (r_depth, dr_depth, _) = ramp::<LOAD_RAMPING>(t / load_ramp);
-    let (depth, depth_rate) = if load_ramp > 0.0 {
-        (depth * r_depth, depth * dr_depth / load_ramp)
+    let (r_depth, dr_depth, _) = ramp::<LOAD_RAMPING>(t * k.inv_load_ramp);
+    let (depth, depth_rate) = if k.load_ramp > 0.0 {
+        (k.depth * r_depth, k.depth_rate * dr_depth)
     } else {
-        (depth, 0.0)
+        (k.depth, 0.0)
     };
     let (sin_angle, cos_angle) = sin_cos(angle);
     RoadState {
@@ -104,6 +146,146 @@ pub(crate) fn road_at<const SPEED_RAMPING: bool, const LOAD_RAMPING: bool>(
         depth_rate,
         sin_angle,
         cos_angle,
+    }
+}
+
+/// The elements a contact of half-angle h can touch, round its angle φ: `width` elements from the
+/// one `reach` elements below the element under φ, on a ring of elements `spacing` rad apart. The
+/// scalar path and the lanes evaluate a contact over the same window, element by element in the
+/// same order, so that their recurrences along it give the same bits.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct ContactWindow {
+    pub spacing: f64,
+    pub inv_spacing: f64,
+    pub reach: f64,
+    pub width: usize,
+}
+
+impl ContactWindow {
+    /// The window of a half-angle `half` (rad) on a ring of `n` elements: `reach` and `width`
+    /// hold every element within `half` of the contact angle (and a margin far above rounding).
+    pub fn new(n: usize, half: f64) -> ContactWindow {
+        let spacing = 2.0 * PI / n as f64;
+        let reach = (half / spacing + 1e-6).floor();
+        ContactWindow {
+            spacing,
+            inv_spacing: n as f64 / (2.0 * PI),
+            reach,
+            width: ((2.0 * reach + 2.0) as usize).min(n),
+        }
+    }
+
+    /// (first element, φ reduced to [−π, π]) of the window at the road angle φ: the first element
+    /// as a whole number, negative below element 0 (element j of the window is element
+    /// first + j, wrapped into the ring).
+    #[inline(always)]
+    pub fn start(&self, angle: f64) -> (f64, f64) {
+        let phi = reduce(angle);
+        ((phi * self.inv_spacing).floor() - self.reach, phi)
+    }
+
+    /// ψ = θ − φ of the window's element j from its first element `first` and the reduced φ.
+    #[inline(always)]
+    pub fn offset(&self, first: f64, phi: f64, j: f64) -> f64 {
+        window_offset(self.spacing, first, phi, j)
+    }
+}
+
+/// Element `first + j` of a ring of n elements, `first` a whole number below n (negative below
+/// element 0).
+#[inline(always)]
+pub(crate) fn window_element(n: usize, first: f64, j: usize) -> usize {
+    (first as i64 + j as i64).rem_euclid(n as i64) as usize
+}
+
+/// [`ContactWindow::offset`] from plain numbers (the lane kernel's lanes call it too).
+#[inline(always)]
+pub(crate) fn window_offset(spacing: f64, first: f64, phi: f64, j: f64) -> f64 {
+    (first + j) * spacing - phi
+}
+
+/// (cos, sin) of an angle a + b from those of a and of b (a rotation by b).
+#[inline(always)]
+pub(crate) fn turn((cos_a, sin_a): (f64, f64), (cos_b, sin_b): (f64, f64)) -> (f64, f64) {
+    (cos_a * cos_b - sin_a * sin_b, sin_a * cos_b + cos_a * sin_b)
+}
+
+/// A force footprint's numbers that do not change in time (docs/physics.md §6): the force on an
+/// element at ψ from the contact centre is −F·(1 + cos(πψ/h))·Δθ/(2h) times the depth's share of
+/// its full value, for |ψ| < h.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct FootprintConstants {
+    pub half_angle: f64,
+    /// π/h: the footprint's cosine is cos(wave·ψ).
+    pub wave: f64,
+    /// F·Δθ/(2h), N.
+    pub peak: f64,
+    /// 1/δ of the full depth: the depth's share is δ(t) times this.
+    pub inv_depth: f64,
+    /// (cos, sin) of wave·Δθ: the cosine's turn from one element to the next.
+    pub turn: (f64, f64),
+    pub window: ContactWindow,
+}
+
+impl FootprintConstants {
+    pub fn new(n: usize, (force, half_angle): (f64, f64), depth: f64) -> FootprintConstants {
+        let window = ContactWindow::new(n, half_angle);
+        let wave = PI / half_angle;
+        let (sin_turn, cos_turn) = sin_cos(wave * window.spacing);
+        FootprintConstants {
+            half_angle,
+            wave,
+            peak: force * window.spacing / (2.0 * half_angle),
+            inv_depth: 1.0 / depth,
+            turn: (cos_turn, sin_turn),
+            window,
+        }
+    }
+
+    /// (cos, sin) of wave·ψ at the window's first element.
+    #[inline(always)]
+    pub fn first(&self, first: f64, phi: f64) -> (f64, f64) {
+        let (s, c) = sin_cos(self.wave * self.window.offset(first, phi, 0.0));
+        (c, s)
+    }
+
+    /// The force on the window's element j (N, radial, negative inward; 0 outside the footprint)
+    /// from its (cos wave·ψ) and the depth δ(t): each later element's cosine is the last one's
+    /// [`turn`]ed by `self.turn`.
+    #[inline(always)]
+    pub fn force(&self, first: f64, phi: f64, j: f64, cos_wave_psi: f64, depth: f64) -> f64 {
+        let psi = self.window.offset(first, phi, j);
+        footprint_value(
+            self.half_angle,
+            self.peak * (depth * self.inv_depth),
+            psi,
+            cos_wave_psi,
+        )
+    }
+
+    /// Call `force(i, f)` for every element i of the window at `road`, f its force (N, 0 outside
+    /// the footprint), in the window's order, each element once.
+    #[inline(always)]
+    pub fn each(&self, n: usize, road: &RoadState, mut force: impl FnMut(usize, f64)) {
+        let (first, phi) = self.window.start(road.angle);
+        let mut wave = self.first(first, phi);
+        for j in 0..self.window.width {
+            let f = self.force(first, phi, j as f64, wave.0, road.depth);
+            force(window_element(n, first, j), f);
+            wave = turn(wave, self.turn);
+        }
+    }
+}
+
+/// [`FootprintConstants::force`] from plain numbers (the lane kernel's lanes call it too): `peak`
+/// F·Δθ/(2h) times the depth's share of its full value, the element at ψ with cos(πψ/h) given.
+#[inline(always)]
+pub(crate) fn footprint_value(half_angle: f64, peak: f64, psi: f64, cos_wave_psi: f64) -> f64 {
+    let f = -peak * (1.0 + cos_wave_psi);
+    if psi.abs() >= half_angle {
+        0.0
+    } else {
+        f
     }
 }
 
@@ -122,22 +304,60 @@ pub(crate) fn patch_at(radius: f64, road: &RoadState, (c, s): (f64, f64)) -> (f6
     (x, v, !outside)
 }
 
-/// The footprint force at an element of angle θ (N, radial, negative inward), `scale` the depth's
-/// share of its full value, `dtheta` the element spacing in angle.
-#[inline(always)]
-pub(crate) fn footprint_at(
-    theta: f64,
-    road_angle: f64,
-    (force, half_angle): (f64, f64),
-    scale: f64,
-    dtheta: f64,
-) -> f64 {
-    let psi = reduce(theta - road_angle);
-    let f = -force * scale * 0.5 * (1.0 + cos(PI * psi / half_angle)) * dtheta / half_angle;
-    if psi.abs() >= half_angle {
-        0.0
-    } else {
-        f
+/// A prescribed patch's numbers that do not change in time: its window at full depth (the ramp
+/// never exceeds it) and the turn of (cos ψ, sin ψ) from one element to the next.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct PatchConstants {
+    pub window: ContactWindow,
+    /// (cos Δθ, sin Δθ).
+    pub turn: (f64, f64),
+}
+
+impl PatchConstants {
+    pub fn new(n: usize, radius: f64, depth: f64) -> PatchConstants {
+        let half = ((radius - depth) / radius).clamp(-1.0, 1.0).acos();
+        let window = ContactWindow::new(n, half);
+        let (sin_turn, cos_turn) = sin_cos(window.spacing);
+        PatchConstants {
+            window,
+            turn: (cos_turn, sin_turn),
+        }
+    }
+
+    /// (cos ψ, sin ψ) of the window's first element; each later element's is the last one's
+    /// [`turn`]ed by `self.turn`, and [`patch_at`] gives its (x, v).
+    #[inline(always)]
+    pub fn first(&self, first: f64, phi: f64) -> (f64, f64) {
+        let (s, c) = sin_cos(self.window.offset(first, phi, 0.0));
+        (c, s)
+    }
+
+    /// Call `held(i, x, v)` for every element i inside the patch at `road` (on a ring of n
+    /// elements of `radius` m), with the road's (x, v) there, in the window's order; none before
+    /// the load comes on.
+    #[inline(always)]
+    pub fn each_held(
+        &self,
+        n: usize,
+        radius: f64,
+        road: &RoadState,
+        mut held: impl FnMut(usize, f64, f64),
+    ) {
+        // (no depth, or not a number: nothing held)
+        let width = if road.depth > 0.0 {
+            self.window.width
+        } else {
+            0
+        };
+        let (first, phi) = self.window.start(road.angle);
+        let mut offset = self.first(first, phi);
+        for j in 0..width {
+            let (x, v, inside) = patch_at(radius, road, offset);
+            if inside {
+                held(window_element(n, first, j), x, v);
+            }
+            offset = turn(offset, self.turn);
+        }
     }
 }
 
@@ -218,42 +438,52 @@ impl MovingLoad {
             (false, true) => road_at::<false, true>,
             (false, false) => road_at::<false, false>,
         };
-        road(
+        road(&self.road_constants(ring.radius()), t)
+    }
+
+    /// The numbers of [`road_at`] on a ring of `radius` m.
+    pub(crate) fn road_constants(&self, radius: f64) -> RoadConstants {
+        RoadConstants::new(
             self.speed,
-            ring.radius(),
+            radius,
             self.start_angle,
-            self.speed_ramp,
+            (self.speed_ramp, self.load_ramp),
             self.depth,
-            self.load_ramp,
-            t,
         )
     }
 
-    /// The depth's share of its full value at this road state (scales the footprint force).
-    #[inline(always)]
-    pub(crate) fn depth_scale(&self, road: &RoadState) -> f64 {
-        if self.depth > 0.0 {
-            road.depth / self.depth
-        } else {
-            1.0
+    /// The footprint's constants on a ring of `n` elements (a force contact), else None.
+    pub(crate) fn footprint_constants(&self, n: usize) -> Option<FootprintConstants> {
+        match self.contact {
+            Contact::Force { force, half_angle } => {
+                Some(FootprintConstants::new(n, (force, half_angle), self.depth))
+            }
+            _ => None,
         }
     }
 
-    /// The road's displacement and velocity for element i where it lies inside the patch (the road
-    /// line (R − δ)/cos ψ − R is negative there), else None.
-    pub fn prescribed(&self, ring: &Ring, i: usize, road: &RoadState) -> Option<(f64, f64)> {
-        self.prescribed_at(ring, element_sin_cos(ring, i), road)
+    /// The patch's constants on `ring` (a prescribed contact), else None.
+    pub(crate) fn patch_constants(&self, ring: &Ring) -> Option<PatchConstants> {
+        (self.contact == Contact::Prescribed)
+            .then(|| PatchConstants::new(ring.n(), ring.radius(), self.depth))
     }
 
-    /// [`MovingLoad::prescribed`] of the element with (sin θ_i, cos θ_i) = `theta`.
-    pub(crate) fn prescribed_at(
-        &self,
-        ring: &Ring,
-        theta: (f64, f64),
-        road: &RoadState,
-    ) -> Option<(f64, f64)> {
-        let (x, v, inside) = patch_at(ring.radius(), road, offset_of(theta, road));
-        inside.then_some((x, v))
+    /// The road's displacement and velocity for element i where it lies inside the patch (the road
+    /// line (R − δ)/cos ψ − R is negative there), else None: the values the time loop holds it at
+    /// ([`PatchConstants::each_held`]).
+    pub fn prescribed(&self, ring: &Ring, i: usize, road: &RoadState) -> Option<(f64, f64)> {
+        let mut found = None;
+        PatchConstants::new(ring.n(), ring.radius(), self.depth).each_held(
+            ring.n(),
+            ring.radius(),
+            road,
+            |e, x, v| {
+                if e == i {
+                    found = Some((x, v));
+                }
+            },
+        );
+        found
     }
 
     /// The penalty contact force on element i in state (x, v): (radial force on the element, N;
@@ -294,22 +524,19 @@ impl MovingLoad {
     }
 
     /// The footprint force on element i, N (radial, negative inward): F·w(ψ)·Δθ/h with
-    /// w(ψ) = (1 + cos(πψ/h))/2 for |ψ| < h, so that the forces add up to F as the load moves.
-    pub fn footprint_force(
-        &self,
-        ring: &Ring,
-        i: usize,
-        road: &RoadState,
-        force: f64,
-        half_angle: f64,
-    ) -> f64 {
-        footprint_at(
-            ring.angle(i),
-            road.angle,
-            (force, half_angle),
-            self.depth_scale(road),
-            2.0 * PI / ring.n() as f64,
-        )
+    /// w(ψ) = (1 + cos(πψ/h))/2 for |ψ| < h, so that the forces add up to F as the load moves
+    /// (zero for a contact other than a footprint). The time loop evaluates the same values over
+    /// the footprint's window ([`FootprintConstants`]).
+    pub fn footprint_force(&self, ring: &Ring, i: usize, road: &RoadState) -> f64 {
+        let mut force = 0.0;
+        if let Some(fp) = self.footprint_constants(ring.n()) {
+            fp.each(ring.n(), road, |e, f| {
+                if e == i {
+                    force = f;
+                }
+            });
+        }
+        force
     }
 }
 

@@ -4,10 +4,12 @@
 //! The ring's springs and dampers and the update are the hammer's lane kernel ([`LaneState`]): a
 //! step without a recorded acceleration is its fused pass, with a footprint's f/m rows added in it
 //! ([`LaneState::advance_adding`]). The contact is the scalar path's own formulas
-//! (`rolling::road_at`, `patch_at`, `footprint_at`, their sines from [`crate::trig`]) evaluated for
-//! the eight lanes at once (vectorised, a copy per instruction set) over a window round each lane's
-//! contact, a superset of every element it can touch; it enters the rows as f/m (a footprint) or as
-//! held elements after each step (a patch). The roads and footprints depend on time only, so they
+//! (`rolling::road_at`, `patch_at`, `footprint_value`, their sines from [`crate::trig`]) evaluated
+//! for the eight lanes at once (vectorised, a copy per instruction set) over the scalar path's
+//! window round each lane's contact (`rolling::ContactWindow`), a superset of every element it can
+//! touch, in its order: one sine and cosine at the window's first element, turned from one element
+//! to the next. It enters the rows as f/m (a footprint) or as held elements after each step (a
+//! patch). The roads and footprints depend on time only, so they
 //! are computed `BLOCK` instants at a time. The arithmetic is the scalar path's ([`run_ring`] with
 //! [`Forcing`]), so the results are bit-identical to it and to any grouping or thread count.
 //!
@@ -23,65 +25,62 @@ use crate::integrator::Integrator;
 use crate::lanes::{isa_variants, Isa, LaneCoefficients, LaneState, Row, LANES};
 use crate::ring::Ring;
 use crate::rolling::{
-    element_sin_cos, footprint_at, offset_of, patch_at, road_at, Contact, MovingLoad, RoadState,
+    footprint_value, patch_at, road_at, turn, window_offset, ContactWindow, MovingLoad,
+    RoadConstants, RoadState,
 };
-use crate::trig::reduce;
-use std::f64::consts::PI;
+use crate::trig::sin_cos;
 
 const _: () = assert!(LANES <= 8, "a window's held lanes are the bits of a u8");
 
-/// Each lane's load as rows, what the contact needs of its ring, and its window of elements.
+/// Each lane's load as rows of its constants (`rolling::RoadConstants`, `FootprintConstants`,
+/// `PatchConstants`, one row per field), and the window of elements the lanes evaluate.
 struct Loads {
-    speed: Row,
-    radius: Row,
     start_angle: Row,
+    omega_final: Row,
+    ramp_angle: Row,
     speed_ramp: Row,
+    inv_speed_ramp: Row,
     depth: Row,
     load_ramp: Row,
-    /// (force N, half-angle rad) of a footprint lane; (0, 1) elsewhere.
-    footprint: [(f64, f64); LANES],
+    inv_load_ramp: Row,
+    depth_rate: Row,
+    radius: Row,
+    /// A footprint lane's half-angle h, F·Δθ/(2h) and 1/δ (1, 0, 1 elsewhere).
+    half_angle: Row,
+    peak: Row,
+    inv_depth: Row,
+    /// The wave of each lane's cosine along its window (π/h of a footprint, 1 of a patch) and its
+    /// turn from one element to the next, (cos, sin) of wave·Δθ.
+    wave: Row,
+    turn_cos: Row,
+    turn_sin: Row,
+    /// Elements each lane's window reaches below the element under its road angle.
+    reach: Row,
     is_footprint: [bool; LANES],
     is_patch: [bool; LANES],
-    /// Elements of the ring.
+    /// Elements of the ring, and their spacing in angle (and its reciprocal).
     n: usize,
-    /// sin θ_i, cos θ_i and θ_i of every element (the scalar path's values), then again those of
-    /// the first `width` elements: a window starting at any element reads on without wrapping.
-    sin_theta: Vec<f64>,
-    cos_theta: Vec<f64>,
-    theta: Vec<f64>,
+    spacing: f64,
+    inv_spacing: f64,
     /// Elements each lane evaluates round its contact: the widest of the lanes' windows, which
     /// holds every element the contact can touch (at full depth).
     width: usize,
-    /// Elements each lane's window reaches below the element under its road angle.
-    reach: [f64; LANES],
 }
 
-/// The roads of the lanes at one instant: the fields of [`RoadState`] as rows, and where each
-/// lane's window starts.
+/// The roads of the lanes at one instant: what the contacts read of [`RoadState`] as rows, and
+/// each lane's window: its first element (a whole number, negative below element 0; `start`
+/// wrapped into the ring), the reduced road angle and (cos, sin) of wave·ψ at the first element.
 #[derive(Default)]
 struct Roads {
     angle: Row,
     omega: Row,
     depth: Row,
     depth_rate: Row,
-    sin_angle: Row,
-    cos_angle: Row,
+    first: Row,
+    phi: Row,
+    first_cos: Row,
+    first_sin: Row,
     start: [usize; LANES],
-}
-
-impl Roads {
-    /// Lane l's road.
-    #[inline(always)]
-    fn road(&self, l: usize) -> RoadState {
-        RoadState {
-            angle: self.angle[l],
-            omega: self.omega[l],
-            depth: self.depth[l],
-            depth_rate: self.depth_rate[l],
-            sin_angle: self.sin_angle[l],
-            cos_angle: self.cos_angle[l],
-        }
-    }
 }
 
 isa_variants! {
@@ -108,43 +107,50 @@ isa_variants! {
 }
 
 /// The body of [`roads_at`]. Without a patch lane (`PATCH` false) only what a footprint reads is
-/// kept (the angle and the depth), and the compiler leaves out the rest of [`road_at`]'s work
-/// (the angle's sine and cosine, the speed ramp's sine).
+/// kept (the angle, the depth and the window), and the compiler leaves out the rest of
+/// [`road_at`]'s work (the speed ramp's sine).
 #[inline(always)]
 fn roads_of<const SPEED_RAMPING: bool, const LOAD_RAMPING: bool, const PATCH: bool>(
     g: &Loads,
     t: f64,
     out: &mut Roads,
 ) {
-    let n = g.n;
-    let spacing = 2.0 * PI / n as f64;
-    let mut centre = [0.0; LANES];
-    for (l, centre) in centre.iter_mut().enumerate() {
-        let road = road_at::<SPEED_RAMPING, LOAD_RAMPING>(
-            g.speed[l],
-            g.radius[l],
-            g.start_angle[l],
-            g.speed_ramp[l],
-            g.depth[l],
-            g.load_ramp[l],
-            t,
-        );
+    for l in 0..LANES {
+        let k = RoadConstants {
+            start_angle: g.start_angle[l],
+            omega_final: g.omega_final[l],
+            ramp_angle: g.ramp_angle[l],
+            speed_ramp: g.speed_ramp[l],
+            inv_speed_ramp: g.inv_speed_ramp[l],
+            depth: g.depth[l],
+            load_ramp: g.load_ramp[l],
+            inv_load_ramp: g.inv_load_ramp[l],
+            depth_rate: g.depth_rate[l],
+        };
+        let road = road_at::<SPEED_RAMPING, LOAD_RAMPING>(&k, t);
         out.angle[l] = road.angle;
         out.depth[l] = road.depth;
         if PATCH {
             out.omega[l] = road.omega;
             out.depth_rate[l] = road.depth_rate;
-            out.sin_angle[l] = road.sin_angle;
-            out.cos_angle[l] = road.cos_angle;
         }
-        *centre = (reduce(road.angle) / spacing).floor() - g.reach[l];
-    }
-    for (start, &centre) in out.start.iter_mut().zip(&centre) {
-        *start = if g.width >= n {
-            0
-        } else {
-            (centre as i64).rem_euclid(n as i64) as usize
+        // `ContactWindow::start` and the first element's cosine, `FootprintConstants::first`
+        // or `PatchConstants::first`
+        let window = ContactWindow {
+            spacing: g.spacing,
+            inv_spacing: g.inv_spacing,
+            reach: g.reach[l],
+            width: g.width,
         };
+        let (first, phi) = window.start(road.angle);
+        let (s, c) = sin_cos(g.wave[l] * window.offset(first, phi, 0.0));
+        out.first[l] = first;
+        out.phi[l] = phi;
+        out.first_cos[l] = c;
+        out.first_sin[l] = s;
+    }
+    for (start, &first) in out.start.iter_mut().zip(&out.first) {
+        *start = (first as i64).rem_euclid(g.n as i64) as usize;
     }
 }
 
@@ -219,24 +225,18 @@ fn element(n: usize, start: usize, j: usize) -> usize {
 }
 
 isa_variants! {
-    /// The footprint's f/m in every lane's window ([`footprint_at`], vectorised over lanes), for
-    /// each instant's roads.
+    /// The footprint's f/m in every lane's window (`FootprintConstants::force`, vectorised over
+    /// lanes, the cosine turned from one element to the next), for each instant's roads.
     fn footprints(isa: Isa, g: &Loads, roads: &[Roads], mass: &Row, forces: &mut [Vec<Row>]) {
-        let dtheta = 2.0 * PI / g.n as f64;
         for (roads, force) in roads.iter().zip(forces.iter_mut()) {
-            let scale: Row = std::array::from_fn(|l| {
-                if g.depth[l] > 0.0 {
-                    roads.depth[l] / g.depth[l]
-                } else {
-                    1.0
-                }
-            });
+            let peak: Row = std::array::from_fn(|l| g.peak[l] * (roads.depth[l] * g.inv_depth[l]));
+            let (mut c, mut s) = (roads.first_cos, roads.first_sin);
             for (j, fm) in force.iter_mut().enumerate() {
-                let theta: Row = std::array::from_fn(|l| g.theta[roads.start[l] + j]);
                 for l in 0..LANES {
-                    let f =
-                        footprint_at(theta[l], roads.angle[l], g.footprint[l], scale[l], dtheta);
+                    let psi = window_offset(g.spacing, roads.first[l], roads.phi[l], j as f64);
+                    let f = footprint_value(g.half_angle[l], peak[l], psi, c[l]);
                     fm[l] = f / mass[l];
+                    (c[l], s[l]) = turn((c[l], s[l]), (g.turn_cos[l], g.turn_sin[l]));
                 }
             }
         }
@@ -244,20 +244,26 @@ isa_variants! {
 }
 
 isa_variants! {
-    /// The patch's (x, v) in every lane's window ([`patch_at`], vectorised over lanes), and
-    /// which of its elements are held.
+    /// The patch's (x, v) in every lane's window ([`patch_at`], vectorised over lanes, (cos ψ,
+    /// sin ψ) turned from one element to the next), and which of its elements are held.
     fn patches(isa: Isa, g: &Loads, roads: &Roads, w: &mut Window) {
+        let (mut c, mut s) = (roads.first_cos, roads.first_sin);
         for j in 0..w.x.len() {
-            let sin_theta: Row = std::array::from_fn(|l| g.sin_theta[roads.start[l] + j]);
-            let cos_theta: Row = std::array::from_fn(|l| g.cos_theta[roads.start[l] + j]);
             // in rows first, a row at a time after: the lanes' arithmetic stays in vectors
             let (mut x, mut v, mut held) = ([0.0; LANES], [0.0; LANES], [false; LANES]);
             for l in 0..LANES {
-                let road = roads.road(l);
-                let offset = offset_of((sin_theta[l], cos_theta[l]), &road);
+                let road = RoadState {
+                    angle: roads.angle[l],
+                    omega: roads.omega[l],
+                    depth: roads.depth[l],
+                    depth_rate: roads.depth_rate[l],
+                    sin_angle: 0.0,
+                    cos_angle: 0.0,
+                };
                 let inside;
-                (x[l], v[l], inside) = patch_at(g.radius[l], &road, offset);
+                (x[l], v[l], inside) = patch_at(g.radius[l], &road, (c[l], s[l]));
                 held[l] = inside & g.is_patch[l];
+                (c[l], s[l]) = turn((c[l], s[l]), (g.turn_cos[l], g.turn_sin[l]));
             }
             w.x[j] = x;
             w.v[j] = v;
@@ -443,46 +449,51 @@ impl LaneBatch<'_> {
     }
 }
 
-/// The rows of a group's loads, the ring's element angles and the window's width.
+/// The rows of a group's loads and the window's width.
 fn loads(load: &[MovingLoad; LANES], ring: &[&Ring; LANES]) -> Loads {
-    let row = |f: &dyn Fn(usize) -> f64| -> Row { std::array::from_fn(f) };
     let n = ring[0].n();
-    let spacing = 2.0 * PI / n as f64;
-    let mut reach = [0.0; LANES];
-    for l in 0..LANES {
-        let r = ring[l].radius();
-        // the half-angle of the footprint, or of the patch at its full depth (the ramp never
-        // exceeds it); the window [centre − reach, centre + reach + 1] round the element below the
-        // road angle holds every element within it (and a margin far above rounding)
-        let half = match load[l].contact {
-            Contact::Force { half_angle, .. } => half_angle,
-            _ => ((r - load[l].depth) / r).clamp(-1.0, 1.0).acos(),
-        };
-        reach[l] = (half / spacing + 1e-6).floor();
-    }
-    let width = (reach.iter().fold(0.0f64, |w, &r| w.max(2.0 * r + 2.0)) as usize).min(n);
-    // the tables run on past the ring's end by a window
-    let (sin_theta, cos_theta): (Vec<f64>, Vec<f64>) = (0..n + width)
-        .map(|i| element_sin_cos(ring[0], i % n))
-        .unzip();
+    let road: [RoadConstants; LANES] =
+        std::array::from_fn(|l| load[l].road_constants(ring[l].radius()));
+    let footprint = load.map(|load| load.footprint_constants(n));
+    let patch: [_; LANES] = std::array::from_fn(|l| load[l].patch_constants(ring[l]));
+    let window: [ContactWindow; LANES] = std::array::from_fn(|l| match (footprint[l], patch[l]) {
+        (Some(f), _) => f.window,
+        (_, Some(p)) => p.window,
+        _ => ContactWindow::new(n, 0.0),
+    });
+    let row = |f: &dyn Fn(usize) -> f64| -> Row { std::array::from_fn(f) };
+    let (wave, turn): (Row, [(f64, f64); LANES]) = {
+        let pairs: [(f64, (f64, f64)); LANES] =
+            std::array::from_fn(|l| match (footprint[l], patch[l]) {
+                (Some(f), _) => (f.wave, f.turn),
+                (_, Some(p)) => (1.0, p.turn),
+                _ => (1.0, (1.0, 0.0)),
+            });
+        (pairs.map(|p| p.0), pairs.map(|p| p.1))
+    };
     Loads {
-        speed: row(&|l| load[l].speed),
+        start_angle: row(&|l| road[l].start_angle),
+        omega_final: row(&|l| road[l].omega_final),
+        ramp_angle: row(&|l| road[l].ramp_angle),
+        speed_ramp: row(&|l| road[l].speed_ramp),
+        inv_speed_ramp: row(&|l| road[l].inv_speed_ramp),
+        depth: row(&|l| road[l].depth),
+        load_ramp: row(&|l| road[l].load_ramp),
+        inv_load_ramp: row(&|l| road[l].inv_load_ramp),
+        depth_rate: row(&|l| road[l].depth_rate),
         radius: row(&|l| ring[l].radius()),
-        start_angle: row(&|l| load[l].start_angle),
-        speed_ramp: row(&|l| load[l].speed_ramp),
-        depth: row(&|l| load[l].depth),
-        load_ramp: row(&|l| load[l].load_ramp),
-        footprint: std::array::from_fn(|l| match load[l].contact {
-            Contact::Force { force, half_angle } => (force, half_angle),
-            _ => (0.0, 1.0),
-        }),
-        is_footprint: std::array::from_fn(|l| matches!(load[l].contact, Contact::Force { .. })),
-        is_patch: std::array::from_fn(|l| load[l].contact == Contact::Prescribed),
+        half_angle: row(&|l| footprint[l].map_or(1.0, |f| f.half_angle)),
+        peak: row(&|l| footprint[l].map_or(0.0, |f| f.peak)),
+        inv_depth: row(&|l| footprint[l].map_or(1.0, |f| f.inv_depth)),
+        wave,
+        turn_cos: turn.map(|t| t.0),
+        turn_sin: turn.map(|t| t.1),
+        reach: row(&|l| window[l].reach),
+        is_footprint: footprint.map(|f| f.is_some()),
+        is_patch: patch.map(|p| p.is_some()),
         n,
-        sin_theta,
-        cos_theta,
-        theta: (0..n + width).map(|i| ring[0].angle(i % n)).collect(),
-        width,
-        reach,
+        spacing: window[0].spacing,
+        inv_spacing: window[0].inv_spacing,
+        width: window.iter().map(|w| w.width).max().unwrap_or(0),
     }
 }
