@@ -9,7 +9,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import least_squares
 
 from .._typing import FloatArray
 from ..modal import critical_speed
@@ -18,6 +17,7 @@ from .delay import simulated_half_delays
 from .model import FitParams, _model, _model_jacobian, _tyre_of
 from .peaks import DEFAULT_TOTAL_MASS
 from .prepare import _Hit, frf_sigma
+from .trust_region import least_squares
 
 #: The measured half delay enters the fit when the FRF-only fit's model delay lies within this many
 #: standard uncertainties of it; otherwise it is left out and the message says so.
@@ -147,28 +147,26 @@ def _solve(
     lower[at("skew")] = -np.inf
     res = least_squares(
         fun,
+        jac,
         v0 / scale,
-        jac=jac,
-        bounds=(lower / scale, np.inf),
-        method="trf",
-        x_scale="jac",
-        tr_solver="lsmr",
-        xtol=tolerance,
+        (lower / scale, np.full(v0.size, np.inf)),
         ftol=tolerance,
+        xtol=tolerance,
         gtol=tolerance,
         max_nfev=max_nfev,
     )
     v = res.x * scale
     p = FitParams.of(v, bending, s_b_fixed)
-    # the optimiser's residual is the one at its x (FRF parts first, the delay's after them)
-    r_frf = np.asarray(res.fun[: res.fun.size - problem.delay_residual(v).size], dtype=np.float64)
+    r_all, j_all = evaluate(res.x)
+    # the residual at the optimum: FRF parts first, the delay's after them
+    r_frf = np.asarray(r_all[: r_all.size - problem.delay_residual(v).size], dtype=np.float64)
     return _Fit(
         params=p,
         bending=bending,
-        cost=float(res.fun @ res.fun),
+        cost=float(r_all @ r_all),
         frf_chi2=float(r_frf @ r_frf),
         n_data=int(r_frf.size),
-        jac=np.asarray(res.jac / scale[np.newaxis, :], dtype=np.float64),
+        jac=np.asarray(j_all / scale[np.newaxis, :], dtype=np.float64),
         vector=v,
     )
 

@@ -4,8 +4,9 @@ its one large-problem part done the small-problem way.
 
 scipy's method (Branch, Coleman and Li's subspace trust region with reflections off the bounds) takes
 each step in the plane of the scaled gradient and a Gauss-Newton direction, which it finds by LSMR on
-the (m, n) Jacobian as a linear operator: made for millions of residuals, it costs the in-plane fit
-(a few thousand residuals, at most nine parameters) more than the model does, in Python calls.
+the (m, n) Jacobian as a linear operator: made for millions of residuals, it costs the
+radial and in-plane fits (a few thousand residuals, at most nine parameters) more than the model
+does, in Python calls.
 Every quantity the step needs is a norm or an inner product of Jacobian images, J s, which the
 triangular factor R of J = QR keeps: ‖J s‖ = ‖R s‖. So here each Jacobian is reduced once to R and
 Qᵀf (:func:`_factor`: the Cholesky factor of its column-scaled Gram matrix, or a blocked QR where that
