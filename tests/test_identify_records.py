@@ -152,6 +152,90 @@ def test_accelerance_mobility_and_receptance_differ_by_i_omega() -> None:
         ring_frf([1.0], [0.0], N, 1.0, 1.0, quantity="jerk")  # type: ignore[arg-type]
 
 
+def _noiseless_hit(bending: float = 0.0) -> tuple[Case, object]:
+    """A prepared hit (identify.prepare's) of a noiseless record of a tyre with bending ``bending``."""
+    from tyre_ring.identify.prepare import PositionArguments
+    from tyre_ring.identify.records import _hits_of
+
+    case = Case(0.632, 3.1e5, 5.4e6, bending, 0.02, (0, 9, 18, 36), 0.0, 3e-4, 0.3, 8192.0, 0)
+    records, _ = case.measure()
+    return case, _hits_of(records, N, PositionArguments())[0]
+
+
+def _truth(case: Case) -> object:
+    from tyre_ring.identify.model import FitParams
+
+    t = case.tyre
+    m = t.uniform_value("mass")
+    return FitParams(
+        s_f=case.a,
+        s_n=case.b,
+        s_b=case.c,
+        d_f=t.uniform_value("d_f") / m,
+        d_n=t.uniform_value("d_n") / m,
+        inverse_mass=1.0 / m,
+    )
+
+
+def test_the_models_jacobian_is_its_central_difference() -> None:
+    from dataclasses import replace
+
+    from tyre_ring.identify.model import FitParams, _model, _model_jacobian
+
+    case, hit = _noiseless_hit(bending=2e5)
+    band = (hit.frequency_hz > 60.0) & (hit.frequency_hz < 600.0)
+    p = replace(_truth(case), skew=2e-5)  # type: ignore[type-var]
+    h, dh = _model_jacobian(p, hit, band, N, bending=True)
+    assert np.array_equal(h, _model(p, hit, band, N))
+    for k, name in enumerate(FitParams.fields(bending=True)):
+        step = 1e-6 * abs(getattr(p, name))
+        plus = _model(replace(p, **{name: getattr(p, name) + step}), hit, band, N)
+        minus = _model(replace(p, **{name: getattr(p, name) - step}), hit, band, N)
+        numeric = (plus - minus) / (2.0 * step)
+        assert np.abs(dh[k] - numeric).max() <= 1e-6 * np.abs(numeric).max(), name
+
+
+def test_the_kernels_order_sum_is_the_order_response() -> None:
+    """Without a tail the kernel's loop is dispersion.order_response times the gain, summed over the
+    orders with the weights: the one formula, held equal to its copy in the kernel."""
+    from tyre_ring import _core
+
+    rng = np.random.default_rng(3)
+    w = np.linspace(300.0, 4000.0, 33)
+    wn2, beta = rng.uniform(1e5, 1e7, 6), rng.uniform(1.0, 60.0, 6)
+    weights = rng.standard_normal((4, 6))
+    zeros = np.zeros(12, dtype=np.complex128)
+    for power, quantity in enumerate(("receptance", "mobility", "accelerance")):
+        out = np.empty((1, w.size, 4), dtype=np.complex128)
+        _core.radial_truncated_frf(
+            w, np.exp(-1j * w / 8192.0), np.ones(w.size, complex), wn2, beta, zeros + 1.0, zeros, zeros,
+            20.0, power, 1.0 / 8192.0, weights, np.zeros((0, 4, 6)), np.zeros((0, 4, 6)), out,
+        )  # fmt: skip
+        want = 20.0 * order_response(w, wn2, beta, quantity) @ weights.T  # type: ignore[arg-type]
+        assert np.allclose(out[0], want, rtol=1e-13, atol=0.0)
+
+
+def test_the_kernels_loop_refuses_bad_buffers() -> None:
+    from tyre_ring import _core
+
+    w = np.linspace(300.0, 4000.0, 5)
+    c = np.ones(w.size, dtype=np.complex128)
+    poles = np.ones(4, dtype=np.complex128)
+    good = (w, c, c, np.ones(2), np.ones(2), poles, poles, poles, 1.0, 2, 1e-4, np.ones((3, 2)))
+    none = np.zeros((0, 3, 2))
+    _core.radial_truncated_frf(*good, none, none, np.empty((1, 5, 3), complex))
+    with pytest.raises(tr.InvalidParameterError, match="shape"):
+        _core.radial_truncated_frf(*good, none, none, np.empty((1, 5, 4), complex))
+    with pytest.raises(tr.InvalidParameterError, match="complex128"):
+        _core.radial_truncated_frf(*good[:1], w, *good[2:], none, none, np.empty((1, 5, 3), complex))
+    with pytest.raises(tr.InvalidParameterError, match="slope"):
+        _core.radial_truncated_frf(*good, np.ones((1, 3, 2)), none, np.empty((2, 5, 3), complex))
+    with pytest.raises(tr.InvalidParameterError, match="power"):
+        _core.radial_truncated_frf(*good[:9], 3, *good[10:], none, none, np.empty((1, 5, 3), complex))
+    with pytest.raises(tr.InvalidParameterError, match="a pole"):
+        _core.radial_truncated_frf(*good[:5], poles[:3], *good[6:], none, none, np.empty((1, 5, 3), complex))
+
+
 # --------------------------------------------------------------------------------------------------
 # the fit
 # --------------------------------------------------------------------------------------------------

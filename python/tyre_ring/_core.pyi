@@ -23,6 +23,7 @@ __all__ = [
     "inplane_compliance",
     "integrators",
     "kernel_isa",
+    "radial_truncated_frf",
     "simulate_batch",
 ]
 
@@ -220,6 +221,33 @@ def inplane_compliance(
     partial_im: _Floats | None = None,
 ) -> None: ...
 def kernel_isa() -> str: ...
+
+_Complex: TypeAlias = npt.NDArray[np.complex128]
+
+# The radial ring's H1 of a truncated hammer record (rust/core/src/radial_frf.rs) at every bin of omega
+# (rad/s; step_back e^{−iωΔ}, over_force 1/F(ω)) for every channel, into the caller's C-contiguous
+# complex (planes, n_bins, n_channels) out: plane 0 through value_weights (n_channels, n_orders), then
+# ∂/∂ω_n² through each of stiffness_weights (k, n_channels, n_orders), then ∂/∂(c_n/m) through each of
+# damping_weights. Per order stiffness ω_n² and damping c_n/m; per pole (two an order) root Q, decay
+# e^{pΔ}, amplitude A_p and, with partials, slope.
+def radial_truncated_frf(
+    omega: _Floats,
+    step_back: _Complex,
+    over_force: _Complex,
+    stiffness: _Floats,
+    damping: _Floats,
+    root: _Complex,
+    decay: _Complex,
+    amplitude: _Complex,
+    gain: float,
+    power: int,
+    dt: float,
+    value_weights: _Floats,
+    stiffness_weights: _Floats,
+    damping_weights: _Floats,
+    out: _Complex,
+    slope: _Complex | None = None,
+) -> None: ...
 
 @final
 class RotatingRing:

@@ -13,14 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from .. import _core
 from .._typing import ComplexArray, FloatArray
-from ..dispersion import (
-    order_damping,
-    order_response,
-    order_stiffness,
-    order_weights,
-    sin2,
-)
+from ..dispersion import order_damping, order_stiffness, order_weights, sin2
 from ..model import Tyre
 from ..signal._onset import _exp_on_grid
 from .prepare import _Hit
@@ -100,31 +95,45 @@ _POWER = {"receptance": 0, "mobility": 1, "accelerance": 2}
 
 @dataclass(frozen=True, eq=False)
 class _Terms:
-    """Each order's contribution to a hit's H1 per unit shape, (n_freq, n_orders), and (for the
-    Jacobian) its derivatives by the order's ω_n² and c_n/m; the channels' H1 is ``terms @ shape.T``
-    times the channel skew."""
+    """A hit's H1 through the channels' weights, and (for the Jacobian) its derivatives by each
+    stiffness and damping parameter, before the channels' skew ``shift``."""
 
-    value: ComplexArray
-    d_stiffness: ComplexArray | None
-    d_damping: ComplexArray | None
+    value: ComplexArray  # (n_freq, n_channels)
+    partials: ComplexArray  # (n_partials, n_freq, n_channels), the order of `partial_names`
+    partial_names: tuple[str, ...]
     shift: ComplexArray  # (n_freq,) e^{−iω·skew}
     omega: FloatArray
 
 
-def _terms(p: FitParams, hit: _Hit, band: npt.NDArray[np.bool_], n_elements: int, jacobian: bool) -> _Terms:
-    """The ring's H1 of the truncated record, order by order. The full response's is
-    g·(iω)^k/(ω_n² − ω² + iωc_n/m) with g = 1/m (:func:`tyre_ring.dispersion.order_response`); a
-    record stops before the tyre has rung out, so the part after its end is subtracted: after the
-    pulse each order rings freely, x(t) = Σ_p A_p e^{pt} over its two poles p = −c_n/2m ± iQ, with
-    A_p = g R_p L(p), residue R_p = p^k/(2iQ) and L(p) = ∫f(s)e^{−ps}ds of the measured force; its
-    samples k ≥ n sum to A_p e^{pnΔ}/(1 − e^{(p−iω)Δ}) on the n-point FFT's bins (e^{−iωnΔ} = 1),
-    divided by the force's spectrum F(ω)."""
+#: Each stiffness's and damping's factor on the order's ω_n² or c_n/m (:mod:`tyre_ring.dispersion`):
+#: ω_n² = S_f/m + 4 sin² S_n/m + 16 sin⁴ S_b/m, c_n/m = D_f/m + 4 sin² D_n/m.
+_STIFFNESS_POWERS = {"s_f": 0, "s_n": 1, "s_b": 2}
+_DAMPING_POWERS = {"d_f": 0, "d_n": 1}
+
+
+def _terms(
+    p: FitParams,
+    hit: _Hit,
+    band: npt.NDArray[np.bool_],
+    n_elements: int,
+    weights: FloatArray,
+    partials: tuple[str, ...] = (),
+) -> _Terms:
+    """The ring's H1 of the truncated record, summed over the orders with ``weights`` (n_channels,
+    n_orders), and its derivatives by the ``partials`` (stiffness and damping fields). The full
+    response's is g·(iω)^k/(ω_n² − ω² + iωc_n/m) with g = 1/m
+    (:func:`tyre_ring.dispersion.order_response`); a record stops before the tyre has rung out, so the
+    part after its end is subtracted: after the pulse each order rings freely, x(t) = Σ_p A_p e^{pt}
+    over its two poles p = −c_n/2m ± iQ, with A_p = g R_p L(p), residue R_p = p^k/(2iQ) and
+    L(p) = ∫f(s)e^{−ps}ds of the measured force; its samples k ≥ n sum to A_p e^{pnΔ}/(1 − e^{(p−iω)Δ})
+    on the n-point FFT's bins (e^{−iωnΔ} = 1), divided by the force's spectrum F(ω). The per-order
+    constants are formed here; the loop over bins and orders and the sum over orders run in the kernel
+    (``rust/core/src/radial_frf.rs``, whose docstring gives the partials)."""
     orders, _ = order_weights(n_elements)
     wn2 = order_stiffness(p.s_f, p.s_n, orders, n_elements, p.s_b)
     beta = order_damping(p.d_f, p.d_n, orders, n_elements)
     w = 2.0 * np.pi * hit.frequency_hz[band]
     k = _POWER[hit.quantity]
-    direct = p.inverse_mass * order_response(w, wn2, beta, hit.quantity)  # (F, O)
 
     q = np.sqrt((wn2 - 0.25 * beta**2).astype(np.complex128))
     q = np.where(np.abs(q) < 1e-9, 1e-9, q)
@@ -145,39 +154,43 @@ def _terms(p: FitParams, hit: _Hit, band: npt.NDArray[np.bool_], n_elements: int
     )
     laplace_end = moments[..., 0]  # (O, 2)
     amp = p.inverse_mass * poles**k / (2j * big_q) * laplace_end  # (O, 2)
-    z = np.exp(-1j * w * dt)[:, np.newaxis, np.newaxis]  # (F, 1, 1)
-    ez = np.exp(poles * dt)[np.newaxis] * z  # (F, O, 2)
-    over_one_less = 1.0 / (1.0 - ez)  # (F, O, 2)
-    tail = amp[np.newaxis] * over_one_less
-    over_f = 1.0 / hit.force_spectrum[band][:, np.newaxis]
-    value = direct - _pair_sum(tail) * over_f
-    shift = np.exp(-1j * w * p.skew)
-    if not jacobian:
-        return _Terms(value, None, None, shift, w)
+    slope: ComplexArray | None = None
+    if partials:
+        # d ln(A_p)/dp at fixed Q; a trial damped so strongly that its tail underflowed has no tail
+        # to differentiate
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            ratio = moments[..., 1] / laplace_end
+        ratio = np.where(np.isfinite(ratio), ratio, 0.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slope = np.asarray(np.where(np.abs(poles) > 0, k / poles, 0.0) + ratio, np.complex128).ravel()
+    s2 = sin2(orders, n_elements)
+    by_power = {n: np.asarray(weights * (4.0 * s2) ** n, dtype=np.float64) for n in range(3)}
+    stiffness = tuple(name for name in partials if name in _STIFFNESS_POWERS)
+    damping = tuple(name for name in partials if name in _DAMPING_POWERS)
 
-    den = wn2[np.newaxis, :] - w[:, np.newaxis] ** 2 + 1j * w[:, np.newaxis] * beta[np.newaxis, :]
-    d_direct_k = -direct / den  # ∂/∂ω_n²
-    d_direct_b = d_direct_k * 1j * w[:, np.newaxis]  # ∂/∂(c_n/m)
-    # d ln T/dp at fixed Q, and the poles' and Q's derivatives by ω_n² and c_n/m
-    d_laplace_end = moments[..., 1]  # d(L e^{p n_t})/dp
-    # a trial damped so strongly that its tail underflowed has no tail to differentiate
-    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
-        ratio = d_laplace_end / laplace_end
-    ratio = np.where(np.isfinite(ratio), ratio, 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        g_fixed = np.where(np.abs(poles) > 0, k / poles, 0.0) + ratio
-    g_p = g_fixed[np.newaxis] + dt * ez * over_one_less  # (F, O, 2)
-    dp_k, dq_k = 1j / (2.0 * big_q), 1.0 / (2.0 * big_q)
-    dp_b, dq_b = -0.5 - 1j * beta[:, np.newaxis] / (4.0 * big_q), -beta[:, np.newaxis] / (4.0 * big_q)
-    d_tail_k = _pair_sum(tail * (g_p * dp_k[np.newaxis] - (dq_k / big_q)[np.newaxis]))
-    d_tail_b = _pair_sum(tail * (g_p * dp_b[np.newaxis] - (dq_b / big_q)[np.newaxis]))
-    return _Terms(value, d_direct_k - d_tail_k * over_f, d_direct_b - d_tail_b * over_f, shift, w)
+    def stack(names: tuple[str, ...], powers: dict[str, int]) -> FloatArray:
+        return np.stack([by_power[powers[n]] for n in names]) if names else np.zeros((0, *weights.shape))
 
-
-def _pair_sum(x: ComplexArray) -> ComplexArray:
-    """The sum over the last axis of length 2 (each order's two poles): ``x.sum(axis=-1)``, which numpy
-    reduces in a slow strided loop, as one addition."""
-    return np.asarray(x[..., 0] + x[..., 1], dtype=np.complex128)
+    out = np.empty((1 + len(stiffness) + len(damping), w.size, weights.shape[0]), dtype=np.complex128)
+    _core.radial_truncated_frf(
+        w,
+        np.exp(-1j * w * dt),
+        1.0 / hit.force_spectrum[band],
+        wn2,
+        beta,
+        big_q.ravel(),
+        np.exp(poles * dt).ravel(),
+        amp.ravel(),
+        float(p.inverse_mass),
+        k,
+        dt,
+        np.ascontiguousarray(weights, dtype=np.float64),
+        stack(stiffness, _STIFFNESS_POWERS),
+        stack(damping, _DAMPING_POWERS),
+        out,
+        slope,
+    )
+    return _Terms(out[0], out[1:], stiffness + damping, np.exp(-1j * w * p.skew), w)
 
 
 def _shape_matrix(angles: FloatArray, n_elements: int) -> FloatArray:
@@ -185,48 +198,25 @@ def _shape_matrix(angles: FloatArray, n_elements: int) -> FloatArray:
     return np.asarray(weights * np.cos(np.outer(angles, orders)) / n_elements, dtype=np.float64)
 
 
-def _apply(per_order: ComplexArray, shape: FloatArray, shift: ComplexArray) -> ComplexArray:
-    """Channels from orders: ``per_order`` (..., n_freq, n_orders) through ``shape`` (n_channels,
-    n_orders), times the skew's ``shift`` (n_freq,)."""
-    # real and imaginary parts apart: a complex-by-real matmul upcasts to a (threaded, slow) zgemm
-    h = per_order.real @ shape.T + 1j * (per_order.imag @ shape.T)
-    return np.asarray(h * shift[:, np.newaxis], dtype=np.complex128)
-
-
 def _model(
     p: FitParams, hit: _Hit, band: npt.NDArray[np.bool_], n_elements: int, shape: FloatArray | None = None
 ) -> ComplexArray:
     """The model's H1 (n_freq, n_channels) of the hit's truncated record; ``shape`` (n_channels,
     n_orders) replaces the ring's order-to-channel matrix (a subset of orders, or one at unit residue)."""
-    t = _terms(p, hit, band, n_elements, jacobian=False)
-    return _apply(t.value, _shape_matrix(hit.angles, n_elements) if shape is None else shape, t.shift)
+    t = _terms(p, hit, band, n_elements, _shape_matrix(hit.angles, n_elements) if shape is None else shape)
+    return np.asarray(t.value * t.shift[:, np.newaxis], dtype=np.complex128)
 
 
 def _model_jacobian(
     p: FitParams, hit: _Hit, band: npt.NDArray[np.bool_], n_elements: int, bending: bool
 ) -> tuple[ComplexArray, ComplexArray]:
     """The model's H1 and its derivatives by the parameter vector (:meth:`FitParams.vector`), (P, F, C)."""
-    t = _terms(p, hit, band, n_elements, jacobian=True)
-    assert t.d_stiffness is not None and t.d_damping is not None
-    shape = _shape_matrix(hit.angles, n_elements)
-    orders, _ = order_weights(n_elements)
-    s2 = sin2(orders, n_elements)
-    h = _apply(t.value, shape, t.shift)
-    d_k, d_c = t.d_stiffness, t.d_damping  # by ω_n² and by c_n/m, order by order
-    # each stiffness and damping parameter's per-order derivative (by ω_n² or c_n/m times its factor),
-    # all through the shape in one product
-    ones = np.ones_like(s2)
-    by_order: dict[str, tuple[ComplexArray, FloatArray]] = {
-        "s_f": (d_k, ones),
-        "s_n": (d_k, 4.0 * s2),
-        "s_b": (d_k, 16.0 * s2**2),
-        "d_f": (d_c, ones),
-        "d_n": (d_c, 4.0 * s2),
-    }
     names = FitParams.fields(bending)
-    through = [name for name in names if name in by_order]
-    d_h = _apply(np.stack([d * factor for d, factor in (by_order[n] for n in through)]), shape, t.shift)
-    row = {name: k for k, name in enumerate(through)}
+    through = tuple(n for n in names if n in _STIFFNESS_POWERS or n in _DAMPING_POWERS)
+    t = _terms(p, hit, band, n_elements, _shape_matrix(hit.angles, n_elements), through)
+    shift = t.shift[:, np.newaxis]
+    h = t.value * shift
+    row = {name: k for k, name in enumerate(t.partial_names)}
 
     def column(name: str) -> ComplexArray:
         match name:
@@ -235,7 +225,7 @@ def _model_jacobian(
             case "skew":
                 return -1j * t.omega[:, np.newaxis] * h
             case _:
-                return np.asarray(d_h[row[name]], dtype=np.complex128)
+                return np.asarray(t.partials[row[name]] * shift, dtype=np.complex128)
 
     return h, np.stack([column(name) for name in names])
 

@@ -16,6 +16,7 @@ pub mod integrator;
 pub mod lanes;
 pub mod memory;
 pub mod modal;
+pub mod radial_frf;
 pub mod ring;
 pub mod ring_integrator;
 pub mod rolling;

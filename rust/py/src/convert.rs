@@ -9,9 +9,19 @@ use tyre_ring_core as core;
 /// A 1-D float64 numpy array (nothing else is accepted: no lists, no other dtype), or
 /// InvalidParameterError naming the argument.
 pub(crate) fn vector(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
-    let array: PyReadonlyArray1<'_, f64> = obj.extract().map_err(|_| {
+    typed_vector(obj, name, "float64")
+}
+
+/// A 1-D numpy array of element type `T` (numpy's `dtype`), copied, or InvalidParameterError naming
+/// the argument.
+pub(crate) fn typed_vector<T: numpy::Element + Clone>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    dtype: &str,
+) -> PyResult<Vec<T>> {
+    let array: PyReadonlyArray1<'_, T> = obj.extract().map_err(|_| {
         invalid(format!(
-            "{name} must be a 1-D float64 numpy array (got {})",
+            "{name} must be a 1-D {dtype} numpy array (got {})",
             describe(obj)
         ))
     })?;

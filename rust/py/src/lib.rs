@@ -5,6 +5,7 @@ mod batch;
 mod convert;
 mod errors;
 mod inplane_frf;
+mod radial_frf;
 mod ring;
 mod rotating;
 mod stepper;
@@ -21,6 +22,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::integrators, m)?)?;
     m.add_function(wrap_pyfunction!(batch::kernel_isa, m)?)?;
     m.add_function(wrap_pyfunction!(inplane_frf::inplane_compliance, m)?)?;
+    m.add_function(wrap_pyfunction!(radial_frf::radial_truncated_frf, m)?)?;
     m.add_class::<rotating::RotatingRing>()?;
     m.add_class::<stepper::Stepper>()?;
     convert::add_literals(m)?;
