@@ -126,6 +126,142 @@ fn i_omega_power(w: f64, power: u32) -> C {
     }
 }
 
+/// The bins' values as columns of plain numbers (re and im apart), so that a loop over the bins with
+/// one order's constants vectorises: ω, (iω)^k, e^{−iωΔ}, 1/F(ω).
+struct BinColumns {
+    omega: Vec<f64>,
+    num: (Vec<f64>, Vec<f64>),
+    step_back: (Vec<f64>, Vec<f64>),
+    over_force: (Vec<f64>, Vec<f64>),
+}
+
+fn columns(x: impl Iterator<Item = C>) -> (Vec<f64>, Vec<f64>) {
+    x.map(|z| (z.re, z.im)).unzip()
+}
+
+impl BinColumns {
+    fn new(bins: &Bins<'_>, power: u32) -> BinColumns {
+        BinColumns {
+            omega: bins.omega.to_vec(),
+            num: columns(bins.omega.iter().map(|&w| i_omega_power(w, power))),
+            step_back: columns(bins.step_back.iter().copied()),
+            over_force: columns(bins.over_force.iter().copied()),
+        }
+    }
+}
+
+/// Bins per block of the loop (its sums stay in the first-level cache).
+const BLOCK: usize = 32;
+
+/// One pole's constants: e^{pΔ}, A_p, s_p and its partials' factors ([`pole_factors`]).
+#[derive(Clone, Copy)]
+struct Pole {
+    decay: C,
+    amplitude: C,
+    slope: C,
+    factors: [C; 4],
+}
+
+impl Pole {
+    fn new(orders: &Orders<'_>, slope: &[C], j: usize) -> Pole {
+        Pole {
+            decay: orders.decay[j],
+            amplitude: orders.amplitude[j],
+            slope: slope.get(j).copied().unwrap_or_default(),
+            factors: pole_factors(orders.root[j], orders.damping[j / 2]),
+        }
+    }
+}
+
+/// One order's value, ∂/∂ω_n² and ∂/∂(c/m) at every bin, re and im apart.
+struct OrderTerms {
+    parts: [(Vec<f64>, Vec<f64>); 3],
+}
+
+impl OrderTerms {
+    fn new(n_bins: usize) -> OrderTerms {
+        OrderTerms {
+            parts: std::array::from_fn(|_| (vec![0.0; n_bins], vec![0.0; n_bins])),
+        }
+    }
+
+    /// The value (0), ∂/∂ω_n² (1) or ∂/∂(c/m) (2): (re, im) over the bins.
+    fn part(&self, which: usize, n_bins: usize) -> (&[f64], &[f64]) {
+        let (re, im) = &self.parts[which];
+        (&re[..n_bins], &im[..n_bins])
+    }
+
+    /// The order of ω_n² `k` and c_n/m `b` at every bin (the module's formulas); the partials only
+    /// with `partials`. Every column is cut to the bins' length first, so that the loop indexes
+    /// without bounds checks and vectorises.
+    fn fill(
+        &mut self,
+        bins: &BinColumns,
+        k: f64,
+        b: f64,
+        poles: &[Pole; 2],
+        record: Record,
+        partials: bool,
+    ) {
+        if partials {
+            self.fill_with::<true>(bins, k, b, poles, record);
+        } else {
+            self.fill_with::<false>(bins, k, b, poles, record);
+        }
+    }
+
+    fn fill_with<const PARTIALS: bool>(
+        &mut self,
+        bins: &BinColumns,
+        k: f64,
+        b: f64,
+        poles: &[Pole; 2],
+        record: Record,
+    ) {
+        let n = bins.omega.len();
+        let omega = &bins.omega[..n];
+        let (z_re, z_im) = (&bins.step_back.0[..n], &bins.step_back.1[..n]);
+        let (f_re, f_im) = (&bins.over_force.0[..n], &bins.over_force.1[..n]);
+        let (n_re, n_im) = (&bins.num.0[..n], &bins.num.1[..n]);
+        let [(v_re, v_im), (k_re, k_im), (c_re, c_im)] = &mut self.parts;
+        let (v_re, v_im) = (&mut v_re[..n], &mut v_im[..n]);
+        let (k_re, k_im) = (&mut k_re[..n], &mut k_im[..n]);
+        let (c_re, c_im) = (&mut c_re[..n], &mut c_im[..n]);
+        for f in 0..n {
+            let w = omega[f];
+            let z = C::new(z_re[f], z_im[f]);
+            let over_f = C::new(f_re[f], f_im[f]);
+            let num = C::new(n_re[f], n_im[f]);
+            let den = C::new(k - w * w, w * b);
+            let over_den = reciprocal(den);
+            let direct = record.gain * (num * over_den);
+            let mut tail = C::new(0.0, 0.0);
+            let (mut tail_k, mut tail_c) = (C::new(0.0, 0.0), C::new(0.0, 0.0));
+            for pole in poles {
+                let ez = pole.decay * z;
+                let one_less = reciprocal(1.0 - ez);
+                let t = pole.amplitude * one_less;
+                tail += t;
+                if PARTIALS {
+                    let g = pole.slope + record.dt * ez * one_less;
+                    let [dp_k, dq_k, dp_c, dq_c] = pole.factors;
+                    tail_k += t * (g * dp_k - dq_k);
+                    tail_c += t * (g * dp_c - dq_c);
+                }
+            }
+            let value = direct - tail * over_f;
+            (v_re[f], v_im[f]) = (value.re, value.im);
+            if PARTIALS {
+                let d_direct = -direct * over_den;
+                let d_k = d_direct - tail_k * over_f;
+                let d_c = d_direct * C::new(0.0, w) - tail_c * over_f;
+                (k_re[f], k_im[f]) = (d_k.re, d_k.im);
+                (c_re[f], c_im[f]) = (d_c.re, d_c.im);
+            }
+        }
+    }
+}
+
 /// H (and with the stiffness and damping weights, its partials) of every channel at every bin, into
 /// `out`: planes × n_bins × n_channels, the planes in [`Shapes`]' order.
 pub fn truncated_frf_into(
@@ -177,73 +313,57 @@ pub fn truncated_frf_into(
     if n_bins == 0 {
         return Ok(());
     }
-    let factors: Vec<[C; 4]> = orders
-        .root
-        .iter()
-        .enumerate()
-        .map(|(j, &q)| pole_factors(q, orders.damping[j / 2]))
-        .collect();
-    // each plane's weights order by order, (n_orders × n_channels), and which of the value (0),
-    // ∂/∂ω_n² (1) and ∂/∂(c/m) (2) it weighs
     let cell = channels * n_orders;
     let matrices: Vec<(&[f64], usize)> = std::iter::once((shapes.value, 0))
         .chain(shapes.stiffness.chunks_exact(cell).map(|m| (m, 1)))
         .chain(shapes.damping.chunks_exact(cell).map(|m| (m, 2)))
         .collect();
-    let mut by_order = vec![0.0; planes * cell];
-    for (p, (m, _)) in matrices.iter().enumerate() {
-        for (c, row) in m.chunks_exact(n_orders).enumerate() {
-            for (n, &x) in row.iter().enumerate() {
-                by_order[p * cell + n * channels + c] = x;
-            }
-        }
-    }
     let plane = n_bins * channels;
-    // one bin's sums, plane by plane and channel by channel
-    let mut sums = vec![C::new(0.0, 0.0); planes * channels];
-    for (f, &w) in bins.omega.iter().enumerate() {
-        let z = bins.step_back[f];
-        let over_f = bins.over_force[f];
-        let num = i_omega_power(w, record.power);
-        sums.fill(C::new(0.0, 0.0));
-        for n in 0..n_orders {
-            let den = C::new(orders.stiffness[n] - w * w, w * orders.damping[n]);
-            let over_den = reciprocal(den);
-            let direct = record.gain * (num * over_den);
-            let mut tail = C::new(0.0, 0.0);
-            let (mut tail_k, mut tail_c) = (C::new(0.0, 0.0), C::new(0.0, 0.0));
-            for j in 2 * n..2 * n + 2 {
-                let ez = orders.decay[j] * z;
-                let one_less = reciprocal(1.0 - ez);
-                let t = orders.amplitude[j] * one_less;
-                tail += t;
-                if partials {
-                    let g = slope[j] + record.dt * ez * one_less;
-                    let [dp_k, dq_k, dp_c, dq_c] = factors[j];
-                    tail_k += t * (g * dp_k - dq_k);
-                    tail_c += t * (g * dp_c - dq_c);
-                }
-            }
-            let mut terms = [direct - tail * over_f, C::new(0.0, 0.0), C::new(0.0, 0.0)];
-            if partials {
-                let d_direct = -direct * over_den;
-                terms[1] = d_direct - tail_k * over_f;
-                terms[2] = d_direct * C::new(0.0, w) - tail_c * over_f;
-            }
-            for (p, &(_, which)) in matrices.iter().enumerate() {
-                let t = terms[which];
-                let weights = &by_order[p * cell + n * channels..p * cell + (n + 1) * channels];
-                for (acc, &s) in sums[p * channels..(p + 1) * channels]
-                    .iter_mut()
-                    .zip(weights)
-                {
-                    *acc += t * s;
+    let poles: Vec<[Pole; 2]> = (0..n_orders)
+        .map(|n| [2 * n, 2 * n + 1].map(|j| Pole::new(orders, slope, j)))
+        .collect();
+    // the bins in blocks whose sums (plane by plane and channel by channel, a row over the block's
+    // bins each, re then im) stay in the first-level cache while every order adds to them
+    let mut sums = vec![0.0; planes * channels * 2 * BLOCK];
+    let mut terms = OrderTerms::new(BLOCK);
+    for f0 in (0..n_bins).step_by(BLOCK) {
+        let f1 = (f0 + BLOCK).min(n_bins);
+        let nb = f1 - f0;
+        let block = Bins {
+            omega: &bins.omega[f0..f1],
+            step_back: &bins.step_back[f0..f1],
+            over_force: &bins.over_force[f0..f1],
+        };
+        let columns = BinColumns::new(&block, record.power);
+        let sums = &mut sums[..planes * channels * 2 * nb];
+        sums.fill(0.0);
+        for (n, poles) in poles.iter().enumerate() {
+            let (k, b) = (orders.stiffness[n], orders.damping[n]);
+            terms.fill(&columns, k, b, poles, record, partials);
+            for (p, &(weights, which)) in matrices.iter().enumerate() {
+                let (t_re, t_im) = terms.part(which, nb);
+                for c in 0..channels {
+                    let s = weights[c * n_orders + n];
+                    let row =
+                        &mut sums[(p * channels + c) * 2 * nb..(p * channels + c + 1) * 2 * nb];
+                    let (re, im) = row.split_at_mut(nb);
+                    for ((acc, &t), (acc_i, &t_i)) in
+                        re.iter_mut().zip(t_re).zip(im.iter_mut().zip(t_im))
+                    {
+                        *acc += t * s;
+                        *acc_i += t_i * s;
+                    }
                 }
             }
         }
         for p in 0..planes {
-            out[p * plane + f * channels..p * plane + (f + 1) * channels]
-                .copy_from_slice(&sums[p * channels..(p + 1) * channels]);
+            for c in 0..channels {
+                let row = &sums[(p * channels + c) * 2 * nb..(p * channels + c + 1) * 2 * nb];
+                let (re, im) = row.split_at(nb);
+                for f in 0..nb {
+                    out[p * plane + (f0 + f) * channels + c] = C::new(re[f], im[f]);
+                }
+            }
         }
     }
     Ok(())
