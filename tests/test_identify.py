@@ -196,3 +196,27 @@ def test_a_matching_delay_fits_and_scores_rank_by_the_stated_formula() -> None:
     for c in fit.alternatives:
         expected = math.hypot(c.rms_residual_hz / 10.0, (c.half_delay - 15.5e-3) / 5e-3)
         assert c.score == pytest.approx(expected, rel=1e-12)
+
+
+def test_the_batched_frequency_fits_are_the_single_ones() -> None:
+    """The assignment search's Gauss-Newton fits of many assignments at once (peaks._fit_all) reach
+    scipy's bounded optimum of each (peaks._fit), and an assignment whose optimum lies on a bound is
+    handed to the bounded fit."""
+    from tyre_ring.dispersion import order_frequency_hz
+    from tyre_ring.identify.peaks import _fit, _fit_all, _screen
+
+    rng = np.random.default_rng(5)
+    freqs = order_frequency_hz(3.1e5, 5.4e6, np.arange(1, 7), 72) + rng.normal(0.0, 0.3, 6)
+    assignments = _screen(freqs, 72, 18, keep=64)
+    # falling frequencies against rising orders: the optimum has S_n/m on its bound 0
+    assignments.append((1, 2, 3, 4, 5, 6))
+    falling = freqs[::-1].copy()
+    for (a, b, residual, err), assignment in zip(_fit_all(freqs, assignments, 72), assignments, strict=True):
+        a0, b0, residual0, err0 = _fit(freqs, assignment, 72)
+        # the same optimum: to far below its own standard error (the valley may be flat along a)
+        assert abs(a - a0) <= 1e-4 * err0[0] and abs(b - b0) <= 1e-4 * err0[1], assignment
+        assert residual @ residual == pytest.approx(residual0 @ residual0, rel=1e-12)
+        assert err == pytest.approx(err0, rel=1e-5)
+    ((a, b, _, _),) = _fit_all(falling, [(1, 2, 3, 4, 5, 6)], 72)
+    a0, b0, _, _ = _fit(falling, (1, 2, 3, 4, 5, 6), 72)
+    assert (a, b) == (a0, b0) and b < 1e-3 * a

@@ -296,17 +296,84 @@ def _fit(
         ftol=1e-14,
         gtol=1e-14,
     )
-    a, b = (float(v) for v in fit.x)
+    # scipy's Jacobian at its x is jacobian(x): the result's errors are taken from it alike
+    return _fit_result(freqs, orders, n_elements, float(fit.x[0]), float(fit.x[1]))
+
+
+#: The frequency-only fits of many assignments run as Gauss-Newton steps on all of them at once; one
+#: has converged when a step moves S_f/m and S_n/m by less than this relative amount ...
+BATCH_FIT_TOLERANCE = 1e-13
+#: ... within this many steps; one that does not, or that leaves S_f/m, S_n/m > 0, is fitted alone
+#: (:func:`_fit`, whose bounds hold it).
+BATCH_FIT_STEPS = 40
+
+
+def _fit_all(
+    freqs: FloatArray, assignments: list[tuple[int, ...]], n_elements: int
+) -> list[tuple[float, float, FloatArray, tuple[float, float]]]:
+    """:func:`_fit` of every assignment: the same least-squares problem in Hz (its optimum inside the
+    bounds, so the same answer to rounding), solved for all at once by Gauss-Newton steps from the
+    linear fit of ω², each 2×2 normal system in closed form; an assignment whose steps do not
+    converge inside the bounds gets :func:`_fit` itself."""
+    if not assignments:
+        return []
+    x = 4.0 * sin2(np.array(assignments), n_elements)  # (K, k): ∂ω²/∂(S_n/m)
+    w2 = (2 * np.pi * freqs) ** 2
+    # the start: the linear fit of ω² = a + b·x per assignment (_fit's lstsq), held ≥ 1 as there
+    xm = x.mean(axis=1, keepdims=True)
+    sxx = ((x - xm) ** 2).sum(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        b = np.where(sxx > 0, ((x - xm) * (w2 - w2.mean())).sum(axis=1) / sxx, 1.0)
+    a = np.maximum(w2.mean() - b * xm[:, 0], 1.0)
+    b = np.maximum(b, 1.0)
+    done = np.zeros(a.size, dtype=bool)
+    for _ in range(BATCH_FIT_STEPS):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            f_model = np.sqrt(a[:, None] + b[:, None] * x) / (2 * np.pi)
+            r = f_model - freqs
+            # J = (1, x)/(8π² f): the 2×2 normal equations JᵀJ δ = −Jᵀr per assignment
+            g = 1.0 / (8.0 * np.pi**2 * f_model)
+            j0, j1 = g, g * x
+            h00, h01, h11 = (j0 * j0).sum(1), (j0 * j1).sum(1), (j1 * j1).sum(1)
+            r0, r1 = (j0 * r).sum(1), (j1 * r).sum(1)
+            det = h00 * h11 - h01 * h01
+            da = -(h11 * r0 - h01 * r1) / det
+            db = -(h00 * r1 - h01 * r0) / det
+        moving = ~done
+        a = np.where(moving, a + da, a)
+        b = np.where(moving, b + db, b)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            small = (np.abs(da) <= BATCH_FIT_TOLERANCE * np.abs(a)) & (
+                np.abs(db) <= BATCH_FIT_TOLERANCE * np.abs(b)
+            )
+        done |= moving & small
+        if np.all(done | ~np.isfinite(a) | ~np.isfinite(b)):
+            break
+    out = []
+    for i, assignment in enumerate(assignments):
+        if not (done[i] and a[i] > 0 and b[i] > 0):
+            out.append(_fit(freqs, assignment, n_elements))
+            continue
+        out.append(_fit_result(freqs, assignment, n_elements, float(a[i]), float(b[i])))
+    return out
+
+
+def _fit_result(
+    freqs: FloatArray, orders: npt.ArrayLike, n_elements: int, a: float, b: float
+) -> tuple[float, float, FloatArray, tuple[float, float]]:
+    """(a, b, residual, std errors) of the frequency-only fit at its optimum (a, b)."""
+    s2 = sin2(orders, n_elements)
+    design = np.column_stack([np.ones_like(s2), 4.0 * s2])
     residual = order_frequency_hz(a, b, orders, n_elements) - freqs
     dof = len(freqs) - 2
-    if dof > 0:
-        jac = fit.jac
-        try:
-            cov = np.linalg.inv(jac.T @ jac) * float(residual @ residual) / dof
-            err = (float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1])))
-        except np.linalg.LinAlgError:
-            err = (math.nan, math.nan)
-    else:
+    if dof <= 0:
+        return a, b, residual, (math.nan, math.nan)
+    f_hz = np.maximum(order_frequency_hz(a, b, orders, n_elements), 1e-9)
+    jac = design / (8.0 * math.pi**2 * f_hz)[:, np.newaxis]
+    try:
+        cov = np.linalg.inv(jac.T @ jac) * float(residual @ residual) / dof
+        err = (float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1])))
+    except np.linalg.LinAlgError:
         err = (math.nan, math.nan)
     return a, b, residual, err
 
@@ -445,10 +512,10 @@ def identify(
         if not assignments:
             raise InvalidParameterError("no order assignment gives a physical ring (S_f, S_n >= 0)")
 
-    fits = []
-    for assignment in assignments:
-        a, b, residual, err = _fit(f, assignment, n_elements)
-        fits.append((assignment, a, b, residual, err))
+    fits = [
+        (assignment, *fit)
+        for assignment, fit in zip(assignments, _fit_all(f, assignments, n_elements), strict=True)
+    ]
 
     def tyre_of(a: float, b: float) -> Tyre:
         return Tyre(n_elements=n_elements, diameter=float(diameter), mass=m, s_f=a * m, s_n=b * m)
