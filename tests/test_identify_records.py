@@ -234,6 +234,12 @@ def test_the_kernels_loop_refuses_bad_buffers() -> None:
         _core.radial_truncated_frf(*good[:9], 3, *good[10:], none, none, np.empty((1, 5, 3), complex))
     with pytest.raises(tr.InvalidParameterError, match="a pole"):
         _core.radial_truncated_frf(*good[:5], poles[:3], *good[6:], none, none, np.empty((1, 5, 3), complex))
+    force = np.ones(9)
+    _core.radial_force_sums(poles, force, force, 0.1, 1e-4, np.empty((4, 2), complex))
+    with pytest.raises(tr.InvalidParameterError, match="shape"):
+        _core.radial_force_sums(poles, force, force, 0.1, 1e-4, np.empty((4, 3), complex))
+    with pytest.raises(tr.InvalidParameterError, match="a force sample"):
+        _core.radial_force_sums(poles, force, force[:3], 0.1, 1e-4, np.empty((4, 2), complex))
 
 
 # --------------------------------------------------------------------------------------------------

@@ -23,6 +23,7 @@ __all__ = [
     "inplane_compliance",
     "integrators",
     "kernel_isa",
+    "radial_force_sums",
     "radial_truncated_frf",
     "simulate_batch",
 ]
@@ -223,6 +224,18 @@ def inplane_compliance(
 def kernel_isa() -> str: ...
 
 _Complex: TypeAlias = npt.NDArray[np.complex128]
+
+# The measured force's Laplace sums at the record's end (rust/core/src/radial_frf.rs): per pole
+# Σ_k c_k e^{p(first_lag + kΔ)} and Σ_k c'_k e^{p(first_lag + kΔ)} over samples c_k (the latest first)
+# and their weighted c'_k, into the caller's C-contiguous complex (n_poles, 2) out.
+def radial_force_sums(
+    poles: _Complex,
+    samples: _Floats,
+    weighted: _Floats,
+    first_lag: float,
+    dt: float,
+    out: _Complex,
+) -> None: ...
 
 # The radial ring's H1 of a truncated hammer record (rust/core/src/radial_frf.rs) at every bin of omega
 # (rad/s; step_back e^{−iωΔ}, over_force 1/F(ω)) for every channel, into the caller's C-contiguous

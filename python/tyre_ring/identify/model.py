@@ -17,7 +17,6 @@ from .. import _core
 from .._typing import ComplexArray, FloatArray
 from ..dispersion import order_damping, order_stiffness, order_weights, sin2
 from ..model import Tyre
-from ..signal._onset import _exp_on_grid
 from .prepare import _Hit
 
 #: The parameter vector's entries in order, each with the name of its standard error in
@@ -142,16 +141,15 @@ def _terms(
     dt = 1.0 / hit.fs
     nz = np.flatnonzero(hit.force)
     n_t = hit.responses.shape[0] * dt
-    # L(p)·e^{p n_t} as one sum of e^{p(n_t − t_k)}: its exponents have Re ≤ 0, so it cannot overflow
-    # however strongly a trial damps
-    lag = n_t - nz * dt
-    # the force's sum and its lag-weighted sum (d/dp) in one product; e^{p·lag} on the lags' even grid
-    # from two short tables (signal._onset._exp_on_grid), increasing lags the grid's order
-    force_moments = np.stack([hit.force[nz], lag * hit.force[nz]], axis=1)[::-1] * dt  # (K, 2)
-    e_force = _exp_on_grid(poles.reshape(-1), lag[::-1])  # (K, 2·O)
-    moments = (e_force.real.T @ force_moments + 1j * (e_force.imag.T @ force_moments)).reshape(
-        *poles.shape, 2
-    )
+    # L(p)·e^{p n_t} as one sum of e^{p(n_t − t_k)} over the force's samples, and its lag-weighted sum
+    # (d/dp): in the kernel by Horner's rule in e^{pΔ} from the latest sample back, whose exponents
+    # have Re ≤ 0, so that it cannot overflow however strongly a trial damps
+    first, last = (int(nz[0]), int(nz[-1])) if nz.size else (0, -1)
+    index = np.arange(last, first - 1, -1)
+    force = hit.force[index] * dt
+    moments = np.empty((poles.size, 2), dtype=np.complex128)
+    _core.radial_force_sums(poles.ravel(), force, (n_t - index * dt) * force, n_t - last * dt, dt, moments)
+    moments = moments.reshape(*poles.shape, 2)
     laplace_end = moments[..., 0]  # (O, 2)
     amp = p.inverse_mass * poles**k / (2j * big_q) * laplace_end  # (O, 2)
     slope: ComplexArray | None = None

@@ -369,6 +369,39 @@ pub fn truncated_frf_into(
     Ok(())
 }
 
+/// The measured force's Laplace sums at the record's end, per pole p: L(p)·e^{p n_t} =
+/// Σ_k c_k e^{p(ℓ₀ + kΔ)} and its derivative in p, Σ_k c'_k e^{p(ℓ₀ + kΔ)} (c'_k = ℓ_k c_k), over
+/// the force's samples from the latest (lag ℓ₀ = n_t − t_last, k = 0) back, each times Δ; by
+/// Horner's rule in e^{pΔ}, whose modulus is at most 1 for a damped pole, so the sums cannot
+/// overflow however strongly a trial damps. Into `out`: two values a pole (the sum, the weighted
+/// sum).
+pub fn force_laplace_sums_into(
+    poles: &[C],
+    samples: &[f64],
+    weighted: &[f64],
+    first_lag: f64,
+    dt: f64,
+    out: &mut [C],
+) -> Result<()> {
+    check_len("weighted", weighted, samples.len(), "a force sample")?;
+    check_len("out", out, 2 * poles.len(), "pair a pole")?;
+    if !(first_lag.is_finite() && dt.is_finite()) {
+        return invalid("the first lag and the step must be finite");
+    }
+    for (&p, pair) in poles.iter().zip(out.chunks_exact_mut(2)) {
+        let z = (p * dt).exp();
+        let (mut sum, mut moment) = (C::new(0.0, 0.0), C::new(0.0, 0.0));
+        for (&c, &w) in samples.iter().zip(weighted).rev() {
+            sum = sum * z + c;
+            moment = moment * z + w;
+        }
+        let start = (p * first_lag).exp();
+        pair[0] = sum * start;
+        pair[1] = moment * start;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -562,6 +595,54 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn force_sums_are_the_direct_sums() {
+        let dt = 1.0 / 8192.0;
+        let samples: Vec<f64> = (0..81).map(|k| (0.04 * k as f64).sin() * dt).collect();
+        let first_lag = 0.25;
+        let lags: Vec<f64> = (0..81).map(|k| first_lag + k as f64 * dt).collect();
+        let weighted: Vec<f64> = samples.iter().zip(&lags).map(|(c, l)| c * l).collect();
+        let poles = [
+            C::new(-20.0, 900.0),
+            C::new(-20.0, -900.0),
+            C::new(-3e3, 5e3),
+        ];
+        let mut out = [C::new(0.0, 0.0); 6];
+        force_laplace_sums_into(&poles, &samples, &weighted, first_lag, dt, &mut out).unwrap();
+        for (j, &p) in poles.iter().enumerate() {
+            let direct: C = samples
+                .iter()
+                .zip(&lags)
+                .map(|(&c, &l)| c * (p * l).exp())
+                .sum();
+            let moment: C = weighted
+                .iter()
+                .zip(&lags)
+                .map(|(&c, &l)| c * (p * l).exp())
+                .sum();
+            assert!(
+                (out[2 * j] - direct).norm() <= 1e-13 * direct.norm().max(1e-300),
+                "{j}"
+            );
+            assert!(
+                (out[2 * j + 1] - moment).norm() <= 1e-13 * moment.norm().max(1e-300),
+                "{j}"
+            );
+        }
+        let mut short = [C::new(0.0, 0.0); 5];
+        assert!(
+            force_laplace_sums_into(&poles, &samples, &weighted, first_lag, dt, &mut short)
+                .is_err()
+        );
+        assert!(
+            force_laplace_sums_into(&poles, &samples, &weighted[..3], first_lag, dt, &mut out)
+                .is_err()
+        );
+        assert!(
+            force_laplace_sums_into(&poles, &samples, &weighted, f64::NAN, dt, &mut out).is_err()
+        );
     }
 
     #[test]

@@ -23,6 +23,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::kernel_isa, m)?)?;
     m.add_function(wrap_pyfunction!(inplane_frf::inplane_compliance, m)?)?;
     m.add_function(wrap_pyfunction!(radial_frf::radial_truncated_frf, m)?)?;
+    m.add_function(wrap_pyfunction!(radial_frf::radial_force_sums, m)?)?;
     m.add_class::<rotating::RotatingRing>()?;
     m.add_class::<stepper::Stepper>()?;
     convert::add_literals(m)?;

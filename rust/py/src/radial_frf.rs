@@ -5,7 +5,9 @@
 use crate::batch::released;
 use crate::convert::{describe, typed_vector, vector};
 use crate::errors::invalid;
-use numpy::{Complex64, PyReadonlyArrayDyn, PyReadwriteArray3, PyUntypedArrayMethods};
+use numpy::{
+    Complex64, PyReadonlyArrayDyn, PyReadwriteArray2, PyReadwriteArray3, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use tyre_ring_core as core;
 
@@ -159,5 +161,36 @@ pub(crate) fn radial_truncated_frf(
     let record = core::radial_frf::Record { gain, power, dt };
     released(py, || {
         core::radial_frf::truncated_frf_into(&bins, &orders, record, &shapes, out)
+    })
+}
+
+/// The measured force's Laplace sums at the record's end (see core::radial_frf): per pole of `poles`
+/// Σ_k c_k e^{p(ℓ₀ + kΔ)} and Σ_k c'_k e^{p(ℓ₀ + kΔ)} over the `samples` c_k (from the latest back)
+/// and their `weighted` c'_k, written to `out` (n_poles, 2).
+#[pyfunction]
+pub(crate) fn radial_force_sums(
+    py: Python<'_>,
+    poles: &Bound<'_, PyAny>,
+    samples: &Bound<'_, PyAny>,
+    weighted: &Bound<'_, PyAny>,
+    first_lag: f64,
+    dt: f64,
+    mut out: PyReadwriteArray2<'_, Complex64>,
+) -> PyResult<()> {
+    let poles = complex_vector(poles, "poles")?;
+    let samples = vector(samples, "samples")?;
+    let weighted = vector(weighted, "weighted")?;
+    let shape = out.shape().to_vec();
+    if shape != [poles.len(), 2] {
+        return Err(invalid(format!(
+            "out has shape {shape:?}, expected [{}, 2]: (n_poles, 2)",
+            poles.len()
+        )));
+    }
+    let out = out
+        .as_slice_mut()
+        .map_err(|_| invalid("out must be a C-contiguous complex128 array"))?;
+    released(py, || {
+        core::radial_frf::force_laplace_sums_into(&poles, &samples, &weighted, first_lag, dt, out)
     })
 }
