@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -213,6 +214,45 @@ def test_the_kernels_order_sum_is_the_order_response() -> None:
         )  # fmt: skip
         want = 20.0 * order_response(w, wn2, beta, quantity) @ weights.T  # type: ignore[arg-type]
         assert np.allclose(out[0], want, rtol=1e-13, atol=0.0)
+
+
+_ISA_CASE = """
+import sys
+import numpy as np
+from tyre_ring import _core
+
+rng = np.random.default_rng(11)
+o, c, f = 37, 4, 77
+w = np.linspace(300.0, 4000.0, f)
+poles = rng.standard_normal(2 * o) + 1j * rng.standard_normal(2 * o)
+weights = rng.standard_normal((c, o))
+out = np.empty((6, f, c), dtype=np.complex128)
+_core.radial_truncated_frf(
+    w, np.exp(-1j * w / 8192.0), 1.0 + 1e-4j * w, rng.uniform(1e5, 1e7, o), rng.uniform(1.0, 60.0, o),
+    poles, 0.99 * np.exp(1j * poles.real), poles[::-1].copy(), 20.0, 2, 1.0 / 8192.0, weights,
+    np.stack([weights] * 3), np.stack([weights] * 2), out, poles * 1e-3,
+)
+sys.stdout.write(_core.kernel_isa() + " " + out.tobytes().hex())
+"""
+
+
+def test_the_kernels_loop_gives_the_same_bits_on_every_instruction_set() -> None:
+    """The loop is compiled for each instruction set and picked at run time (``TYRE_RING_ISA``): the
+    same operations in the same order, so the same bits in a child process of each set this CPU runs."""
+    import subprocess
+    import sys
+
+    runs = {}
+    for isa in ("", "avx2", "baseline"):
+        env = {k: v for k, v in os.environ.items() if k != "TYRE_RING_ISA"}
+        if isa:
+            env["TYRE_RING_ISA"] = isa
+        done = subprocess.run([sys.executable, "-c", _ISA_CASE], env=env, capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+        name, bits = done.stdout.split()
+        runs[name] = bits
+    assert "baseline" in runs
+    assert len(set(runs.values())) == 1, sorted(runs)
 
 
 def test_the_kernels_loop_refuses_bad_buffers() -> None:

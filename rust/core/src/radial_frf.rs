@@ -20,6 +20,7 @@
 //! stiffnesses' and dampings' factors per order folded into them).
 
 use crate::error::{invalid, Result};
+use crate::lanes::{isa_variants, Isa};
 use nalgebra::Complex;
 
 type C = Complex<f64>;
@@ -186,6 +187,7 @@ impl OrderTerms {
     }
 
     /// The value (0), ∂/∂ω_n² (1) or ∂/∂(c/m) (2): (re, im) over the bins.
+    #[inline(always)]
     fn part(&self, which: usize, n_bins: usize) -> (&[f64], &[f64]) {
         let (re, im) = &self.parts[which];
         (&re[..n_bins], &im[..n_bins])
@@ -194,6 +196,7 @@ impl OrderTerms {
     /// The order of ω_n² `k` and c_n/m `b` at every bin (the module's formulas); the partials only
     /// with `partials`. Every column is cut to the bins' length first, so that the loop indexes
     /// without bounds checks and vectorises.
+    #[inline(always)]
     fn fill(
         &mut self,
         bins: &BinColumns,
@@ -210,6 +213,7 @@ impl OrderTerms {
         }
     }
 
+    #[inline(always)]
     fn fill_with<const PARTIALS: bool>(
         &mut self,
         bins: &BinColumns,
@@ -257,6 +261,43 @@ impl OrderTerms {
                 let d_c = d_direct * C::new(0.0, w) - tail_c * over_f;
                 (k_re[f], k_im[f]) = (d_k.re, d_k.im);
                 (c_re[f], c_im[f]) = (d_c.re, d_c.im);
+            }
+        }
+    }
+}
+
+isa_variants! {
+    /// One block's sums over the orders (ω_n², c_n/m and the poles of each in `order_constants`):
+    /// each order's terms ([`OrderTerms::fill`]) times each plane's weights, added into `sums`
+    /// (plane by plane and channel by channel, a row over the block's bins each, re then im), in the
+    /// orders' order whatever the instruction set.
+    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
+    fn block_sums(
+        isa: Isa,
+        columns: &BinColumns,
+        order_constants: (&[f64], &[f64], &[[Pole; 2]]),
+        record: Record,
+        partials: bool,
+        matrices: &[(&[f64], usize)],
+        channels: usize,
+        terms: &mut OrderTerms,
+        sums: &mut [f64]
+    ) {
+        let (stiffness, damping, poles) = order_constants;
+        let (n_orders, nb) = (stiffness.len(), columns.omega.len());
+        for (n, poles) in poles.iter().enumerate() {
+            terms.fill(columns, stiffness[n], damping[n], poles, record, partials);
+            for (p, &(weights, which)) in matrices.iter().enumerate() {
+                let (t_re, t_im) = terms.part(which, nb);
+                for c in 0..channels {
+                    let s = weights[c * n_orders + n];
+                    let row = &mut sums[(p * channels + c) * 2 * nb..(p * channels + c + 1) * 2 * nb];
+                    let (re, im) = row.split_at_mut(nb);
+                    for ((acc, &t), (acc_i, &t_i)) in re.iter_mut().zip(t_re).zip(im.iter_mut().zip(t_im)) {
+                        *acc += t * s;
+                        *acc_i += t_i * s;
+                    }
+                }
             }
         }
     }
@@ -319,6 +360,7 @@ pub fn truncated_frf_into(
         .chain(shapes.damping.chunks_exact(cell).map(|m| (m, 2)))
         .collect();
     let plane = n_bins * channels;
+    let isa = Isa::detect();
     let poles: Vec<[Pole; 2]> = (0..n_orders)
         .map(|n| [2 * n, 2 * n + 1].map(|j| Pole::new(orders, slope, j)))
         .collect();
@@ -337,25 +379,18 @@ pub fn truncated_frf_into(
         let columns = BinColumns::new(&block, record.power);
         let sums = &mut sums[..planes * channels * 2 * nb];
         sums.fill(0.0);
-        for (n, poles) in poles.iter().enumerate() {
-            let (k, b) = (orders.stiffness[n], orders.damping[n]);
-            terms.fill(&columns, k, b, poles, record, partials);
-            for (p, &(weights, which)) in matrices.iter().enumerate() {
-                let (t_re, t_im) = terms.part(which, nb);
-                for c in 0..channels {
-                    let s = weights[c * n_orders + n];
-                    let row =
-                        &mut sums[(p * channels + c) * 2 * nb..(p * channels + c + 1) * 2 * nb];
-                    let (re, im) = row.split_at_mut(nb);
-                    for ((acc, &t), (acc_i, &t_i)) in
-                        re.iter_mut().zip(t_re).zip(im.iter_mut().zip(t_im))
-                    {
-                        *acc += t * s;
-                        *acc_i += t_i * s;
-                    }
-                }
-            }
-        }
+        let order_constants = (orders.stiffness, orders.damping, &poles[..]);
+        block_sums(
+            isa,
+            &columns,
+            order_constants,
+            record,
+            partials,
+            &matrices,
+            channels,
+            &mut terms,
+            sums,
+        );
         for p in 0..planes {
             for c in 0..channels {
                 let row = &sums[(p * channels + c) * 2 * nb..(p * channels + c + 1) * 2 * nb];
