@@ -91,3 +91,9 @@ def test_a_start_at_the_exact_optimum_stops_there_without_a_gradient_tolerance()
     fit = least_squares(lambda u: a @ u - b, lambda u: a, x, (np.zeros(2), np.full(2, 10.0)), gtol=0.0)
     assert fit.success and fit.status == 1 and fit.nfev == 1 and fit.cost == 0.0
     np.testing.assert_array_equal(fit.x, x)
+
+
+def test_a_single_variable_is_refused() -> None:
+    # the step lives in the plane of the gradient and the Gauss-Newton direction
+    with pytest.raises(ValueError, match="at least two variables"):
+        least_squares(lambda x: x - 2.0, lambda x: np.eye(1), np.zeros(1), (np.zeros(1), np.ones(1)))

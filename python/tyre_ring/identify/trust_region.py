@@ -56,6 +56,12 @@ class TrustRegionFit:
         status: as scipy's: 0 the budget ran out, 1 gtol, 2 ftol, 3 xtol, 4 ftol and xtol.
         nfev: residuals evaluated (the start's included).
         njev: Jacobians evaluated.
+
+    Example:
+        >>> box = (np.zeros(2), np.ones(2))
+        >>> fit = least_squares(lambda x: x - [0.5, 2.0], lambda x: np.eye(2), np.full(2, 0.1), box)
+        >>> fit.success, np.round(fit.x, 6).tolist(), round(fit.cost, 6), fit.nfev >= fit.njev
+        (True, [0.5, 1.0], 0.5, True)
     """
 
     x: FloatArray
@@ -301,8 +307,23 @@ def least_squares(
     variables scaled by the Jacobian's column norms: scipy's ``least_squares(fun, x0, jac,
     bounds, method="trf", x_scale="jac", tr_solver="lsmr", ftol, xtol, gtol, max_nfev)`` (see the
     module's text for the difference). ``jac`` is asked only at points whose residual was just
-    taken."""
+    taken.
+
+    Example (a line through three points, its slope bounded below by 3):
+        >>> t, y = np.array([0.0, 1.0, 2.0]), np.array([1.0, 3.0, 5.0])
+        >>> fit = least_squares(
+        ...     lambda x: x[0] + x[1] * t - y,
+        ...     lambda x: np.stack([np.ones(3), t], axis=1),
+        ...     np.array([0.0, 4.0]),
+        ...     (np.array([-np.inf, 3.0]), np.full(2, np.inf)),
+        ... )
+        >>> (np.round(fit.x, 6) + 0.0).tolist(), fit.status > 0
+        ([0.0, 3.0], True)
+    """
     lb, ub = (np.asarray(b, dtype=np.float64) for b in bounds)
+    if np.size(x0) < 2:
+        # the step is taken in a plane (scipy's own LSMR form fails on one variable too)
+        raise ValueError(f"least_squares needs at least two variables, got {np.size(x0)}")
     x = _strictly_feasible(np.asarray(x0, dtype=np.float64), lb, ub, 1e-10)
     f = fun(x)
     jm = jac(x)
