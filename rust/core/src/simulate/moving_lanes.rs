@@ -288,6 +288,8 @@ fn hold(state: &mut LaneState, roads: &Roads, w: &Window) {
 }
 
 /// The f/m rows of the footprints: f/m where a lane is forced, −0.0 (adds nothing) where it is not.
+/// What they hold depends only on the last [`ForceRows::set`], so the loop keeps two and writes
+/// the next step's into the one the step does not read.
 struct ForceRows {
     rows: Vec<Row>,
     /// Each lane's value away from its footprint: +0.0 when forced (the scalar path adds f_i/m_i = 0
@@ -371,7 +373,8 @@ impl LaneBatch<'_> {
         let mut records = Cadence::new(cfg.record_every);
         let mut snapshots = cfg.snapshot_every.map(Cadence::new);
         let mut block = Block::new(g.width);
-        let mut force_rows = ForceRows::new(n);
+        // two buffers: step k reads one while step k + 1's rows are written into the other
+        let mut force_rows = [ForceRows::new(n), ForceRows::new(n)];
         let (mut rec, mut snap) = (0usize, 0usize);
         let mut since_control = 0u64;
         let isa = self.isa;
@@ -389,6 +392,9 @@ impl LaneBatch<'_> {
         if patch {
             hold_at(&mut state, &block.roads[b]);
         }
+        if footprint {
+            force_rows[0].set(&g, &block.roads[b], &block.forces[b]);
+        }
         for k in 0..=plan.n_steps {
             let recording = records.due();
             // a step without a recorded acceleration is one fused pass (the footprints' f/m
@@ -396,15 +402,11 @@ impl LaneBatch<'_> {
             let fused = !(recording && record.acceleration);
             let b = block.at(isa, &g, k, last, dt, &mass);
             let roads = &block.roads[b];
-            if k < plan.n_steps || !fused {
+            if !fused {
+                state.evaluate(&coefficients, isa);
                 if footprint {
-                    force_rows.set(&g, roads, &block.forces[b]);
-                }
-                if !fused {
-                    state.evaluate(&coefficients, isa);
-                    if footprint {
-                        state.add_accelerations(&force_rows.rows, isa);
-                    }
+                    // the footprint's rows of t_k, written in the step before
+                    state.add_accelerations(&force_rows[(k % 2) as usize].rows, isa);
                 }
             }
             if recording {
@@ -430,16 +432,28 @@ impl LaneBatch<'_> {
             if k == plan.n_steps {
                 break;
             }
+            // the footprint's rows of t_{k+1} before the step, into the other buffer: the step
+            // does not read rows just written lane by lane (when it did, the footprint ran at
+            // 0.33-0.37x the hammer instead of 0.44-0.48x, docs/performance.md)
+            let b = block.at(isa, &g, k + 1, last, dt, &mass);
+            let [even, odd] = &mut force_rows;
+            let (rows, next) = if k % 2 == 0 {
+                (&*even, odd)
+            } else {
+                (&*odd, even)
+            };
+            if footprint {
+                next.set(&g, &block.roads[b], &block.forces[b]);
+            }
             match (fused, footprint) {
                 (true, true) => {
-                    state.advance_adding(&coefficients, symplectic, dt, isa, &force_rows.rows)
+                    state.advance_adding(&coefficients, symplectic, dt, isa, &rows.rows)
                 }
                 (true, false) => state.advance(&coefficients, symplectic, dt, isa),
                 (false, _) => state.step(&coefficients, symplectic, dt, isa, &[None; LANES]),
             }
             // the patch at t_{k+1} held after the step
             if patch {
-                let b = block.at(isa, &g, k + 1, last, dt, &mass);
                 hold_at(&mut state, &block.roads[b]);
             }
             self.progress(&mut since_control, m)?;
