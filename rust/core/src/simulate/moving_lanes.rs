@@ -434,7 +434,7 @@ impl LaneBatch<'_> {
             }
             // the footprint's rows of t_{k+1} before the step, into the other buffer: the step
             // does not read rows just written lane by lane (when it did, the footprint ran at
-            // 0.33-0.37x the hammer instead of 0.44-0.48x, docs/performance.md)
+            // 0.34-0.39x the hammer on AVX-512F instead of 0.43-0.46x: docs/performance.md)
             let b = block.at(isa, &g, k + 1, last, dt, &mass);
             let [even, odd] = &mut force_rows;
             let (rows, next) = if k % 2 == 0 {
