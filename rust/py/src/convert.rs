@@ -1,7 +1,9 @@
 //! Arguments in, arrays out: numpy arrays to vectors, names to the kernel's enums, vectors to numpy.
 
 use crate::errors::{invalid, TyreRingError};
-use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
+use numpy::{
+    PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PySlice, PyString, PyTuple};
 use tyre_ring_core as core;
@@ -26,6 +28,26 @@ pub(crate) fn typed_vector<T: numpy::Element + Clone>(
         ))
     })?;
     Ok(array.as_array().to_vec())
+}
+
+/// The caller's output buffer of element type `T` (numpy's `dtype`) as one slice, once it has the
+/// shape `expected` (named by `layout`, e.g. "(n_bins, n_orders)") and is C-contiguous: a buffer of
+/// the right size but another shape would be filled in an order its caller does not read.
+pub(crate) fn writable<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    array: &'a mut PyReadwriteArray<'_, T, D>,
+    name: &str,
+    (expected, layout): (&[usize], &str),
+    dtype: &str,
+) -> PyResult<&'a mut [T]> {
+    let shape = array.shape().to_vec();
+    if shape != expected {
+        return Err(invalid(format!(
+            "{name} has shape {shape:?}, expected {expected:?}: {layout}"
+        )));
+    }
+    array
+        .as_slice_mut()
+        .map_err(|_| invalid(format!("{name} must be a C-contiguous {dtype} array")))
 }
 
 /// What an argument is, for a refusal: its dtype and shape, or its type.

@@ -3,9 +3,9 @@
 //! GIL released, into the caller's (n_bins, n_orders) arrays.
 
 use crate::batch::released;
-use crate::convert::vector;
+use crate::convert::{vector, writable};
 use crate::errors::{invalid, to_py};
-use numpy::{PyReadwriteArray2, PyUntypedArrayMethods};
+use numpy::PyReadwriteArray2;
 use pyo3::prelude::*;
 use tyre_ring_core as core;
 
@@ -51,23 +51,14 @@ impl Arguments {
     }
 }
 
-/// The buffer as one slice, once it has the shape (rows, cols): a buffer of the right size but
-/// another shape would be filled in an order its caller does not read.
-fn writable<'a>(
+/// The (rows, cols) float64 buffer `name` as one slice ([`writable`]).
+fn buffer<'a>(
     array: &'a mut PyReadwriteArray2<'_, f64>,
     name: &str,
     (rows, cols): (usize, usize),
 ) -> PyResult<&'a mut [f64]> {
-    let shape = array.shape().to_vec();
-    if shape != [rows, cols] {
-        return Err(invalid(format!(
-            "{name} has shape {shape:?}, expected ({rows}, {cols}): (n_bins, n_orders), or \
-             (n_bins, 3 n_orders) for the partials"
-        )));
-    }
-    array
-        .as_slice_mut()
-        .map_err(|_| invalid(format!("{name} must be a C-contiguous float64 array")))
+    let layout = "(n_bins, n_orders), or (n_bins, 3 n_orders) for the partials";
+    writable(array, name, (&[rows, cols], layout), "float64")
 }
 
 /// ww = d/(a d − x²) of every order at every bin (see core::inplane_frf), written to `ww_re` and
@@ -93,8 +84,8 @@ pub(crate) fn inplane_compliance(
     let args = Arguments::new(omega, [k_ww, k_vv, k_wv, c_ww, c_vv])?;
     let cells = (args.omega.len(), args.entries().orders().map_err(to_py)?);
     let (re, im) = (
-        writable(&mut ww_re, "ww_re", cells)?,
-        writable(&mut ww_im, "ww_im", cells)?,
+        buffer(&mut ww_re, "ww_re", cells)?,
+        buffer(&mut ww_im, "ww_im", cells)?,
     );
     match (partial_re, partial_im) {
         (None, None) => args.run(py, |omega, entries| {
@@ -104,8 +95,8 @@ pub(crate) fn inplane_compliance(
             let out = core::inplane_frf::PartialsOut {
                 ww_re: re,
                 ww_im: im,
-                partial_re: writable(&mut p_re, "partial_re", (cells.0, 3 * cells.1))?,
-                partial_im: writable(&mut p_im, "partial_im", (cells.0, 3 * cells.1))?,
+                partial_re: buffer(&mut p_re, "partial_re", (cells.0, 3 * cells.1))?,
+                partial_im: buffer(&mut p_im, "partial_im", (cells.0, 3 * cells.1))?,
             };
             args.run(py, |omega, entries| {
                 core::inplane_frf::compliance_partials_into(omega, entries, out)

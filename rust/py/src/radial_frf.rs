@@ -3,7 +3,7 @@
 //! run with the GIL released, into the caller's (planes, n_bins, n_channels) complex array.
 
 use crate::batch::released;
-use crate::convert::{describe, typed_vector, vector};
+use crate::convert::{describe, typed_vector, vector, writable};
 use crate::errors::invalid;
 use numpy::{
     Complex64, PyReadonlyArrayDyn, PyReadwriteArray2, PyReadwriteArray3, PyUntypedArrayMethods,
@@ -135,16 +135,9 @@ pub(crate) fn radial_truncated_frf(
     let planes = shapes
         .planes(stiffness.len())
         .map_err(crate::errors::to_py)?;
-    let shape = out.shape().to_vec();
     let expected = [planes, omega.len(), weights.channels];
-    if shape != expected {
-        return Err(invalid(format!(
-            "out has shape {shape:?}, expected {expected:?}: (planes, n_bins, n_channels)"
-        )));
-    }
-    let out = out
-        .as_slice_mut()
-        .map_err(|_| invalid("out must be a C-contiguous complex128 array"))?;
+    let layout = "(planes, n_bins, n_channels)";
+    let out = writable(&mut out, "out", (&expected, layout), "complex128")?;
     let bins = core::radial_frf::Bins {
         omega: &omega,
         step_back: &step_back,
@@ -180,16 +173,8 @@ pub(crate) fn radial_force_sums(
     let poles = complex_vector(poles, "poles")?;
     let samples = vector(samples, "samples")?;
     let weighted = vector(weighted, "weighted")?;
-    let shape = out.shape().to_vec();
-    if shape != [poles.len(), 2] {
-        return Err(invalid(format!(
-            "out has shape {shape:?}, expected [{}, 2]: (n_poles, 2)",
-            poles.len()
-        )));
-    }
-    let out = out
-        .as_slice_mut()
-        .map_err(|_| invalid("out must be a C-contiguous complex128 array"))?;
+    let layout = "(n_poles, 2)";
+    let out = writable(&mut out, "out", (&[poles.len(), 2], layout), "complex128")?;
     released(py, || {
         core::radial_frf::force_laplace_sums_into(&poles, &samples, &weighted, first_lag, dt, out)
     })
