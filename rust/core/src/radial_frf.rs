@@ -497,20 +497,28 @@ mod tests {
             }
         }
 
-        fn run(&self, partials: bool) -> Vec<C> {
-            let bins = Bins {
+        fn bins(&self) -> Bins<'_> {
+            Bins {
                 omega: &self.omega,
                 step_back: &self.step_back,
                 over_force: &self.over_force,
-            };
-            let orders = Orders {
+            }
+        }
+
+        /// The orders, with the poles' slopes where the partials are asked for.
+        fn orders(&self, partials: bool) -> Orders<'_> {
+            Orders {
                 stiffness: &self.stiffness,
                 damping: &self.damping,
                 root: &self.root,
                 decay: &self.decay,
                 amplitude: &self.amplitude,
                 slope: partials.then_some(&self.slope[..]),
-            };
+            }
+        }
+
+        fn run(&self, partials: bool) -> Vec<C> {
+            let (bins, orders) = (self.bins(), self.orders(partials));
             let empty: &[f64] = &[];
             let shapes = Shapes {
                 channels: 3,
@@ -683,19 +691,7 @@ mod tests {
     #[test]
     fn bad_input_is_an_error_not_a_panic() {
         let case = Case::new(1.0);
-        let bins = Bins {
-            omega: &case.omega,
-            step_back: &case.step_back,
-            over_force: &case.over_force,
-        };
-        let orders = Orders {
-            stiffness: &case.stiffness,
-            damping: &case.damping,
-            root: &case.root,
-            decay: &case.decay,
-            amplitude: &case.amplitude,
-            slope: None,
-        };
+        let (bins, orders) = (case.bins(), case.orders(false));
         let record = Record {
             gain: 1.0,
             power: 2,
