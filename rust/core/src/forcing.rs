@@ -57,8 +57,12 @@ impl<'e> Forcing<'e> {
         let n = ring.n();
         let road = self.load.map(|l| l.road(ring, t));
         let mut normal_force = f64::NAN;
-        match (self.load.map(|l| (l, l.contact)), road.as_ref()) {
-            (Some((l, Contact::Penalty { stiffness, damping })), Some(road)) => {
+        match (
+            self.load.map(|l| (l, l.contact)),
+            road.as_ref(),
+            self.footprint,
+        ) {
+            (Some((l, Contact::Penalty { stiffness, damping })), Some(road), _) => {
                 normal_force = 0.0;
                 self.forced = false;
                 for (i, fi) in self.force.iter_mut().enumerate() {
@@ -70,8 +74,8 @@ impl<'e> Forcing<'e> {
                     normal_force += normal;
                 }
             }
-            (Some((_, Contact::Force { .. })), Some(road)) => {
-                let fp = self.footprint.expect("a footprint's constants");
+            // a footprint's constants are there exactly when its contact is a force
+            (Some((_, Contact::Force { .. })), Some(road), Some(fp)) => {
                 self.forced = false;
                 // the footprint is exactly zero outside its half-angle: evaluate only its window
                 self.force.iter_mut().for_each(|f| *f = 0.0);
