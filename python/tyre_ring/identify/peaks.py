@@ -268,28 +268,35 @@ class Identification:
         }
 
 
+def _design(orders: npt.ArrayLike, n_elements: int) -> FloatArray:
+    """∂(ω²)/∂(a, b) of each order, (k, 2): ω² = a + 4b sin²(nπ/N)."""
+    s2 = sin2(orders, n_elements)
+    return np.column_stack([np.ones_like(s2), 4.0 * s2])
+
+
+def _frequency_jacobian(a: float, b: float, orders: npt.ArrayLike, n_elements: int) -> FloatArray:
+    """∂f/∂(a, b) of each order's frequency in Hz, (k, 2): f = √k/2π with k = ω² (:func:`_design`), so
+    ∂f/∂k = 1/(8π² f)."""
+    f_hz = np.maximum(order_frequency_hz(a, b, orders, n_elements), 1e-9)
+    jac = _design(orders, n_elements) / (8.0 * math.pi**2 * f_hz)[:, np.newaxis]
+    return np.asarray(jac, dtype=np.float64)
+
+
 def _fit(
     freqs: FloatArray, orders: npt.ArrayLike, n_elements: int
 ) -> tuple[float, float, FloatArray, tuple[float, float]]:
     """Least squares in Hz for (a, b) = (S_f/m, S_n/m) ≥ 0 given the orders; returns (a, b, residual,
     std errors)."""
-    s2 = sin2(orders, n_elements)
     w2 = (2 * np.pi * freqs) ** 2
-    design = np.column_stack([np.ones_like(s2), 4.0 * s2])
-    start, *_ = np.linalg.lstsq(design, w2, rcond=None)
+    start, *_ = np.linalg.lstsq(_design(orders, n_elements), w2, rcond=None)
     start = np.maximum(start, [1.0, 1.0])
     scale = np.maximum(np.abs(start), 1.0)
     from scipy.optimize import least_squares  # here: `import tyre_ring` does not load scipy
 
-    def jacobian(p: FloatArray) -> FloatArray:
-        # f = √k / 2π with k = a + 4b sin²: ∂f/∂k = 1 / (8π² f), ∂k/∂(a, b) the design's rows
-        f_hz = np.maximum(order_frequency_hz(p[0], p[1], orders, n_elements), 1e-9)
-        return np.asarray(design / (8.0 * math.pi**2 * f_hz)[:, np.newaxis], dtype=np.float64)
-
     fit = least_squares(
         lambda p: order_frequency_hz(p[0], p[1], orders, n_elements) - freqs,
         start,
-        jac=jacobian,
+        jac=lambda p: _frequency_jacobian(float(p[0]), float(p[1]), orders, n_elements),
         bounds=([0.0, 0.0], [np.inf, np.inf]),
         x_scale=scale,
         xtol=1e-14,
@@ -362,14 +369,11 @@ def _fit_result(
     freqs: FloatArray, orders: npt.ArrayLike, n_elements: int, a: float, b: float
 ) -> tuple[float, float, FloatArray, tuple[float, float]]:
     """(a, b, residual, std errors) of the frequency-only fit at its optimum (a, b)."""
-    s2 = sin2(orders, n_elements)
-    design = np.column_stack([np.ones_like(s2), 4.0 * s2])
     residual = order_frequency_hz(a, b, orders, n_elements) - freqs
     dof = len(freqs) - 2
     if dof <= 0:
         return a, b, residual, (math.nan, math.nan)
-    f_hz = np.maximum(order_frequency_hz(a, b, orders, n_elements), 1e-9)
-    jac = design / (8.0 * math.pi**2 * f_hz)[:, np.newaxis]
+    jac = _frequency_jacobian(a, b, orders, n_elements)
     try:
         cov = np.linalg.inv(jac.T @ jac) * float(residual @ residual) / dof
         err = (float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1])))
