@@ -177,16 +177,10 @@ def _unit_matrices(diameter: float, orders: npt.NDArray[np.int64]) -> FloatArray
     return out
 
 
-#: Multiplications of one block of the Jacobian's matrix products: OpenBLAS runs a product of m·n·k up
-#: to 2^18 on one thread, and its threads on products of a millisecond cost ten times that on a loaded
-#: machine.
-_BLOCK_SIZE = 2**18
-
-
 def _by_row_blocks(a: FloatArray, b: FloatArray) -> FloatArray:
-    """``a @ b`` for a real (m, k) and (k, n), computed in blocks of rows of :data:`_BLOCK_SIZE`
-    multiplications at most."""
-    rows = max(1, _BLOCK_SIZE // (b.shape[0] * b.shape[1]))
+    """``a @ b`` for a real (m, k) and (k, n), computed in blocks of rows of
+    :data:`.trust_region.ONE_THREAD_MULTIPLICATIONS` multiplications at most (one BLAS thread each)."""
+    rows = max(1, trust_region.ONE_THREAD_MULTIPLICATIONS // (b.shape[0] * b.shape[1]))
     out = np.empty((a.shape[0], b.shape[1]))
     for lo in range(0, a.shape[0], rows):
         out[lo : lo + rows] = a[lo : lo + rows] @ b

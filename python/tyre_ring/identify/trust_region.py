@@ -219,11 +219,16 @@ def _strictly_feasible(x: FloatArray, lb: FloatArray, ub: FloatArray, rstep: flo
     return out
 
 
-#: Rows of the blocks the Jacobian is factored in: LAPACK's QR of a tall matrix, and OpenBLAS's products
-#: past 2^18 multiplications, thread their BLAS calls, and with OpenBLAS's default threads on a loaded
-#: 2-core machine one QR of a (3000, 10) matrix took longer than the fit's model. Blocks of this many
-#: rows stay on one thread for a Gram matrix of up to ten columns (64 for the QR).
+#: OpenBLAS runs a matrix product of up to this many multiplications on one thread; past it it threads
+#: the call, and with its default threads on a loaded 2-core machine a product of a millisecond costs
+#: ten times that (the in-plane fit's order sums keep under it too, ``inplane_fit._by_row_blocks``).
+ONE_THREAD_MULTIPLICATIONS = 2**18
+#: Rows of the blocks the Jacobian is factored in: LAPACK's QR of a tall matrix threads its BLAS calls
+#: as the products do, and one QR of a (3000, 10) matrix took longer than the fit's model. Blocks of
+#: this many rows stay on one thread for a Gram matrix of up to ten columns and the residual (64 for
+#: the QR).
 _GRAM_BLOCK = 2048
+assert _GRAM_BLOCK * 11**2 <= ONE_THREAD_MULTIPLICATIONS
 _QR_BLOCK = 64
 #: The Cholesky factor of the column-scaled Gram matrix serves when its diagonal spans less than this
 #: (the scaled Jacobian's condition below about 1e6, the Gram's 1e12); else the QR does.
