@@ -123,7 +123,7 @@ pub struct LaneCoefficients {
     inv_m: Row,
     /// Mass of each lane's elements, kg (forces are added as f/m, as the scalar path does).
     pub mass: Row,
-    bending: bool,
+    pub(crate) bending: bool,
 }
 
 impl LaneCoefficients {
@@ -321,11 +321,10 @@ impl LaneState {
         add_rows(isa, &mut self.a, rows);
     }
 
-    /// Set element i of lane l to (x, v) (a prescribed contact); call [`LaneState::wrap`] after
-    /// the last one.
-    pub fn set_element(&mut self, l: usize, i: usize, x: f64, v: f64) {
-        self.x[i + 2][l] = x;
-        self.v[i + 2][l] = v;
+    /// The rows of x and v, ghost rows included (row j + 2 is element j), for a kernel that steps
+    /// the state itself with [`fused_step`].
+    pub(crate) fn rows_mut(&mut self) -> (&mut [Row], &mut [Row]) {
+        (&mut self.x, &mut self.v)
     }
 
     /// Acceleration of element i of lane l under force f_i, recomputed with the scalar arithmetic
@@ -663,8 +662,10 @@ fn advance_body<V: Vector, const BENDING: bool, const SYMPLECTIC: bool, const AD
         let terms = Terms::<V>::load(c, first);
         let at = |r: &Row| V::load_part(r, first);
         // the old x of rows i..i+4 and v of rows i+1..i+3 (element i is row i + 2)
-        let mut xs: [V; 5] = [0, 1, 2, 3, 3].map(|r| at(&x[r]));
-        let mut vs: [V; 3] = [1, 2, 3].map(|r| at(&v[r]));
+        // (written out: as `[0, 1, 2, 3, 3].map(..)` it was left a call to `try_map` once this
+        // body was inlined into more kernels, and the hammer's pass slowed by a third)
+        let mut xs: [V; 5] = [at(&x[0]), at(&x[1]), at(&x[2]), at(&x[3]), at(&x[3])];
+        let mut vs: [V; 3] = [at(&v[1]), at(&v[2]), at(&v[3])];
         for i in 0..n {
             // row i + 4 is still old: only rows up to i + 1 were written
             xs[4] = at(&x[i + 4]);
@@ -738,22 +739,47 @@ fn advance_steps_body<V: Vector, const BENDING: bool, const SYMPLECTIC: bool>(
     taps: Taps<'_>,
     kept: &mut [Row],
 ) {
-    let n = x.len() - 4;
     let width = taps.len();
     for step in 0..steps {
-        advance_body::<V, BENDING, SYMPLECTIC, false>(c, dt, x, v, &[]);
-        wrap(n, x);
-        wrap(n, v);
+        fused_step::<V, BENDING, SYMPLECTIC, false>(c, dt, x, v, &[]);
         if width > 0 {
-            let kept = &mut kept[step * width..(step + 1) * width];
-            let (kept_x, kept_v) = kept.split_at_mut(taps.x.len());
-            for (k, &e) in kept_x.iter_mut().zip(taps.x) {
-                *k = x[e + 2];
-            }
-            for (k, &e) in kept_v.iter_mut().zip(taps.v) {
-                *k = v[e + 2];
-            }
+            keep_taps(taps, x, v, &mut kept[step * width..(step + 1) * width]);
         }
+    }
+}
+
+/// One fused step of the rows `x` and `v` (ghost rows included; `added` as in
+/// [`LaneState::advance_adding`] when `ADDING`), then the ghost rows wrapped: the step of
+/// [`LaneState::advance_steps`], for a kernel of the caller's instruction set (`P` one register)
+/// that does more between its steps.
+#[inline(always)]
+pub(crate) fn fused_step<
+    P: Vector,
+    const BENDING: bool,
+    const SYMPLECTIC: bool,
+    const ADDING: bool,
+>(
+    c: &LaneCoefficients,
+    dt: f64,
+    x: &mut [Row],
+    v: &mut [Row],
+    added: &[Row],
+) {
+    advance_body::<P, BENDING, SYMPLECTIC, ADDING>(c, dt, x, v, added);
+    let n = x.len() - 4;
+    wrap(n, x);
+    wrap(n, v);
+}
+
+/// Copy the rows `taps` names from the rows `x` and `v` (ghost rows included) into `kept`.
+#[inline(always)]
+pub(crate) fn keep_taps(taps: Taps<'_>, x: &[Row], v: &[Row], kept: &mut [Row]) {
+    let (kept_x, kept_v) = kept.split_at_mut(taps.x.len());
+    for (k, &e) in kept_x.iter_mut().zip(taps.x) {
+        *k = x[e + 2];
+    }
+    for (k, &e) in kept_v.iter_mut().zip(taps.v) {
+        *k = v[e + 2];
     }
 }
 
@@ -788,14 +814,11 @@ fn advance_rows<P: Vector, const ADDING: bool>(
     added: &[Row],
 ) {
     match (c.bending, symplectic) {
-        (false, true) => advance_body::<P, false, true, ADDING>(c, dt, x, v, added),
-        (true, true) => advance_body::<P, true, true, ADDING>(c, dt, x, v, added),
-        (false, false) => advance_body::<P, false, false, ADDING>(c, dt, x, v, added),
-        (true, false) => advance_body::<P, true, false, ADDING>(c, dt, x, v, added),
+        (false, true) => fused_step::<P, false, true, ADDING>(c, dt, x, v, added),
+        (true, true) => fused_step::<P, true, true, ADDING>(c, dt, x, v, added),
+        (false, false) => fused_step::<P, false, false, ADDING>(c, dt, x, v, added),
+        (true, false) => fused_step::<P, true, false, ADDING>(c, dt, x, v, added),
     }
-    let n = x.len() - 4;
-    wrap(n, x);
-    wrap(n, v);
 }
 
 isa_variants! {

@@ -1,7 +1,8 @@
 //! The moving-load lane loop against the straightforward path: the same bits for every output,
 //! every contact the lanes run (footprint, prescribed patch, both in one batch), ramps of depth and
 //! speed, any grouping and thread count, with and without recorded accelerations (steps in two
-//! passes or in the fused one).
+//! passes or fused, in blocks cut by records, snapshots and health checks), patches across the
+//! ring's first element.
 
 mod common;
 
@@ -25,10 +26,14 @@ fn cfg(integrator: Integrator, dt: f64, kernel: Kernel) -> RunConfig {
 }
 
 fn load(speed: f64, contact: Contact, ramps: (f64, f64)) -> Excitation {
+    load_from(0.4, speed, contact, ramps)
+}
+
+fn load_from(start_angle: f64, speed: f64, contact: Contact, ramps: (f64, f64)) -> Excitation {
     Excitation::MovingLoad(MovingLoad {
         speed,
         depth: 0.005,
-        start_angle: 0.4,
+        start_angle,
         load_ramp: ramps.0,
         speed_ramp: ramps.1,
         contact,
@@ -56,6 +61,13 @@ fn batches(batch: usize, dt: f64) -> Vec<(&'static str, Vec<Excitation>)> {
         ("one patch", vec![load(60.0, Contact::Prescribed, ramps)]),
         ("footprints", each(&|_| FOOTPRINT)),
         ("patches", each(&|_| Contact::Prescribed)),
+        // across element 0: the held elements of the ring's ends and their ghost rows
+        (
+            "patches across element 0",
+            (0..batch)
+                .map(|k| load_from(6.0, 60.0 + 5.0 * k as f64, Contact::Prescribed, ramps))
+                .collect(),
+        ),
         (
             "both",
             each(&|k| {
@@ -102,6 +114,21 @@ fn moving_lanes_give_the_bits_of_the_scalar_path() {
                     format!("{:?}", out.unwrap())
                 };
                 assert_eq!(fused(Kernel::Scalar), fused(Kernel::Lanes), "{what} fused");
+                // blocks of fused steps as long as they go (cut by the health checks and the
+                // blocks of instants only), records of every fifth step
+                let long = |kernel| {
+                    let mut cfg = cfg(integrator, dt, kernel);
+                    cfg.record.acceleration = false;
+                    cfg.record_every = 5;
+                    cfg.snapshot_every = None;
+                    let out = simulate_batch(&rings, &exc, &cfg, Some(1), &Control::new());
+                    format!("{:?}", out.unwrap())
+                };
+                assert_eq!(
+                    long(Kernel::Scalar),
+                    long(Kernel::Lanes),
+                    "{what} long blocks"
+                );
                 // the load reached the ring: the run is not trivially at rest
                 let x = scalar.series(Series::Displacement);
                 assert!(x.iter().any(|&v| v != 0.0), "{what}");

@@ -1,9 +1,12 @@
 //! The moving-load lane loop: [`LANES`] uniform rings under moving loads (a force footprint or a
 //! prescribed patch, docs/physics.md §6) stepped together by an explicit integrator.
 //!
-//! The ring's springs and dampers and the update are the hammer's lane kernel ([`LaneState`]): a
-//! step without a recorded acceleration is its fused pass, with a footprint's f/m rows added in it
-//! ([`LaneState::advance_adding`]). The contact is the scalar path's own formulas
+//! The ring's springs and dampers and the update are the hammer's lane kernel ([`LaneState`]):
+//! steps without a recorded acceleration are its fused pass ([`fused_step`]), with a footprint's
+//! f/m rows added in it, run back to back in one call of the instruction set ([`moving_steps`],
+//! up to the next health check, snapshot or the end of a block of instants), the contact of each
+//! step inside the same call and the sensors' rows kept as the hammer keeps them. The contact is
+//! the scalar path's own formulas
 //! (`rolling::road_at`, `patch_at`, `footprint_value`, their sines from [`crate::trig`]) evaluated
 //! for the eight lanes at once (vectorised, a copy per instruction set) over the scalar path's
 //! window round each lane's contact (`rolling::ContactWindow`), a superset of every element it can
@@ -16,13 +19,15 @@
 //! [`run_ring`]: super::scalar::run_ring
 //! [`Forcing`]: crate::forcing::Forcing
 
-use super::health::growth_bound;
+use super::health::{growth_bound, GROUP_HEALTH_EVERY};
 use super::lane_batch::{GroupStop, LaneBatch};
 use super::output::{Cadence, RingOut};
 use super::plan::excitation_of;
 use crate::detector::FrontSummary;
 use crate::integrator::Integrator;
-use crate::lanes::{isa_variants, Isa, LaneCoefficients, LaneState, Row, LANES};
+use crate::lanes::{
+    fused_step, isa_variants, keep_taps, Isa, LaneCoefficients, LaneState, Row, Taps, Vector, LANES,
+};
 use crate::ring::Ring;
 use crate::rolling::{
     footprint_value, patch_at, road_at, turn, window_offset, ContactWindow, MovingLoad,
@@ -244,47 +249,67 @@ isa_variants! {
 }
 
 isa_variants! {
-    /// The patch's (x, v) in every lane's window ([`patch_at`], vectorised over lanes, (cos ψ,
-    /// sin ψ) turned from one element to the next), and which of its elements are held.
+    /// The patch's (x, v) in every lane's window ([`patches_body`]).
     fn patches(isa: Isa, g: &Loads, roads: &Roads, w: &mut Window) {
-        let (mut c, mut s) = (roads.first_cos, roads.first_sin);
-        for j in 0..w.x.len() {
-            // in rows first, a row at a time after: the lanes' arithmetic stays in vectors
-            let (mut x, mut v, mut held) = ([0.0; LANES], [0.0; LANES], [false; LANES]);
-            for l in 0..LANES {
-                let road = RoadState {
-                    angle: roads.angle[l],
-                    omega: roads.omega[l],
-                    depth: roads.depth[l],
-                    depth_rate: roads.depth_rate[l],
-                    sin_angle: 0.0,
-                    cos_angle: 0.0,
-                };
-                let inside;
-                (x[l], v[l], inside) = patch_at(g.radius[l], &road, (c[l], s[l]));
-                held[l] = inside & g.is_patch[l];
-                (c[l], s[l]) = turn((c[l], s[l]), (g.turn_cos[l], g.turn_sin[l]));
-            }
-            w.x[j] = x;
-            w.v[j] = v;
-            w.held[j] = (0..LANES).fold(0, |mask, l| mask | (u8::from(held[l]) << l));
-        }
+        patches_body(g, roads, w)
     }
 }
 
-/// Hold each patch lane's elements inside its patch.
-fn hold(state: &mut LaneState, roads: &Roads, w: &Window) {
-    let n = state.n();
+/// The patch's (x, v) in every lane's window ([`patch_at`], vectorised over lanes, (cos ψ, sin ψ)
+/// turned from one element to the next), and which of its elements are held.
+#[inline(always)]
+fn patches_body(g: &Loads, roads: &Roads, w: &mut Window) {
+    let (mut c, mut s) = (roads.first_cos, roads.first_sin);
+    for j in 0..w.x.len() {
+        // in rows first, a row at a time after: the lanes' arithmetic stays in vectors
+        let (mut x, mut v, mut held) = ([0.0; LANES], [0.0; LANES], [false; LANES]);
+        for l in 0..LANES {
+            let road = RoadState {
+                angle: roads.angle[l],
+                omega: roads.omega[l],
+                depth: roads.depth[l],
+                depth_rate: roads.depth_rate[l],
+                sin_angle: 0.0,
+                cos_angle: 0.0,
+            };
+            let inside;
+            (x[l], v[l], inside) = patch_at(g.radius[l], &road, (c[l], s[l]));
+            held[l] = inside & g.is_patch[l];
+            (c[l], s[l]) = turn((c[l], s[l]), (g.turn_cos[l], g.turn_sin[l]));
+        }
+        w.x[j] = x;
+        w.v[j] = v;
+        w.held[j] = (0..LANES).fold(0, |mask, l| mask | (u8::from(held[l]) << l));
+    }
+}
+
+/// Hold each patch lane's elements inside its patch, in the rows `x` and `v` of a wrapped state
+/// (ghost rows included, row i + 2 is element i): a held element of the ring's first or last two
+/// is written into its ghost row too, which leaves the rows wrapped.
+#[inline(always)]
+fn hold(x: &mut [Row], v: &mut [Row], roads: &Roads, w: &Window) {
+    let n = x.len() - 4;
     for (j, &held) in w.held.iter().enumerate() {
         let mut lanes = held;
         while lanes != 0 {
             let l = lanes.trailing_zeros() as usize;
             lanes &= lanes - 1;
             let i = element(n, roads.start[l], j);
-            state.set_element(l, i, w.x[j][l], w.v[j][l]);
+            let (xi, vi) = (w.x[j][l], w.v[j][l]);
+            x[i + 2][l] = xi;
+            v[i + 2][l] = vi;
+            // the ghost rows: row i + n + 2 of elements 0 and 1, row i + 2 − n of n − 2 and n − 1
+            // (both for element 1 of a ring of three)
+            if i < 2 {
+                x[i + n + 2][l] = xi;
+                v[i + n + 2][l] = vi;
+            }
+            if i + 2 >= n {
+                x[i + 2 - n][l] = xi;
+                v[i + 2 - n][l] = vi;
+            }
         }
     }
-    state.wrap();
 }
 
 /// The f/m rows of the footprints: f/m where a lane is forced, −0.0 (adds nothing) where it is not.
@@ -310,6 +335,7 @@ impl ForceRows {
 
     /// Clear the last footprints, write these (a lane is forced when any force is not zero, as
     /// in the scalar path; a force of −0.0 stays −0.0).
+    #[inline(always)]
     fn set(&mut self, g: &Loads, roads: &Roads, force: &[Row]) {
         let n = self.rows.len();
         for l in (0..LANES).filter(|&l| g.is_footprint[l]) {
@@ -332,6 +358,127 @@ impl ForceRows {
             }
         }
         self.last = roads.start;
+    }
+}
+
+/// What a block of fused steps reads and writes besides the ring: the group's loads, the block's
+/// roads and footprints, the footprints' two buffers of rows and the patch's window.
+struct Contact<'a> {
+    g: &'a Loads,
+    block: &'a Block,
+    force_rows: &'a mut [ForceRows; 2],
+    held: &'a mut Window,
+}
+
+/// A block of fused steps: `steps` steps of `dt` from step `from` (the state at t_from), the rows
+/// of `taps` kept after each into `kept` as [`LaneState::advance_steps`] keeps them.
+struct StepBlock<'t, 'k> {
+    dt: f64,
+    from: u64,
+    steps: usize,
+    taps: Taps<'t>,
+    kept: &'k mut [Row],
+}
+
+isa_variants! {
+    /// A block of fused steps under the contact, back to back in one call of the instruction
+    /// set: for each step, the footprints' rows of the next instant written into the buffer the
+    /// step does not read, the fused pass (the rows of the instant added), the patches of the
+    /// next instant held, the taps kept. The contact's block holds the instants from + 1..=from +
+    /// steps.
+    fn moving_steps<V, P>(isa: Isa, c: &LaneCoefficients, symplectic: bool, state: &mut LaneState, contact: Contact<'_>, run: StepBlock<'_, '_>) {
+        let footprint = contact.g.is_footprint.iter().any(|&f| f);
+        let patch = contact.g.is_patch.iter().any(|&p| p);
+        match (footprint, patch) {
+            (true, true) => moving_steps_of::<P, true, true>(c, symplectic, state, contact, run),
+            (true, false) => moving_steps_of::<P, true, false>(c, symplectic, state, contact, run),
+            (false, true) => moving_steps_of::<P, false, true>(c, symplectic, state, contact, run),
+            (false, false) => moving_steps_of::<P, false, false>(c, symplectic, state, contact, run),
+        }
+    }
+}
+
+/// [`moving_steps`] for one kind of contact: the ring's kind and the integrator picked.
+#[inline(always)]
+fn moving_steps_of<P: Vector, const FOOTPRINT: bool, const PATCH: bool>(
+    c: &LaneCoefficients,
+    symplectic: bool,
+    state: &mut LaneState,
+    contact: Contact<'_>,
+    run: StepBlock<'_, '_>,
+) {
+    match (c.bending, symplectic) {
+        (false, true) => {
+            moving_steps_body::<P, FOOTPRINT, PATCH, false, true>(c, state, contact, run)
+        }
+        (true, true) => {
+            moving_steps_body::<P, FOOTPRINT, PATCH, true, true>(c, state, contact, run)
+        }
+        (false, false) => {
+            moving_steps_body::<P, FOOTPRINT, PATCH, false, false>(c, state, contact, run)
+        }
+        (true, false) => {
+            moving_steps_body::<P, FOOTPRINT, PATCH, true, false>(c, state, contact, run)
+        }
+    }
+}
+
+/// The body of [`moving_steps`].
+#[inline(always)]
+fn moving_steps_body<
+    P: Vector,
+    const FOOTPRINT: bool,
+    const PATCH: bool,
+    const BENDING: bool,
+    const SYMPLECTIC: bool,
+>(
+    c: &LaneCoefficients,
+    state: &mut LaneState,
+    contact: Contact<'_>,
+    run: StepBlock<'_, '_>,
+) {
+    let StepBlock {
+        dt,
+        from: k,
+        steps,
+        taps,
+        kept,
+    } = run;
+    let Contact {
+        g,
+        block,
+        force_rows,
+        held,
+    } = contact;
+    let (x, v) = state.rows_mut();
+    let n = x.len() - 4;
+    assert!(
+        force_rows.iter().all(|f| f.rows.len() == n),
+        "a row per element"
+    );
+    let width = taps.len();
+    for j in 0..steps {
+        let step = k + j as u64;
+        // the instant t_{step+1} in the block
+        let b = (step + 1 - block.first) as usize;
+        let roads = &block.roads[b];
+        let [even, odd] = &mut *force_rows;
+        let (rows, next) = if step.is_multiple_of(2) {
+            (&*even, odd)
+        } else {
+            (&*odd, even)
+        };
+        if FOOTPRINT {
+            next.set(g, roads, &block.forces[b]);
+        }
+        fused_step::<P, BENDING, SYMPLECTIC, FOOTPRINT>(c, dt, x, v, &rows.rows);
+        if PATCH {
+            patches_body(g, roads, held);
+            hold(x, v, roads, held);
+        }
+        if width > 0 {
+            keep_taps(taps, x, v, &mut kept[j * width..(j + 1) * width]);
+        }
     }
 }
 
@@ -384,18 +531,40 @@ impl LaneBatch<'_> {
         // the patches one instant at a time, just before they are held (in a block of instants
         // they took twice as long)
         let mut held = Window::new(g.width);
-        let mut hold_at = |state: &mut LaneState, roads: &Roads| {
-            patches(isa, &g, roads, &mut held);
-            hold(state, roads, &held);
+        let hold_at = |state: &mut LaneState, roads: &Roads, held: &mut Window| {
+            patches(isa, &g, roads, held);
+            let (x, v) = state.rows_mut();
+            hold(x, v, roads, held);
+        };
+        // what a record holds besides the sensors: each lane's load angle (no contact force)
+        let record_load = |members: &mut [(usize, RingOut<'_>)], rec: usize, roads: &Roads| {
+            for (l, (_, out)) in members.iter_mut().enumerate() {
+                if let Some(angle) = out.load_angle.get_mut(rec) {
+                    *angle = roads.angle[l];
+                }
+                if let Some(force) = out.contact_force.get_mut(rec) {
+                    *force = f64::NAN;
+                }
+            }
         };
         let b = block.at(isa, &g, 0, last, dt, &mass);
         if patch {
-            hold_at(&mut state, &block.roads[b]);
+            hold_at(&mut state, &block.roads[b], &mut held);
         }
         if footprint {
             force_rows[0].set(&g, &block.roads[b], &block.forces[b]);
         }
-        for k in 0..=plan.n_steps {
+        // the sensors' rows a block of fused steps keeps, and the kept rows
+        let tap_x: &[usize] = if record.displacement {
+            &plan.sensors
+        } else {
+            &[]
+        };
+        let tap_v: &[usize] = if record.velocity { &plan.sensors } else { &[] };
+        let taps = Taps { x: tap_x, v: tap_v };
+        let mut kept = vec![[0.0; LANES]; BLOCK * taps.len()];
+        let mut k = 0;
+        loop {
             let recording = records.due();
             // a step without a recorded acceleration is one fused pass (the footprints' f/m
             // added in it); the accelerations are kept only where they are recorded
@@ -412,14 +581,7 @@ impl LaneBatch<'_> {
             if recording {
                 // + 0.0 as the scalar path's record
                 self.record_sensors(members, rec, &state, |l, e| state.a(e)[l] + 0.0);
-                for (l, (_, out)) in members.iter_mut().enumerate() {
-                    if let Some(angle) = out.load_angle.get_mut(rec) {
-                        *angle = roads.angle[l];
-                    }
-                    if let Some(force) = out.contact_force.get_mut(rec) {
-                        *force = f64::NAN;
-                    }
-                }
+                record_load(members, rec, roads);
                 rec += 1;
             }
             if snapshots.as_mut().is_some_and(Cadence::due) {
@@ -432,31 +594,69 @@ impl LaneBatch<'_> {
             if k == plan.n_steps {
                 break;
             }
-            // the footprint's rows of t_{k+1} before the step, into the other buffer: the step
-            // does not read rows just written lane by lane (when it did, the footprint ran at
-            // 0.34-0.39x the hammer on AVX-512F instead of 0.43-0.46x: docs/performance.md)
             let b = block.at(isa, &g, k + 1, last, dt, &mass);
-            let [even, odd] = &mut force_rows;
-            let (rows, next) = if k % 2 == 0 {
-                (&*even, odd)
-            } else {
-                (&*odd, even)
-            };
-            if footprint {
-                next.set(&g, &block.roads[b], &block.forces[b]);
-            }
-            match (fused, footprint) {
-                (true, true) => {
-                    state.advance_adding(&coefficients, symplectic, dt, isa, &rows.rows)
+            if !fused {
+                // the footprint's rows of t_{k+1} into the buffer the step does not read
+                let next = &mut force_rows[((k + 1) % 2) as usize];
+                if footprint {
+                    next.set(&g, &block.roads[b], &block.forces[b]);
                 }
-                (true, false) => state.advance(&coefficients, symplectic, dt, isa),
-                (false, _) => state.step(&coefficients, symplectic, dt, isa, &[None; LANES]),
+                state.step(&coefficients, symplectic, dt, isa, &[None; LANES]);
+                if patch {
+                    hold_at(&mut state, &block.roads[b], &mut held);
+                }
+                self.progress(&mut since_control, m)?;
+                k += 1;
+                continue;
             }
-            // the patch at t_{k+1} held after the step
-            if patch {
-                hold_at(&mut state, &block.roads[b]);
+            // fused steps back to back in one call, up to the next health check, snapshot, the
+            // end and the block's last instant (one at a time while accelerations are recorded);
+            // the states between are not checked and have no snapshot, their records come from
+            // the kept rows
+            let steps = if record.acceleration {
+                1
+            } else {
+                let to_check = GROUP_HEALTH_EVERY - k % GROUP_HEALTH_EVERY;
+                let to_snapshot = snapshots
+                    .as_ref()
+                    .map_or(u64::MAX, |c| c.quiet_steps() as u64 + 1);
+                let in_block = (block.len - b) as u64;
+                to_check
+                    .min(to_snapshot)
+                    .min(plan.n_steps - k)
+                    .min(in_block)
+            };
+            let contact = Contact {
+                g: &g,
+                block: &block,
+                force_rows: &mut force_rows,
+                held: &mut held,
+            };
+            let steps_n = steps as usize;
+            let run = StepBlock {
+                dt,
+                from: k,
+                steps: steps_n,
+                taps,
+                kept: &mut kept,
+            };
+            moving_steps(isa, &coefficients, symplectic, &mut state, contact, run);
+            // the states k + 1..k + steps − 1 (k + steps is the state itself, seen above next)
+            if let Some(c) = snapshots.as_mut() {
+                c.pass_quiet(steps_n - 1);
             }
-            self.progress(&mut since_control, m)?;
+            let width = taps.len();
+            for j in (1..steps_n).filter(|_| records.due()) {
+                let kept = &kept[(j - 1) * width..j * width];
+                let (x, v) = kept.split_at(tap_x.len());
+                self.record_kept(members, rec, x, v);
+                record_load(members, rec, &block.roads[b + j - 1]);
+                rec += 1;
+            }
+            for _ in 0..steps {
+                self.progress(&mut since_control, m)?;
+            }
+            k += steps;
         }
         self.control.add_steps(since_control * m as u64);
         Ok((0..m).map(|_| FrontSummary::none(n_sens)).collect())
