@@ -335,7 +335,9 @@ impl ForceRows {
 
     /// Clear the last footprints, write these (a lane is forced when any force is not zero, as
     /// in the scalar path; a force of −0.0 stays −0.0).
-    #[inline(always)]
+    // (a call from the block of steps, the code of before the blocks: inlined into the block,
+    // the footprint ran no faster, docs/performance.md)
+    #[inline(never)]
     fn set(&mut self, g: &Loads, roads: &Roads, force: &[Row]) {
         let n = self.rows.len();
         for l in (0..LANES).filter(|&l| g.is_footprint[l]) {
