@@ -6,8 +6,9 @@ from __future__ import annotations
 import json
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -577,3 +578,40 @@ def test_clipped_and_double_hits_are_flagged() -> None:
         assert word in fit.message.lower(), fit.message
         flags = fit.to_json()["files"][0]  # type: ignore[index]
         assert flags["clipped" if word == "clipped" else "double_hit"] is True
+
+
+def test_the_in_plane_fit_skips_a_wider_band_its_first_rules_out(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A radial tyre: the in-plane ring's first fit (band to order 12) converges and leaves far more than a
+    fit that holds may, so the band to order 16, which holds all of those bins, is not fitted; the records
+    are refused as before. Where that first fit did not converge (forced here), the wider band is tried."""
+    from tyre_ring.identify import inplane_records
+    from tyre_ring.identify.prepare import PositionArguments
+    from tyre_ring.identify.records import _hits_of
+
+    case = family(0)
+    records, _ = case.measure()
+    real = inplane_records.fit_inplane
+    calls: list[tuple[int, bool, inplane_records.InPlaneFit]] = []
+    force_unconverged = [False]
+
+    def spy(*args: Any, **kwargs: Any) -> inplane_records.InPlaneFit:
+        fit = real(*args, **kwargs)
+        calls.append((kwargs["top_order"], kwargs["weights"] is not None, fit))
+        return replace(fit, success=False) if force_unconverged[0] and len(calls) == 1 else fit
+
+    monkeypatch.setattr(inplane_records, "fit_inplane", spy)
+    with pytest.raises(tr.IdentificationError, match="the in-plane ring does not fit"):
+        tr.identify_records(records, diameter=case.diameter, model="in-plane")
+    assert [c[:2] for c in calls] == [(12, False), (12, True), (8, False)]
+    first = calls[0][2]
+    assert first.success and first.rms_relative_residual > inplane_records.MAX_NOISY_RESIDUAL
+    # the rule alone: a first fit that holds, or that did not converge, leaves the wider band to try
+    hits = _hits_of(records, N, PositionArguments(None, None, None, None))
+    assert not inplane_records._wider_band_can_hold(first, hits)
+    assert inplane_records._wider_band_can_hold(replace(first, rms_relative_residual=0.1), hits)
+    assert inplane_records._wider_band_can_hold(replace(first, success=False), hits)
+    calls.clear()
+    force_unconverged[0] = True
+    with pytest.raises(tr.IdentificationError, match="the in-plane ring does not fit"):
+        tr.identify_records(records, diameter=case.diameter, model="in-plane")
+    assert [c[0] for c in calls] == [12, 12, 8, 16]

@@ -42,7 +42,9 @@ NOISE_RESIDUAL_FACTOR = 1.5
 MAX_NOISY_RESIDUAL = 0.45
 #: FRFs whose noise alone leaves this share of them in the band are mostly noise: no fit holds there
 MAX_NOISE_SHARE = 0.5
-#: The fit's band ends above the peak of this order; when no fit holds, the others are tried in turn.
+#: The fit's band ends above the peak of this order; when no fit holds, the others are tried in turn
+#: (a band wider than the first only where the first band's fit did not show that the ring cannot
+#: explain it: :func:`_wider_band_can_hold`).
 RETRY_TOP_ORDERS = (12, 8, 16)
 #: The orders whose wave speeds give the critical speed (the stationary picture's, as the paper's).
 CRITICAL_ORDERS = tuple(range(1, 10))
@@ -255,7 +257,7 @@ def _judge(
     if not fit.success:
         problems.append("the fit did not converge")
     noise = _noise_share(hits, fit.band_hz)
-    limit = max(MAX_INPLANE_RESIDUAL, min(NOISE_RESIDUAL_FACTOR * noise, MAX_NOISY_RESIDUAL))
+    limit = _residual_limit(noise)
     evidence["noise_share"] = noise
     if noise > MAX_NOISE_SHARE:
         problems.append(
@@ -272,6 +274,28 @@ def _judge(
     if not (math.isfinite(v_cr) and math.isfinite(v_err)) or v_err >= v_cr:
         problems.append(f"the critical speed {3.6 * v_cr:.4g} ± {3.6 * v_err:.2g} km/h is not determined")
     return problems, v_cr, v_err, evidence
+
+
+def _residual_limit(noise_share: float) -> float:
+    """The largest relative residual of a fit that holds, given the share the records' noise alone
+    leaves of the FRFs in its band.
+
+    Example:
+        >>> _residual_limit(0.0), round(_residual_limit(0.2), 6), _residual_limit(0.4)
+        (0.25, 0.3, 0.45)
+    """
+    return max(MAX_INPLANE_RESIDUAL, min(NOISE_RESIDUAL_FACTOR * noise_share, MAX_NOISY_RESIDUAL))
+
+
+def _wider_band_can_hold(first: InPlaneFit, hits: list[_Hit]) -> bool:
+    """Whether a band wider than the first attempt's is worth a fit: not when that fit, with the same
+    weights and starts, converged and still left more than a holding fit may of the FRFs in its band
+    (the ring at its optimum does not explain the peaks up to order ``RETRY_TOP_ORDERS[0]``, and the
+    wider band holds every one of them). A first fit that did not converge (the optimiser stopped in
+    the band's many peaks), or that was refused only for a bound or an undetermined speed, leaves the
+    wider band to be tried."""
+    limit = _residual_limit(_noise_share(hits, first.band_hz))
+    return not (first.success and first.rms_relative_residual > limit)
 
 
 def _channel_sigma(hits: list[_Hit], usable: np.ndarray) -> np.ndarray | None:
@@ -335,6 +359,8 @@ def _identify_inplane(
     attempts += [(None, top) for top in RETRY_TOP_ORDERS[1:]]
     tried: list[tuple[InPlaneFit, list[str], float, float, dict[str, object]]] = []
     for weights, top_order in attempts:
+        if tried and top_order > RETRY_TOP_ORDERS[0] and not _wider_band_can_hold(tried[0][0], hits):
+            continue
         try:
             fit = fit_inplane(
                 f[usable],
