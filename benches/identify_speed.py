@@ -14,9 +14,9 @@ alone) and ``--each`` over all the files with one and with two worker processes.
 
 The machine's load moves the wall times; the values must not move beyond their standard errors. For a
 speed figure that the load moves less, ``--reference DIR`` times another version of the package in the
-same process, file by file and alternating, by CPU time, and prints the ratio (the command and its
-imports alternate with the reference's too, ``python -m tyre_ring_ref``): DIR holds that version
-as a package ``tyre_ring_ref`` (its absolute imports renamed), e.g. from main::
+same process, file by file and alternating, by CPU time, and prints the ratio (the command, its
+imports and ``--each`` alternate with the reference's too, ``python -m tyre_ring_ref``): DIR holds that
+version as a package ``tyre_ring_ref`` (its absolute imports renamed), e.g. from main::
 
     git archive main python/tyre_ring | tar x -C DIR && mv DIR/python/tyre_ring DIR/tyre_ring_ref
     cp python/tyre_ring/_core.abi3.so DIR/tyre_ring_ref/
@@ -71,9 +71,12 @@ def write_files(folder: Path, n_files: int, seed: int) -> list[tuple[Path, float
 
 
 def summary(fit: object) -> dict[str, object]:
+    comparison = getattr(fit, "model_comparison", None)
+    bic = {} if comparison is None else {"bic": comparison.bic}
     if isinstance(fit, tr.RecordsIdentification):
         err = fit.standard_errors
         return {
+            **bic,
             "model": "radial",
             "orders": list(fit.orders[:8]),
             "s_f_per_mass": fit.s_f_per_mass,
@@ -86,7 +89,7 @@ def summary(fit: object) -> dict[str, object]:
             "measured_half_delay_ms": 1e3 * fit.measured_half_delay,
             "measured_half_delay_err": 1e3 * fit.measured_half_delay_uncertainty,
         }
-    return {"model": "in-plane", "critical_speed_kmh": fit.critical_speed_kmh}  # type: ignore[attr-defined]
+    return {"model": "in-plane", "critical_speed_kmh": fit.critical_speed_kmh, **bic}  # type: ignore[attr-defined]
 
 
 def against_reference(files: list[tuple[Path, float]], folder: Path) -> dict[str, float]:
@@ -150,19 +153,22 @@ def time_commands(files: list[tuple[Path, float]], reference: Path | None) -> di
         print(f"{what}: wall best of 3 {walls.min():.2f} s, CPU median {np.median(cpus):.2f} s")
         out[f"{key.replace(' ', '_')}_wall_s"] = walls.tolist()
         out[f"{key.replace(' ', '_')}_cpu_s"] = cpus.tolist()
-    each = [sys.executable, "-m", "tyre_ring", "identify", "--records", *(str(f) for f, _ in files)]
-    each += ["--diameter-m", "0.6", "--each", "--json"]
     for jobs in (1, 2):
-        wall, cpu = run_child([*each, "--jobs", str(jobs)], env)
-        # one job runs in the command's own process, so its CPU time is known; the workers' is not
-        cpu_note = f", CPU {cpu / len(files):.2f} s a file" if jobs == 1 else ""
-        print(
-            f"--each --jobs {jobs} over {len(files)} files: {wall:.2f} s, {len(files) / wall:.2f} files/s, "
-            f"{len(files) / wall / jobs:.2f} files/s per worker{cpu_note}"
-        )
-        out[f"each_jobs{jobs}_s"] = wall
-        if jobs == 1:
-            out["each_jobs1_cpu_s"] = cpu
+        for name, (package, version_env) in versions.items():
+            each = [sys.executable, "-m", package, "identify", "--records", *(str(f) for f, _ in files)]
+            each += ["--diameter-m", "0.6", "--each", "--json", "--jobs", str(jobs)]
+            wall, cpu = run_child(each, version_env)
+            # one job runs in the command's own process, so its CPU time is known; the workers' is not
+            cpu_note = f", CPU {cpu / len(files):.2f} s a file" if jobs == 1 else ""
+            print(
+                f"{name} --each --jobs {jobs} over {len(files)} files: {wall:.2f} s, "
+                f"{len(files) / wall:.2f} files/s, {len(files) / wall / jobs:.2f} files/s per worker"
+                f"{cpu_note}"
+            )
+            key = "each" if name == "this" else f"{name}_each"
+            out[f"{key}_jobs{jobs}_s"] = wall
+            if jobs == 1:
+                out[f"{key}_jobs1_cpu_s"] = cpu
     return out
 
 
@@ -191,7 +197,7 @@ def main() -> int:
             rows.append(row)
             print(
                 f"{path.name}: radial {row['radial_s']:.2f} s, auto {row['auto_s']:.2f} s; "
-                f"radial {json.dumps(row['radial'])}",
+                f"radial {json.dumps(row['radial'])}; auto {json.dumps(row['auto'])}",
                 flush=True,
             )
         report["files"] = rows
