@@ -94,16 +94,20 @@ def summary(fit: object) -> dict[str, object]:
 
 def against_reference(files: list[tuple[Path, float]], folder: Path) -> dict[str, float]:
     """CPU seconds of the reference package's ``identify_records`` and this one's, alternating file by
-    file, per model: the medians and the ratio of the sums."""
+    file, per model (``"in-plane"`` alone too: a refusal counts with its cost): the medians and the ratio
+    of the sums."""
     sys.path.insert(0, str(folder))
     ref = importlib.import_module("tyre_ring_ref")
     out: dict[str, float] = {}
-    for model in ("radial", "auto"):
+    for model in ("radial", "auto", "in-plane"):
         times: dict[str, list[float]] = {"reference": [], "this": []}
         for path, diameter in files:
             for name, lib in (("reference", ref), ("this", tr)):
                 start = time.process_time()
-                lib.identify_records(path, diameter=diameter, model=model)
+                try:
+                    lib.identify_records(path, diameter=diameter, model=model)
+                except lib.errors.IdentificationError:
+                    pass  # the in-plane ring does not hold on most of these radial tyres: its refusal's cost
                 times[name].append(time.process_time() - start)
         a, b = np.array(times["reference"]), np.array(times["this"])
         print(
