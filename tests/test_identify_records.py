@@ -356,6 +356,23 @@ def test_files_with_the_sensors_moved_enter_one_fit() -> None:
     assert all(m.shape.size == 8 for m in fit.modes)
 
 
+def test_the_pattern_order_is_the_lowest_of_exact_aliases() -> None:
+    # sensors at 0°, 45°, 90°, 180°: cos(nθ) and cos((8 − n)θ) agree there to rounding, and the
+    # pattern's order is the lowest of the tied ones whichever way the rounding falls
+    case = family(0)
+    records, _ = case.measure()
+    fit = tr.identify_records(records, diameter=case.diameter)
+    orders = np.arange(72 // 2 + 1)  # the default N
+    ties = 0
+    for m in fit.modes:
+        phi = np.cos(np.outer(orders, m.angles))
+        macs = np.abs(phi @ m.shape.conj()) ** 2 / (np.vdot(m.shape, m.shape).real * np.sum(phi**2, axis=1))
+        tied = np.flatnonzero(macs >= np.max(macs) - 1e-9)
+        ties += tied.size > 1
+        assert m.pattern_order == tied[0], (m.order, tied)
+    assert ties > 0
+
+
 def test_the_sensor_pattern_names_the_orders_and_the_aliases() -> None:
     case = family(0)
     records, _ = case.measure()

@@ -18,6 +18,8 @@ from .solve import _Problem
 
 #: Model shapes with a MAC above this on the sensors are indistinguishable there (aliases).
 ALIAS_MAC = 0.99
+#: MACs within this of the best are a tie (exact aliases differ only by rounding).
+MAC_TIE = 1e-9
 
 
 def _match_orders(
@@ -68,6 +70,22 @@ def _lsfd_shapes(problem: _Problem, p: FitParams, orders: Sequence[int]) -> tupl
 def _mac(a: ComplexArray, b: FloatArray) -> float:
     den = float(np.real(np.vdot(a, a)) * np.dot(b, b))
     return float(abs(np.vdot(b, a)) ** 2 / den) if den > 0 else math.nan
+
+
+def _pattern_order(macs: FloatArray, fallback: int) -> int:
+    """The order whose model shape fits a measured shape best, given the MACs of every order 0..N/2:
+    the lowest of those tied with the best (within `MAC_TIE`), so that rounding does not choose
+    among exact aliases; `fallback` when no MAC is finite.
+
+        >>> _pattern_order(np.array([0.2, 1.0 - 1e-15, 0.5, 1.0]), 3)
+        1
+        >>> _pattern_order(np.array([np.nan, np.nan]), 1)
+        1
+    """
+    if not np.any(np.isfinite(macs)):
+        return fallback
+    best = float(np.nanmax(macs))
+    return int(np.flatnonzero(macs >= best - MAC_TIE)[0])
 
 
 def _alias_groups(angles: FloatArray, n_elements: int) -> FloatArray:

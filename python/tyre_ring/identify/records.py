@@ -64,7 +64,16 @@ from .inplane_records import (
     _inplane_residual,
 )
 from .model import FitParams, _model, _order_frequencies_hz, _tyre_of
-from .orders import ALIAS_MAC, _alias_groups, _classes, _lsfd_shapes, _mac, _match_orders, _suggest
+from .orders import (
+    ALIAS_MAC,
+    _alias_groups,
+    _classes,
+    _lsfd_shapes,
+    _mac,
+    _match_orders,
+    _pattern_order,
+    _suggest,
+)
 from .peaks import Candidate, identify
 from .prepare import (
     PositionArguments,
@@ -647,7 +656,7 @@ def _assemble(
     for k, (row, n) in enumerate(zip(rows, orders, strict=True)):
         sh = shapes[k]
         macs = np.array([_mac(sh, phi[:, j]) for j in range(all_orders.size)])
-        pattern = int(np.nanargmax(macs)) if np.any(np.isfinite(macs)) else n
+        pattern = _pattern_order(macs, n)
         aliases = tuple(int(j) for j in np.flatnonzero(alias_mac[n] > ALIAS_MAC) if j != n)
         aliased_pairs.update((min(n, j), max(n, j)) for j in aliases if j <= max(orders))
         evidence.append(

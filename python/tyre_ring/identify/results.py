@@ -76,7 +76,8 @@ class ModeEvidence:
             scaled so that the model's is cos(n(θ − θ_hit)).
         angles: (n_channels_total,) the channels' angles from their hit, rad.
         mac: MAC of ``shape`` against the model's shape of ``order`` (NaN if the mode is not seen).
-        pattern_order: the order whose shape fits ``shape`` best (the lowest of its aliases).
+        pattern_order: the order whose shape fits ``shape`` best (the lowest of those tied with it:
+            exact aliases, whose MACs differ only by rounding).
         aliases: other orders (0..N/2) whose shapes the arrangement cannot tell from ``order``'s.
 
     Example (a small ring, a noiseless virtual hit: the clearest mode's measured shape is the model's):
