@@ -2,7 +2,7 @@
 
 use super::config::RunConfig;
 use super::health::{CONTROL_EVERY, GROUP_HEALTH_EVERY};
-use super::output::RingOut;
+use super::output::{Cadence, RingOut};
 use super::plan::{excitation_of, Plan};
 use crate::control::Control;
 use crate::excitation::Excitation;
@@ -134,6 +134,14 @@ impl LaneBatch<'_> {
         let check_growth = !self.cfg.allow_unstable;
         let (big, finite) = state.health(self.isa);
         (0..m).any(|l| !finite[l] || (check_growth && big[l] > bound[l]))
+    }
+
+    /// How many steps from step k can run back to back, unchecked: up to the next health check
+    /// ([`LaneBatch::diverged`]'s), the next snapshot and the last step.
+    pub fn steps_to_next_check(&self, k: u64, snapshots: Option<&Cadence>) -> u64 {
+        let to_check = GROUP_HEALTH_EVERY - k % GROUP_HEALTH_EVERY;
+        let to_snapshot = snapshots.map_or(u64::MAX, |c| c.quiet_steps() as u64 + 1);
+        to_check.min(to_snapshot).min(self.plan.n_steps - k)
     }
 
     /// Count a step of the group's m rings: every [`CONTROL_EVERY`] steps report the progress and

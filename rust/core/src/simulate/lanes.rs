@@ -1,6 +1,6 @@
 //! The lane loop: [`LANES`] uniform rings stepped together by an explicit integrator.
 
-use super::health::{growth_bound, GROUP_HEALTH_EVERY};
+use super::health::growth_bound;
 use super::lane_batch::{GroupStop, LaneBatch};
 use super::output::{Cadence, RingOut};
 use super::plan::excitation_of;
@@ -120,11 +120,7 @@ impl LaneBatch<'_> {
             let block = if pulse_on || record.acceleration {
                 1
             } else {
-                let to_check = GROUP_HEALTH_EVERY - k % GROUP_HEALTH_EVERY;
-                let to_snapshot = snapshots
-                    .as_ref()
-                    .map_or(u64::MAX, |c| c.quiet_steps() as u64 + 1);
-                to_check.min(to_snapshot).min(plan.n_steps - k)
+                self.steps_to_next_check(k, snapshots.as_ref())
             };
             if block > 1 {
                 let steps = block as usize;

@@ -19,7 +19,7 @@
 //! [`run_ring`]: super::scalar::run_ring
 //! [`Forcing`]: crate::forcing::Forcing
 
-use super::health::{growth_bound, GROUP_HEALTH_EVERY};
+use super::health::growth_bound;
 use super::lane_batch::{GroupStop, LaneBatch};
 use super::output::{Cadence, RingOut};
 use super::plan::excitation_of;
@@ -333,6 +333,17 @@ impl ForceRows {
         }
     }
 
+    /// Of the two buffers, the one step k reads (the rows of t_k) and the one its step writes the
+    /// rows of t_{k+1} into.
+    fn of_step(buffers: &mut [ForceRows; 2], k: u64) -> (&ForceRows, &mut ForceRows) {
+        let [even, odd] = buffers;
+        if k.is_multiple_of(2) {
+            (&*even, odd)
+        } else {
+            (&*odd, even)
+        }
+    }
+
     /// Clear the last footprints, write these (a lane is forced when any force is not zero, as
     /// in the scalar path; a force of −0.0 stays −0.0).
     // (a call from the block of steps, the code of before the blocks: inlined into the block,
@@ -464,12 +475,7 @@ fn moving_steps_body<
         // the instant t_{step+1} in the block
         let b = (step + 1 - block.first) as usize;
         let roads = &block.roads[b];
-        let [even, odd] = &mut *force_rows;
-        let (rows, next) = if step.is_multiple_of(2) {
-            (&*even, odd)
-        } else {
-            (&*odd, even)
-        };
+        let (rows, next) = ForceRows::of_step(force_rows, step);
         if FOOTPRINT {
             next.set(g, roads, &block.forces[b]);
         }
@@ -577,7 +583,7 @@ impl LaneBatch<'_> {
                 state.evaluate(&coefficients, isa);
                 if footprint {
                     // the footprint's rows of t_k, written in the step before
-                    state.add_accelerations(&force_rows[(k % 2) as usize].rows, isa);
+                    state.add_accelerations(&ForceRows::of_step(&mut force_rows, k).0.rows, isa);
                 }
             }
             if recording {
@@ -599,7 +605,7 @@ impl LaneBatch<'_> {
             let b = block.at(isa, &g, k + 1, last, dt, &mass);
             if !fused {
                 // the footprint's rows of t_{k+1} into the buffer the step does not read
-                let next = &mut force_rows[((k + 1) % 2) as usize];
+                let (_, next) = ForceRows::of_step(&mut force_rows, k);
                 if footprint {
                     next.set(&g, &block.roads[b], &block.forces[b]);
                 }
@@ -618,14 +624,8 @@ impl LaneBatch<'_> {
             let steps = if record.acceleration {
                 1
             } else {
-                let to_check = GROUP_HEALTH_EVERY - k % GROUP_HEALTH_EVERY;
-                let to_snapshot = snapshots
-                    .as_ref()
-                    .map_or(u64::MAX, |c| c.quiet_steps() as u64 + 1);
                 let in_block = (block.len - b) as u64;
-                to_check
-                    .min(to_snapshot)
-                    .min(plan.n_steps - k)
+                self.steps_to_next_check(k, snapshots.as_ref())
                     .min(in_block)
             };
             let contact = Contact {
